@@ -1,0 +1,40 @@
+//! One RK4 step of each plant at the paper's control period (0.01 s).
+#![allow(missing_docs)]
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::{SVector, Vector2, Vector6};
+use petrel_core::Vec3;
+use petrel_vehicles::Plant;
+use petrel_vehicles::disturbance::PaperDisturbance;
+use petrel_vehicles::quadrotor::{AttitudeGains, Quadrotor, QuadrotorParams, ReducedQuadrotor};
+use petrel_vehicles::usv::{Usv, UsvParams};
+use std::hint::black_box;
+
+fn rk4_steps(c: &mut Criterion) {
+    let dist = PaperDisturbance::default();
+    let usv = Usv::new(UsvParams::cybership2()).unwrap();
+    let x = Vector6::new(1.0, 2.0, 0.3, 0.5, 0.05, 0.1);
+    let tau = Vector2::new(3.0, 0.2);
+    c.bench_function("rk4_step/usv", |b| {
+        b.iter(|| usv.advance(black_box(1.0), black_box(&x), &tau, &dist, 0.01, 1));
+    });
+
+    let quad = Quadrotor::new(QuadrotorParams::default(), AttitudeGains::default()).unwrap();
+    let mut xq = SVector::<f64, 12>::zeros();
+    xq[2] = 10.0;
+    xq[6] = 0.02;
+    let cmd = quad.command_for_force(&Vec3::new(0.3, -0.2, 19.7), 0.0);
+    c.bench_function("rk4_step/quadrotor_full", |b| {
+        b.iter(|| quad.advance(black_box(1.0), black_box(&xq), &cmd, &dist, 0.01, 1));
+    });
+
+    let reduced = ReducedQuadrotor::new(QuadrotorParams::default()).unwrap();
+    let xr = Vector6::new(0.0, 0.0, 10.0, 0.1, 0.0, 0.0);
+    let u = Vec3::new(0.3, -0.2, 19.7);
+    c.bench_function("rk4_step/quadrotor_reduced", |b| {
+        b.iter(|| reduced.advance(black_box(1.0), black_box(&xr), &u, &dist, 0.01, 1));
+    });
+}
+
+criterion_group!(benches, rk4_steps);
+criterion_main!(benches);

@@ -1,0 +1,1 @@
+//! Shared set-ups of Petrel's criterion benchmarks (see `benches/`).

@@ -1,0 +1,23 @@
+//! Shared foundations of Petrel.
+//!
+//! * [`Vec2`], [`Vec3`], [`Mat2`]: the fixed-size `nalgebra` types every law uses.
+//! * [`frames`]: the one place where nautical bearings (clockwise from the bow, degrees at the
+//!   file boundary) meet mathematical angles (counter-clockwise from +x, radians inside).
+//! * [`integrate`]: a fixed-step classical Runge–Kutta (RK4) step over fixed-size state vectors.
+//! * [`rng`]: a tiny deterministic generator (SplitMix64) so seeded models do not pull in a
+//!   random-number crate.
+//!
+//! # Units and frames
+//! SI units throughout: m, s, kg, N, N·m, rad. The Earth-fixed frame is x-y in the horizontal
+//! plane with z up (the UAV's altitude). Headings ψ are measured counter-clockwise from +x.
+
+pub mod frames;
+pub mod integrate;
+pub mod rng;
+
+/// A 2-vector of `f64` (positions and velocities in the x-y plane).
+pub type Vec2 = nalgebra::Vector2<f64>;
+/// A 3-vector of `f64`.
+pub type Vec3 = nalgebra::Vector3<f64>;
+/// A 2×2 matrix of `f64` (the input matrix G of the unified model (11)).
+pub type Mat2 = nalgebra::Matrix2<f64>;

@@ -1,0 +1,229 @@
+//! Disturbance models.
+//!
+//! A [`Disturbance`] gives, at time t, the body-frame forces on a USV (w_u, w_v, w_r of (5))
+//! and the translational disturbance acceleration on a UAV (Δ_a of (1)/(3)). Models are pure
+//! functions of time (and heading), so RK4 can evaluate them at every stage and runs are
+//! reproducible. Two models add with a tuple: `(PaperDisturbance::default(), gust)`.
+
+use crate::usv::UsvParams;
+use petrel_core::{Vec2, Vec3, rng::SplitMix64};
+
+/// An external disturbance acting on one agent.
+pub trait Disturbance {
+    /// Body-frame disturbance on a USV with heading `psi` (rad): `[w_u (N), w_v (N), w_r (N·m)]`.
+    fn usv(&self, t: f64, psi: f64, params: &UsvParams) -> Vec3 {
+        let _ = (t, psi, params);
+        Vec3::zeros()
+    }
+
+    /// Translational disturbance acceleration Δ_a on a UAV (m/s², Earth frame, z up).
+    fn uav(&self, t: f64) -> Vec3 {
+        let _ = t;
+        Vec3::zeros()
+    }
+}
+
+/// No disturbance at all.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct NoDisturbance;
+
+impl Disturbance for NoDisturbance {}
+
+impl<A: Disturbance, B: Disturbance> Disturbance for (A, B) {
+    fn usv(&self, t: f64, psi: f64, params: &UsvParams) -> Vec3 {
+        self.0.usv(t, psi, params) + self.1.usv(t, psi, params)
+    }
+
+    fn uav(&self, t: f64) -> Vec3 {
+        self.0.uav(t) + self.1.uav(t)
+    }
+}
+
+/// How an Earth-frame USV disturbance vector `e` acts on the hull.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
+pub enum UsvReading {
+    /// `e` is a force (N) at the hull centre, rotated into surge/sway; w_r = 0. The default.
+    #[default]
+    EarthForce,
+    /// `e` is an acceleration (m/s²) added at the hand point, the literal reading of
+    /// Section 4: w_u = m_u (Rᵀe)_u, w_v = m_v (Rᵀe)_v, w_r = 0, so that w_xy of (9) equals `e`.
+    HandPointAcceleration,
+}
+
+/// Body-frame forces equivalent to the Earth-frame vector `e` under `reading`.
+pub fn usv_body_forces(e: &Vec2, psi: f64, params: &UsvParams, reading: UsvReading) -> Vec3 {
+    let (s, c) = psi.sin_cos();
+    let (surge, sway) = (c * e.x + s * e.y, -s * e.x + c * e.y);
+    match reading {
+        UsvReading::EarthForce => Vec3::new(surge, sway, 0.0),
+        UsvReading::HandPointAcceleration => Vec3::new(params.m_u * surge, params.m_v * sway, 0.0),
+    }
+}
+
+/// The disturbances of the paper's Section 4:
+/// Δ_axy = [0.2 cos 0.5t, 0.8 cos t], Δ_az = 0.3 cos 0.2t (m/s²);
+/// w_bixy = [1.1 cos 0.5t, −0.2 sin 2t], read as [`UsvReading`] says.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PaperDisturbance {
+    /// How the USV signal acts on the hull. Default [`UsvReading::EarthForce`].
+    pub usv_reading: UsvReading,
+}
+
+impl Disturbance for PaperDisturbance {
+    fn usv(&self, t: f64, psi: f64, params: &UsvParams) -> Vec3 {
+        let e = Vec2::new(1.1 * (0.5 * t).cos(), -0.2 * (2.0 * t).sin());
+        usv_body_forces(&e, psi, params, self.usv_reading)
+    }
+
+    fn uav(&self, t: f64) -> Vec3 {
+        Vec3::new(0.2 * (0.5 * t).cos(), 0.8 * t.cos(), 0.3 * (0.2 * t).cos())
+    }
+}
+
+/// A steady current or wind: a constant Earth-frame force on a USV and a constant acceleration
+/// on a UAV.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ConstantDisturbance {
+    /// Earth-frame force on a USV's hull centre (N).
+    pub usv_force: Vec2,
+    /// Yaw moment on a USV (N·m).
+    pub usv_moment: f64,
+    /// Acceleration on a UAV (m/s², Earth frame).
+    pub uav_accel: Vec3,
+}
+
+impl Disturbance for ConstantDisturbance {
+    fn usv(&self, _t: f64, psi: f64, params: &UsvParams) -> Vec3 {
+        let mut w = usv_body_forces(&self.usv_force, psi, params, UsvReading::EarthForce);
+        w.z = self.usv_moment;
+        w
+    }
+
+    fn uav(&self, _t: f64) -> Vec3 {
+        self.uav_accel
+    }
+}
+
+/// Number of sinusoids per axis in a [`RandomGust`].
+pub const GUST_COMPONENTS: usize = 8;
+
+/// A seeded random gust: on each axis a sum of [`GUST_COMPONENTS`] sinusoids with random
+/// frequencies in a band and random phases, scaled so each axis has the requested RMS.
+/// Smooth (so its derivative, which bounds the observer error (38), is bounded) and a pure
+/// function of time: the same seed gives the same gust on every platform.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RandomGust {
+    /// `[usv x, usv y, uav x, uav y, uav z]` × components: (amplitude, ω rad/s, phase rad).
+    axes: [[(f64, f64, f64); GUST_COMPONENTS]; 5],
+}
+
+impl RandomGust {
+    /// A gust with RMS `usv_force_rms` (N, per Earth axis, on a USV) and `uav_accel_rms`
+    /// (m/s², per axis, on a UAV), frequencies uniform in `[omega_min, omega_max]` (rad/s).
+    pub fn new(
+        seed: u64,
+        usv_force_rms: f64,
+        uav_accel_rms: f64,
+        omega_min: f64,
+        omega_max: f64,
+    ) -> Self {
+        let mut rng = SplitMix64::new(seed);
+        // A sum of K unit sinusoids with independent phases has RMS sqrt(K/2).
+        let unit = (2.0 / GUST_COMPONENTS as f64).sqrt();
+        let rms = [
+            usv_force_rms,
+            usv_force_rms,
+            uav_accel_rms,
+            uav_accel_rms,
+            uav_accel_rms,
+        ];
+        let axes = rms.map(|a| {
+            [(); GUST_COMPONENTS].map(|()| {
+                let omega = rng.uniform(omega_min, omega_max);
+                let phase = rng.uniform(0.0, std::f64::consts::TAU);
+                (a * unit, omega, phase)
+            })
+        });
+        Self { axes }
+    }
+
+    fn axis(&self, k: usize, t: f64) -> f64 {
+        self.axes[k]
+            .iter()
+            .map(|&(a, w, ph)| a * (w * t + ph).sin())
+            .sum()
+    }
+}
+
+impl Disturbance for RandomGust {
+    fn usv(&self, t: f64, psi: f64, params: &UsvParams) -> Vec3 {
+        let e = Vec2::new(self.axis(0, t), self.axis(1, t));
+        usv_body_forces(&e, psi, params, UsvReading::EarthForce)
+    }
+
+    fn uav(&self, t: f64) -> Vec3 {
+        Vec3::new(self.axis(2, t), self.axis(3, t), self.axis(4, t))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn hand_point_reading_gives_the_signal_at_the_hand_point() {
+        let usv = crate::usv::Usv::new(UsvParams::cybership2()).unwrap();
+        let d = PaperDisturbance {
+            usv_reading: UsvReading::HandPointAcceleration,
+        };
+        for &(t, psi) in &[(0.3, 0.2), (4.0, -2.0), (11.0, 3.0)] {
+            let w = d.usv(t, psi, usv.params());
+            let a = usv.disturbance_xy(psi, &w);
+            assert_relative_eq!(a.x, 1.1 * (0.5 * t).cos(), epsilon = 1e-12);
+            assert_relative_eq!(a.y, -0.2 * (2.0 * t).sin(), epsilon = 1e-12);
+        }
+    }
+
+    #[test]
+    fn earth_force_reading_preserves_the_force_vector() {
+        let p = UsvParams::cybership2();
+        let w = PaperDisturbance::default().usv(1.0, 0.7, &p);
+        assert_relative_eq!(
+            w.xy().norm(),
+            Vec2::new(1.1 * 0.5f64.cos(), -0.2 * 2f64.sin()).norm(),
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(w.z, 0.0);
+    }
+
+    #[test]
+    fn gust_is_seeded_and_has_the_requested_rms() {
+        let a = RandomGust::new(7, 2.0, 0.5, 0.1, 2.0);
+        let b = RandomGust::new(7, 2.0, 0.5, 0.1, 2.0);
+        let c = RandomGust::new(8, 2.0, 0.5, 0.1, 2.0);
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+        let n = 200_000u32;
+        let ms: f64 = (0..n)
+            .map(|k| a.uav(f64::from(k) * 0.05).x.powi(2))
+            .sum::<f64>()
+            / f64::from(n);
+        assert!((ms.sqrt() - 0.5).abs() < 0.1, "rms {}", ms.sqrt());
+    }
+
+    #[test]
+    fn tuples_add() {
+        let c = ConstantDisturbance {
+            uav_accel: Vec3::new(1.0, 0.0, 0.0),
+            ..Default::default()
+        };
+        let sum = (c, PaperDisturbance::default());
+        assert_relative_eq!(sum.uav(0.0).x, 1.2);
+    }
+}
