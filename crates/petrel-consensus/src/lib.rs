@@ -1,6 +1,6 @@
 //! Graph consensus for the formation protocol (Section 2.2 and Part B of the paper).
 //!
-//! * [`CommGraph`]: adjacency weights A = [a_ij] (agent i hears agent j) and leader weights
+//! * [`CommGraph`]: adjacency weights A = (a_ij) (agent i hears agent j) and leader weights
 //!   B = diag(b_i), stored as compressed rows so consensus costs O(agents + edges). Built only
 //!   through checks: square, finite, non-negative, zero diagonal, symmetric when undirected,
 //!   and every agent reachable from the virtual leader.
@@ -9,7 +9,7 @@
 //! * [`CommGraph::errors`]: the consensus errors (22)–(23), with formation offsets δ_i that
 //!   may vary in time.
 //! * [`gains`]: P of (40), the gain condition of (43)–(46) and the bound (47).
-//! * [`reference`]: a double-integrator team, the analytic reference case.
+//! * [`reference`](mod@reference): a double-integrator team, the analytic reference case.
 //!
 //! ```
 //! use petrel_consensus::CommGraph;
