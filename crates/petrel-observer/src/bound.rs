@@ -104,4 +104,12 @@ impl EsoBound {
     pub fn ultimate(&self, f_dot_max: f64) -> f64 {
         self.radius_38(f_dot_max) * (self.p_max / self.p_min).sqrt()
     }
+
+    /// The bound for the sampled observer ([`crate::Eso`]) at period `dt` (s): Euler's model
+    /// x⁺ = x + x₂dt misses the ½ẍdt² of the exact increment, so the sampled ESO tracks
+    /// F + ½dt(Ḟ + d(G·u)/dt) instead of F. The bound adds that offset to [`Self::ultimate`];
+    /// `input_rate_max` bounds |d(G·u)/dt| (m/s³). First order in dt.
+    pub fn sampled(&self, f_dot_max: f64, input_rate_max: f64, dt: f64) -> f64 {
+        self.ultimate(f_dot_max) + 0.5 * dt * (f_dot_max + input_rate_max)
+    }
 }

@@ -175,8 +175,9 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
     /// After the transient, the ESO's error stays inside the crate's ultimate bound (38) for
-    /// random bounded smooth disturbances F = Σ aₖ sin(wₖ t + φₖ). ω_o = 40 rad/s at dt = 0.01 s
-    /// (the defaults). The transient is cut at 1 s: 40 observer time constants, after which the
+    /// random bounded smooth disturbances F = Σ aₖ sin(wₖ t + φₖ), with the sampling term of
+    /// `EsoBound::sampled` for the known input u = 0.5 sin 0.7t (|u̇| ≤ 0.35).
+    /// ω_o = 40 rad/s at dt = 0.01 s (the defaults). The transient is cut at 1 s: 40 observer time constants, after which the
     /// initial error (F̂(0) = 0 against |F(0)| ≤ 3) has decayed by e⁻⁴⁰·poly(40).
     /// |Ḟ| is bounded by Σ|aₖ wₖ|.
     #[test]
@@ -187,6 +188,19 @@ proptest! {
         let f_dot_max: f64 = comps.iter().map(|&(a, w, _)| (a * w).abs()).sum();
         let bound = EsoBound::new(&EsoParams::default(), &Matrix3::identity()).unwrap();
         let worst = run_1d(40.0, 0.01, 12.0, 1.0, f, |t| 0.5 * (0.7 * t).sin());
-        prop_assert!(worst <= bound.ultimate(f_dot_max), "{worst} > bound {}", bound.ultimate(f_dot_max));
+        let limit = bound.sampled(f_dot_max, 0.35, 0.01);
+        prop_assert!(worst <= limit, "{worst} > bound {limit}");
     }
+}
+
+#[test]
+fn sampling_offset_is_half_dt_times_the_input_rate() {
+    // F = 0: the sampled ESO reports F̂ ≈ ½dt·u̇ (the term `EsoBound::sampled` adds).
+    let dt = 0.01;
+    let worst = run_1d(40.0, dt, 30.0, 5.0, |_| 0.0, |t| 0.5 * (0.7 * t).sin());
+    let predicted = 0.5 * dt * 0.35;
+    assert!(
+        (worst / predicted - 1.0).abs() < 0.1,
+        "{worst} vs {predicted}"
+    );
 }

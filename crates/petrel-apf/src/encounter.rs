@@ -1,0 +1,169 @@
+//! Encounter classification: zones by relative bearing, rings by range, and the named
+//! COLREGs situation.
+//!
+//! Sector boundaries (relative bearing T_r of the other vessel, clockwise from own bow):
+//!
+//! | zone | T_r | own role |
+//! |---|---|---|
+//! | A | [355°, 360°) ∪ [0°, 5°) — ahead (head-on sector) | give way |
+//! | B | [5°, 67.5°] — starboard bow | give way |
+//! | C | (67.5°, 112.5°] — starboard beam | give way |
+//! | D | (112.5°, 355°) — astern and port side | stand on |
+//!
+//! The paper gives A ∪ B = [355°, 360°) ∪ [0°, 67.5°) and C = (67.5°, 112.5°], leaving 67.5°
+//! itself in no zone; Petrel puts it in B. The paper does not split A from B; Petrel takes
+//! A as the ±5° head-on sector (Rule 14's "ahead or nearly ahead").
+
+use crate::geometry::PairGeometry;
+use petrel_core::frames::{deg, relative_bearing, wrap_pi};
+
+/// Lower edge of zone A (rad): 355°.
+pub const ZONE_A_START: f64 = 355.0 * std::f64::consts::PI / 180.0;
+/// Edge between zones A and B (rad): 5°.
+pub const ZONE_B_START: f64 = 5.0 * std::f64::consts::PI / 180.0;
+/// Edge between zones B and C (rad): 67.5° (in B).
+pub const ZONE_B_END: f64 = 67.5 * std::f64::consts::PI / 180.0;
+/// Edge between zones C and D (rad): 112.5° (in C). Also the stern-light sector edge of
+/// Rule 13 (22.5° abaft the beam).
+pub const ZONE_C_END: f64 = 112.5 * std::f64::consts::PI / 180.0;
+
+/// Zone of the other vessel by relative bearing (Section 2.3, Fig. 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub enum Zone {
+    /// Ahead: [355°, 5°).
+    A,
+    /// Starboard bow: [5°, 67.5°].
+    B,
+    /// Starboard beam: (67.5°, 112.5°].
+    C,
+    /// Astern and port side: (112.5°, 355°).
+    D,
+}
+
+impl Zone {
+    /// The zone of relative bearing `t_r` (rad, clockwise from the bow, any range).
+    pub fn of(t_r: f64) -> Self {
+        let t = petrel_core::frames::wrap_two_pi(t_r);
+        if !(ZONE_B_START..ZONE_A_START).contains(&t) {
+            Self::A
+        } else if t <= ZONE_B_END {
+            Self::B
+        } else if t <= ZONE_C_END {
+            Self::C
+        } else {
+            Self::D
+        }
+    }
+
+    /// Own role: give-way in A, B, C; stand-on in D.
+    pub fn role(self) -> Role {
+        if self == Self::D {
+            Role::StandOn
+        } else {
+            Role::GiveWay
+        }
+    }
+}
+
+/// Own responsibility in an encounter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub enum Role {
+    /// Must take action to keep out of the way (COLREGs Rules 14–16).
+    GiveWay,
+    /// Keeps course and speed (Rule 17); the emergency barrier still acts.
+    StandOn,
+}
+
+/// Distance ring of the other vessel (Fig. 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub enum Ring {
+    /// d ≤ d_c = 2 r₁: collided.
+    Prohibited,
+    /// d_c < d ≤ r₂: emergency avoidance, may momentarily break the rules.
+    Emergency,
+    /// r₂ < d ≤ r₃: negotiation avoidance following COLREGs.
+    Negotiation,
+    /// d > r₃: no force.
+    Safe,
+}
+
+impl Ring {
+    /// The ring of range `d` (m) for collision distance `d_c`, radii `r2` < `r3` (m).
+    pub fn of(d: f64, d_c: f64, r2: f64, r3: f64) -> Self {
+        if d <= d_c {
+            Self::Prohibited
+        } else if d <= r2 {
+            Self::Emergency
+        } else if d <= r3 {
+            Self::Negotiation
+        } else {
+            Self::Safe
+        }
+    }
+}
+
+/// The named COLREGs situation, from own point of view.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub enum Situation {
+    /// Not closing, or out of range: no risk of collision.
+    None,
+    /// Rule 14: reciprocal or nearly reciprocal courses; both alter to starboard.
+    HeadOn,
+    /// Rule 15: the other is on own starboard side; own keeps out of the way.
+    CrossingGiveWay,
+    /// Rules 15 and 17: the other is on own port side; own stands on.
+    CrossingStandOn,
+    /// Rule 13: own comes up from more than 22.5° abaft the other's beam; own keeps clear.
+    Overtaking,
+    /// Rules 13 and 17: the other is overtaking own; own stands on.
+    BeingOvertaken,
+}
+
+impl Situation {
+    /// The COLREGs rule numbers that govern the situation.
+    pub fn rules(self) -> &'static str {
+        match self {
+            Self::None => "",
+            Self::HeadOn => "14",
+            Self::CrossingGiveWay => "15, 16",
+            Self::CrossingStandOn => "15, 17",
+            Self::Overtaking => "13, 16",
+            Self::BeingOvertaken => "13, 17",
+        }
+    }
+}
+
+/// Tolerance on reciprocal headings for a head-on situation: 15°.
+pub const HEAD_ON_TOLERANCE_DEG: f64 = 15.0;
+
+/// Classifies the encounter from own point of view. `other_heading` is the other's ψ (rad).
+/// Only pairs that are closing are at risk; then, in order: overtaking (the other sees own
+/// more than 22.5° abaft its beam), being overtaken (own sees the other there), head-on
+/// (other in zone A on a nearly reciprocal course), crossing by side.
+pub fn classify(own_heading: f64, other_heading: f64, g: &PairGeometry) -> Situation {
+    if g.closing_speed <= 0.0 {
+        return Situation::None;
+    }
+    let astern = |t_r: f64| t_r > ZONE_C_END && t_r < std::f64::consts::TAU - ZONE_C_END;
+    // Bearing of own as seen from the other's bow: the line of sight reversed.
+    let own_from_other = relative_bearing(other_heading, &g.away);
+    if astern(own_from_other) {
+        return Situation::Overtaking;
+    }
+    if astern(g.bearing) {
+        return Situation::BeingOvertaken;
+    }
+    let reciprocal = wrap_pi(other_heading - own_heading - std::f64::consts::PI).abs();
+    if Zone::of(g.bearing) == Zone::A && reciprocal <= deg(HEAD_ON_TOLERANCE_DEG) {
+        return Situation::HeadOn;
+    }
+    if g.bearing < std::f64::consts::PI {
+        Situation::CrossingGiveWay
+    } else {
+        Situation::CrossingStandOn
+    }
+}

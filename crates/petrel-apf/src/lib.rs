@@ -1,0 +1,158 @@
+//! COLREGs-aware collision avoidance for surface vessels (Section 2.3 of the paper).
+//!
+//! * [`geometry`]: range, relative bearing, relative velocity, the angle θ between line of
+//!   sight and relative velocity, the collision-cone half-angle θ_m, closing speed, DCPA, TCPA.
+//! * [`encounter`]: the zones A–D by relative bearing (give-way or stand-on), the rings
+//!   (safe, negotiation, emergency, prohibited) and the named COLREGs situation (Rules 13–17).
+//! * [`CollisionAvoidance`]: own vessel + neighbours → avoidance acceleration, with a per-pair
+//!   [`PairReport`] for diagnostics. Implementations: [`ImprovedApf`] (eqs. 14–17 as resolved
+//!   in `docs/paper-deviations.md`), [`ClassicApf`] (radial repulsion, no COLREGs) and
+//!   [`NoAvoidance`] (also implemented by `()`).
+//!
+//! Forces are accelerations of the hand point (m/s²), to be added before G⁻¹ in the formation
+//! law. They are never NaN or infinite: a pair at or inside the collision distance d_c = 2 r₁
+//! gets the barrier evaluated at d_c + `min_gap`, and is flagged as a violation.
+//!
+//! ```
+//! use petrel_apf::{ApfParams, CollisionAvoidance, ImprovedApf, VesselState};
+//! use petrel_core::Vec2;
+//! let apf = ImprovedApf::new(ApfParams::default()).unwrap();
+//! let own = VesselState::new(Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), 0.0);
+//! let other = VesselState::new(Vec2::new(1.8, 0.0), Vec2::new(-1.0, 0.0), std::f64::consts::PI);
+//! let a = apf.acceleration(&own, &[other]);
+//! assert!(a.x < 0.0 && a.y < 0.0); // pushed back and to starboard (−y when heading +x)
+//! ```
+
+pub mod encounter;
+pub mod geometry;
+mod params;
+mod potential;
+
+pub use encounter::{Ring, Role, Situation, Zone};
+pub use geometry::PairGeometry;
+pub use params::{ApfError, ApfParams};
+pub use potential::{ClassicApf, ImprovedApf, barrier, barrier_gradient, closing_potential};
+
+use petrel_core::Vec2;
+
+/// What a vessel shares with its neighbours: hand-point position (m), velocity (m/s) and
+/// heading ψ (rad, CCW from +x).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VesselState {
+    /// Position of the controlled (hand) point (m).
+    pub position: Vec2,
+    /// Velocity of that point (m/s).
+    pub velocity: Vec2,
+    /// Heading ψ (rad).
+    pub heading: f64,
+}
+
+impl VesselState {
+    /// A vessel state.
+    pub fn new(position: Vec2, velocity: Vec2, heading: f64) -> Self {
+        Self {
+            position,
+            velocity,
+            heading,
+        }
+    }
+}
+
+/// The contribution of one neighbour to own vessel's avoidance, with its classification.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairReport {
+    /// The encounter geometry.
+    pub geometry: PairGeometry,
+    /// Zone of the other vessel by relative bearing.
+    pub zone: Zone,
+    /// Distance ring.
+    pub ring: Ring,
+    /// Own role by zone: give-way (A, B, C) or stand-on (D).
+    pub role: Role,
+    /// The named COLREGs situation.
+    pub situation: Situation,
+    /// Danger index D ∈ [0, 1] (0 off a collision course).
+    pub danger: f64,
+    /// Emergency barrier term (m/s²).
+    pub emergency: Vec2,
+    /// Negotiation term (m/s²), zero for a stand-on vessel.
+    pub negotiation: Vec2,
+    /// Closing-speed term (m/s²).
+    pub closing: Vec2,
+    /// Whether the pair is at or inside the collision distance d_c.
+    pub violation: bool,
+}
+
+impl PairReport {
+    /// The pair's total acceleration (before the overall gain and cap).
+    pub fn total(&self) -> Vec2 {
+        self.emergency + self.negotiation + self.closing
+    }
+
+    /// A report for a pair that exerts no force.
+    pub fn inactive(geometry: PairGeometry, zone: Zone, ring: Ring, situation: Situation) -> Self {
+        Self {
+            geometry,
+            zone,
+            ring,
+            role: zone.role(),
+            situation,
+            danger: 0.0,
+            emergency: Vec2::zeros(),
+            negotiation: Vec2::zeros(),
+            closing: Vec2::zeros(),
+            violation: ring == Ring::Prohibited,
+        }
+    }
+}
+
+/// A collision-avoidance law: own vessel and its neighbours → an acceleration of own hand
+/// point (m/s²).
+pub trait CollisionAvoidance {
+    /// Beyond this range (m) a neighbour exerts no force, so a neighbour search may drop it.
+    fn detection_radius(&self) -> f64;
+
+    /// The contribution of `other` to `own`'s avoidance, with diagnostics.
+    fn pair(&self, own: &VesselState, other: &VesselState) -> PairReport;
+
+    /// The total avoidance acceleration of `own` (m/s²). No allocation.
+    fn acceleration(&self, own: &VesselState, neighbours: &[VesselState]) -> Vec2 {
+        neighbours
+            .iter()
+            .map(|o| self.pair(own, o).total())
+            .fold(Vec2::zeros(), |a, b| a + b)
+    }
+}
+
+/// No avoidance at all (the ablation of the paper's Fig. 5).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct NoAvoidance;
+
+impl CollisionAvoidance for NoAvoidance {
+    fn detection_radius(&self) -> f64 {
+        0.0
+    }
+
+    fn pair(&self, own: &VesselState, other: &VesselState) -> PairReport {
+        let g = PairGeometry::new(own, other, 0.0);
+        PairReport::inactive(g, Zone::of(g.bearing), Ring::Safe, Situation::None)
+    }
+
+    fn acceleration(&self, _own: &VesselState, _neighbours: &[VesselState]) -> Vec2 {
+        Vec2::zeros()
+    }
+}
+
+impl CollisionAvoidance for () {
+    fn detection_radius(&self) -> f64 {
+        0.0
+    }
+
+    fn pair(&self, own: &VesselState, other: &VesselState) -> PairReport {
+        NoAvoidance.pair(own, other)
+    }
+
+    fn acceleration(&self, _own: &VesselState, _neighbours: &[VesselState]) -> Vec2 {
+        Vec2::zeros()
+    }
+}
