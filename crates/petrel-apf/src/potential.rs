@@ -155,10 +155,7 @@ impl CollisionAvoidance for ImprovedApf {
     }
 
     fn acceleration(&self, own: &VesselState, neighbours: &[VesselState]) -> Vec2 {
-        let sum = neighbours
-            .iter()
-            .map(|o| self.pair(own, o).total())
-            .fold(Vec2::zeros(), |a, b| a + b);
+        let sum = sum_in_range(self, own, neighbours, self.p.r3);
         cap(sum, self.p.max_accel)
     }
 }
@@ -203,10 +200,22 @@ impl CollisionAvoidance for ClassicApf {
     }
 
     fn acceleration(&self, own: &VesselState, neighbours: &[VesselState]) -> Vec2 {
-        let sum = neighbours
-            .iter()
-            .map(|o| self.pair(own, o).total())
-            .fold(Vec2::zeros(), |a, b| a + b);
+        let sum = sum_in_range(self, own, neighbours, self.p.r3);
         cap(sum, self.p.max_accel)
     }
+}
+
+/// Σ of pair totals over the neighbours within `r3`; the range test comes first because
+/// classification (bearings, cone angles) is the expensive part and most pairs are out of range.
+fn sum_in_range(
+    law: &impl CollisionAvoidance,
+    own: &VesselState,
+    neighbours: &[VesselState],
+    r3: f64,
+) -> Vec2 {
+    neighbours
+        .iter()
+        .filter(|o| (o.position - own.position).norm_squared() <= r3 * r3)
+        .map(|o| law.pair(own, o).total())
+        .fold(Vec2::zeros(), |a, b| a + b)
 }
