@@ -78,6 +78,18 @@ pub enum AltitudeError {
     Reference(String),
 }
 
+impl AltitudeError {
+    /// The name of the parameter at fault.
+    pub fn field(&self) -> &'static str {
+        match self {
+            Self::NotPositive { field, .. } | Self::Negative { field, .. } => field,
+            Self::Bounds { .. } => "h_min",
+            Self::EmptyBasis => "basis",
+            Self::Reference(_) => "reference",
+        }
+    }
+}
+
 pub(crate) fn positive(fields: &[(&'static str, f64)]) -> Result<(), AltitudeError> {
     match fields.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
         Some(&(field, value)) => Err(AltitudeError::NotPositive { field, value }),

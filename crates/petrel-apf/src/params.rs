@@ -104,6 +104,19 @@ pub enum ApfError {
     },
 }
 
+impl ApfError {
+    /// The name of the parameter at fault (r2 for radii out of order).
+    pub fn field(&self) -> &'static str {
+        match self {
+            Self::NotFinite { field, .. }
+            | Self::NotPositive { field, .. }
+            | Self::Negative { field, .. } => field,
+            Self::RadiiOrder { .. } => "r2",
+            Self::GapTooLarge { .. } => "min_gap",
+        }
+    }
+}
+
 impl ApfParams {
     /// The collision distance d_c = 2 r₁ (m).
     pub fn collision_distance(&self) -> f64 {

@@ -74,6 +74,18 @@ pub enum ObserverError {
     },
 }
 
+impl ObserverError {
+    /// The name of the parameter at fault.
+    pub fn field(&self) -> &'static str {
+        match self {
+            Self::NotPositive { field, .. } => field,
+            Self::NotHurwitz { .. } => "alpha3",
+            Self::UnstableDiscretisation { .. } => "omega_o",
+            Self::Lyapunov { .. } => "q",
+        }
+    }
+}
+
 /// An observer of the lumped unknown dynamics F of one agent in the x-y plane.
 pub trait DisturbanceObserver {
     /// Initialises the estimates from a first measurement: x̂₁ = `position`, x̂₂ = `velocity`,

@@ -39,6 +39,18 @@ pub enum VehicleError {
     },
 }
 
+impl VehicleError {
+    /// The name of the parameter at fault.
+    pub fn field(&self) -> &'static str {
+        match self {
+            Self::NotFinite { field, .. }
+            | Self::NotPositive { field, .. }
+            | Self::Negative { field, .. } => field,
+            Self::HandPointTooSmall { .. } => "l",
+        }
+    }
+}
+
 /// Checks finiteness, then positivity, of named fields.
 pub(crate) fn positive(fields: &[(&'static str, f64)]) -> Result<(), VehicleError> {
     for &(field, value) in fields {

@@ -1,0 +1,180 @@
+//! The true plants the runner integrates.
+
+use crate::laws::DisturbanceModel;
+use nalgebra::{SVector, Vector2, Vector6};
+use petrel_altitude::AltitudeState;
+use petrel_core::{Mat2, Vec2, Vec3};
+use petrel_vehicles::quadrotor::{Quadrotor, ReducedQuadrotor};
+use petrel_vehicles::usv::{PSI, Usv};
+use petrel_vehicles::{Plant, UnifiedModel};
+
+/// A vehicle and its true state.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Body {
+    /// A USV: the 3-DOF hull (4)–(6).
+    Usv {
+        /// The model.
+        model: Usv,
+        /// `[x, y, ψ, u, v, r]`.
+        state: Vector6<f64>,
+    },
+    /// A UAV simulated with the reduced model (3).
+    UavReduced {
+        /// The model.
+        model: ReducedQuadrotor,
+        /// `[p, ṗ]`.
+        state: Vector6<f64>,
+    },
+    /// A UAV simulated with the full model (1)–(2) and its inner loop.
+    UavFull {
+        /// The model.
+        model: Quadrotor,
+        /// `[p, ṗ, φ, θ, ψ, φ̇, θ̇, ψ̇]`.
+        state: SVector<f64, 12>,
+    },
+}
+
+/// The plant input held over one control period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BodyInput {
+    /// `[τ_u, τ_r]`.
+    Usv(Vector2<f64>),
+    /// The force vector u_a (N).
+    Uav(Vec3),
+}
+
+impl Body {
+    /// x₁ of (11) (m).
+    pub fn position(&self) -> Vec2 {
+        match self {
+            Self::Usv { model, state } => model.position(state),
+            Self::UavReduced { model, state } => model.position(state),
+            Self::UavFull { model, state } => model.position(state),
+        }
+    }
+
+    /// x₂ of (11) (m/s).
+    pub fn velocity(&self) -> Vec2 {
+        match self {
+            Self::Usv { model, state } => model.velocity(state),
+            Self::UavReduced { model, state } => model.velocity(state),
+            Self::UavFull { model, state } => model.velocity(state),
+        }
+    }
+
+    /// Heading ψ (rad): a USV's hull heading, a UAV's yaw (0 for the reduced model).
+    pub fn heading(&self) -> f64 {
+        match self {
+            Self::Usv { state, .. } => state[PSI],
+            Self::UavReduced { .. } => 0.0,
+            Self::UavFull { state, .. } => state[8],
+        }
+    }
+
+    /// G of (11).
+    pub fn input_matrix(&self) -> Mat2 {
+        match self {
+            Self::Usv { model, state } => model.input_matrix(state),
+            Self::UavReduced { model, state } => model.input_matrix(state),
+            Self::UavFull { model, state } => model.input_matrix(state),
+        }
+    }
+
+    /// The true lumped F of (18) at time `t` (m/s²).
+    pub fn lumped(&self, t: f64, d: &DisturbanceModel) -> Vec2 {
+        match self {
+            Self::Usv { model, state } => model.lumped(t, state, d),
+            Self::UavReduced { model, state } => model.lumped(t, state, d),
+            Self::UavFull { model, state } => model.lumped(t, state, d),
+        }
+    }
+
+    /// Altitude and vertical speed (UAVs).
+    pub fn altitude(&self) -> Option<AltitudeState> {
+        match self {
+            Self::Usv { .. } => None,
+            Self::UavReduced { state, .. } => Some(AltitudeState {
+                z: state[2],
+                vz: state[5],
+            }),
+            Self::UavFull { state, .. } => Some(AltitudeState {
+                z: state[2],
+                vz: state[5],
+            }),
+        }
+    }
+
+    /// The hull centre of a USV (m); the x-y position of a UAV.
+    pub fn centre(&self) -> Vec2 {
+        match self {
+            Self::Usv { state, .. } => Vec2::new(state[0], state[1]),
+            _ => self.position(),
+        }
+    }
+
+    /// The plant input for the controller's x-y input and vertical force.
+    pub fn input(&self, xy: &Vec2, vertical: f64) -> BodyInput {
+        match self {
+            Self::Usv { .. } => BodyInput::Usv(*xy),
+            _ => BodyInput::Uav(Vec3::new(xy.x, xy.y, vertical)),
+        }
+    }
+
+    /// Advances the true state over `period` (s) in `substeps` RK4 steps with `input` held.
+    pub fn advance(
+        &mut self,
+        t: f64,
+        input: &BodyInput,
+        d: &DisturbanceModel,
+        period: f64,
+        substeps: usize,
+    ) {
+        match (self, input) {
+            (Self::Usv { model, state }, BodyInput::Usv(tau)) => {
+                *state = model.advance(t, state, tau, d, period, substeps)
+            }
+            (Self::UavReduced { model, state }, BodyInput::Uav(u)) => {
+                *state = model.advance(t, state, u, d, period, substeps)
+            }
+            (Self::UavFull { model, state }, BodyInput::Uav(u)) => {
+                // The force map runs at the control rate; the attitude loop inside the plant.
+                let cmd = model.command_for_force(u, 0.0);
+                *state = model.advance(t, state, &cmd, d, period, substeps);
+            }
+            _ => unreachable!("a body is always given its own kind of input"),
+        }
+    }
+
+    /// The first non-finite or runaway state component, as (name, value).
+    pub fn fault(&self) -> Option<(&'static str, f64)> {
+        const USV: [&str; 6] = ["x", "y", "psi", "u", "v", "r"];
+        const UAV: [&str; 12] = [
+            "x",
+            "y",
+            "z",
+            "vx",
+            "vy",
+            "vz",
+            "roll",
+            "pitch",
+            "yaw",
+            "roll_rate",
+            "pitch_rate",
+            "yaw_rate",
+        ];
+        // Beyond these magnitudes a run has diverged long before any float overflows.
+        let bad = |v: f64| !v.is_finite() || v.abs() > 1e6;
+        let scan = |names: &[&'static str], values: &[f64]| {
+            names
+                .iter()
+                .zip(values)
+                .find(|(_, v)| bad(**v))
+                .map(|(n, v)| (*n, *v))
+        };
+        match self {
+            Self::Usv { state, .. } => scan(&USV, state.as_slice()),
+            Self::UavReduced { state, .. } => scan(&UAV[..6], state.as_slice()),
+            Self::UavFull { state, .. } => scan(&UAV, state.as_slice()),
+        }
+    }
+}

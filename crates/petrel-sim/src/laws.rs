@@ -1,0 +1,148 @@
+//! The laws a scenario can choose, as enums so one runner serves every combination without
+//! dynamic dispatch.
+
+use petrel_altitude::{
+    AdaptiveFuzzyAltitude, AltitudeController, AltitudeReference, AltitudeState, PdAltitude,
+};
+use petrel_apf::{
+    ClassicApf, CollisionAvoidance, ImprovedApf, NoAvoidance, PairReport, VesselState,
+};
+use petrel_core::{Vec2, Vec3};
+use petrel_observer::{DisturbanceObserver, Eso, NoObserver};
+use petrel_vehicles::Disturbance;
+use petrel_vehicles::disturbance::{ConstantDisturbance, PaperDisturbance, RandomGust};
+use petrel_vehicles::usv::UsvParams;
+
+/// The observer of one agent.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Observer {
+    /// The ESO (19).
+    Eso(Eso<2>),
+    /// F̂ = 0.
+    None(NoObserver),
+}
+
+impl DisturbanceObserver for Observer {
+    fn reset(&mut self, position: &Vec2, velocity: &Vec2) {
+        match self {
+            Self::Eso(o) => o.reset(position, velocity),
+            Self::None(o) => o.reset(position, velocity),
+        }
+    }
+
+    fn update(&mut self, position: &Vec2, applied: &Vec2) {
+        match self {
+            Self::Eso(o) => o.update(position, applied),
+            Self::None(o) => o.update(position, applied),
+        }
+    }
+
+    fn position(&self) -> Vec2 {
+        match self {
+            Self::Eso(o) => o.position(),
+            Self::None(o) => o.position(),
+        }
+    }
+
+    fn velocity(&self) -> Vec2 {
+        match self {
+            Self::Eso(o) => o.velocity(),
+            Self::None(o) => o.velocity(),
+        }
+    }
+
+    fn lumped(&self) -> Vec2 {
+        match self {
+            Self::Eso(o) => o.lumped(),
+            Self::None(o) => o.lumped(),
+        }
+    }
+}
+
+/// The USVs' collision-avoidance law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Avoidance {
+    /// The improved, COLREGs-aware APF (14)–(17).
+    Improved(ImprovedApf),
+    /// Radial repulsion, no COLREGs.
+    Classic(ClassicApf),
+    /// None (the paper's Fig. 5).
+    None,
+}
+
+impl CollisionAvoidance for Avoidance {
+    fn detection_radius(&self) -> f64 {
+        match self {
+            Self::Improved(a) => a.detection_radius(),
+            Self::Classic(a) => a.detection_radius(),
+            Self::None => 0.0,
+        }
+    }
+
+    fn pair(&self, own: &VesselState, other: &VesselState) -> PairReport {
+        match self {
+            Self::Improved(a) => a.pair(own, other),
+            Self::Classic(a) => a.pair(own, other),
+            Self::None => NoAvoidance.pair(own, other),
+        }
+    }
+
+    fn acceleration(&self, own: &VesselState, neighbours: &[VesselState]) -> Vec2 {
+        match self {
+            Self::Improved(a) => a.acceleration(own, neighbours),
+            Self::Classic(a) => a.acceleration(own, neighbours),
+            Self::None => Vec2::zeros(),
+        }
+    }
+}
+
+/// A UAV's altitude law.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Altitude {
+    /// The adaptive fuzzy law (28)–(33).
+    Adaptive(AdaptiveFuzzyAltitude),
+    /// PD with gravity compensation.
+    Pd(PdAltitude),
+}
+
+impl AltitudeController for Altitude {
+    fn control(&mut self, state: &AltitudeState, reference: &AltitudeReference, dt: f64) -> f64 {
+        match self {
+            Self::Adaptive(a) => a.control(state, reference, dt),
+            Self::Pd(a) => a.control(state, reference, dt),
+        }
+    }
+}
+
+/// One agent's disturbance.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DisturbanceModel {
+    /// None.
+    None,
+    /// The paper's Section 4 signals.
+    Paper(PaperDisturbance),
+    /// A steady current/wind.
+    Constant(ConstantDisturbance),
+    /// A seeded random gust.
+    Gust(RandomGust),
+}
+
+impl Disturbance for DisturbanceModel {
+    fn usv(&self, t: f64, psi: f64, params: &UsvParams) -> Vec3 {
+        match self {
+            Self::None => Vec3::zeros(),
+            Self::Paper(d) => d.usv(t, psi, params),
+            Self::Constant(d) => d.usv(t, psi, params),
+            Self::Gust(d) => d.usv(t, psi, params),
+        }
+    }
+
+    fn uav(&self, t: f64) -> Vec3 {
+        match self {
+            Self::None => Vec3::zeros(),
+            Self::Paper(d) => d.uav(t),
+            Self::Constant(d) => d.uav(t),
+            Self::Gust(d) => d.uav(t),
+        }
+    }
+}

@@ -1,0 +1,35 @@
+//! The simulation harness of Petrel: scenario files, the runner, the recorder and the metrics.
+//!
+//! * [`scenario`]: TOML scenario files (agents, graph, offsets, leader, disturbances, rates,
+//!   laws and their parameters), parsed with unknown fields refused and validated field by
+//!   field ([`Scenario`]).
+//! * [`Simulation`]: zero-order-hold control at the control rate, RK4 plants (the 3-DOF hull
+//!   for USVs; the reduced UAV model by default, the full model with its inner loop
+//!   selectable), stopping with [`SimError`] on divergence.
+//! * [`Recording`]: per-agent samples, pairwise distances and encounter events, written as CSV.
+//! * [`Summary`]: minimum distances, collisions, tracking, observer, effort and altitude
+//!   metrics, written as JSON.
+//!
+//! ```
+//! use petrel_sim::{Scenario, Simulation, Summary};
+//! let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper.toml")).unwrap();
+//! let mut scenario = Scenario::parse(&text).unwrap();
+//! scenario.steps = 100; // one second is enough for an example
+//! let rec = Simulation::new(&scenario).run_recorded(|_| {}).unwrap();
+//! assert_eq!(rec.len(), 100);
+//! let summary = Summary::of(&rec, "paper", "improved", 1.0);
+//! assert!(summary.min_distance_m.unwrap() > 0.0);
+//! ```
+
+pub mod body;
+pub mod laws;
+pub mod leader;
+pub mod metrics;
+pub mod record;
+pub mod runner;
+pub mod scenario;
+
+pub use metrics::Summary;
+pub use record::Recording;
+pub use runner::{SimError, Simulation};
+pub use scenario::{Scenario, ScenarioError};

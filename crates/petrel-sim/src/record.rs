@@ -1,0 +1,368 @@
+//! The recorder: one sample per control step, pairwise USV distances and encounter events,
+//! and the CSV time series.
+
+use crate::body::Body;
+use crate::laws::DisturbanceModel;
+use crate::leader::LeaderSample;
+use crate::scenario::Scenario;
+use petrel_altitude::AltitudeReference;
+use petrel_apf::{CollisionAvoidance, ImprovedApf, Ring, Role, Situation, VesselState, Zone};
+use petrel_core::Vec2;
+use petrel_formation::AgentCommand;
+use std::io::{self, Write};
+
+/// One agent at one sample.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AgentSample {
+    /// x₁ (m).
+    pub position: Vec2,
+    /// x₂ (m/s).
+    pub velocity: Vec2,
+    /// Heading ψ (rad).
+    pub heading: f64,
+    /// Altitude (m), UAVs.
+    pub z: f64,
+    /// Vertical speed (m/s), UAVs.
+    pub vz: f64,
+    /// Altitude reference c_p (m), UAVs.
+    pub z_ref: f64,
+    /// Formation tracking error x₁ − x_l − δ (m), x̄₁ of (13).
+    pub error: Vec2,
+    /// Velocity error x₂ − x_l2 (m/s), x̄₂ of (13).
+    pub velocity_error: Vec2,
+    /// The controller's command and its terms.
+    pub command: AgentCommand,
+    /// The true lumped F (m/s²).
+    pub lumped: Vec2,
+    /// Hull centre (m), USVs; x-y position for UAVs.
+    pub centre: Vec2,
+}
+
+/// A change of ring or situation in an ordered pair of USVs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Event {
+    /// Time (s).
+    pub t: f64,
+    /// Own vessel (agent index).
+    pub own: usize,
+    /// Other vessel (agent index).
+    pub other: usize,
+    /// Range (m).
+    pub range: f64,
+    /// Zone of the other vessel.
+    pub zone: Zone,
+    /// Ring.
+    pub ring: Ring,
+    /// Own role.
+    pub role: Role,
+    /// Named situation.
+    pub situation: Situation,
+}
+
+/// Everything recorded along a run.
+#[derive(Debug, Clone)]
+pub struct Recording {
+    /// Agent names.
+    pub names: Vec<String>,
+    /// Whether each agent is a UAV.
+    pub is_uav: Vec<bool>,
+    /// Indices of the USVs.
+    pub usvs: Vec<usize>,
+    /// The USV pairs (i < j), agent indices.
+    pub pairs: Vec<(usize, usize)>,
+    /// Sample times (s).
+    pub times: Vec<f64>,
+    /// Leader samples.
+    pub leader: Vec<LeaderSample>,
+    /// `times.len() × names.len()` agent samples, row-major.
+    pub agents: Vec<AgentSample>,
+    /// `times.len() × pairs.len()` hand-point distances (m).
+    pub distances: Vec<f64>,
+    /// `times.len() × pairs.len()` hull-centre distances (m).
+    pub centre_distances: Vec<f64>,
+    /// Encounter events.
+    pub events: Vec<Event>,
+    /// Collision distance d_c = 2r₁ (m).
+    pub collision_distance: f64,
+    classifier: ImprovedApf,
+    last: Vec<Option<(Ring, Situation)>>,
+}
+
+impl Recording {
+    /// An empty recording for `scenario`, with room for every step.
+    pub fn new(scenario: &Scenario) -> Self {
+        let names: Vec<String> = scenario.agents.iter().map(|a| a.name.clone()).collect();
+        let is_uav: Vec<bool> = scenario.agents.iter().map(|a| a.file.is_uav()).collect();
+        let usvs: Vec<usize> = (0..names.len()).filter(|&i| !is_uav[i]).collect();
+        let mut pairs = Vec::new();
+        for (a, &i) in usvs.iter().enumerate() {
+            for &j in &usvs[a + 1..] {
+                pairs.push((i, j));
+            }
+        }
+        let steps = scenario.steps;
+        Self {
+            agents: Vec::with_capacity(steps * names.len()),
+            distances: Vec::with_capacity(steps * pairs.len()),
+            centre_distances: Vec::with_capacity(steps * pairs.len()),
+            times: Vec::with_capacity(steps),
+            leader: Vec::with_capacity(steps),
+            events: Vec::new(),
+            collision_distance: scenario.file.avoidance.params.collision_distance(),
+            classifier: scenario.classifier(),
+            last: vec![None; usvs.len() * usvs.len()],
+            names,
+            is_uav,
+            usvs,
+            pairs,
+        }
+    }
+
+    /// The number of samples.
+    pub fn len(&self) -> usize {
+        self.times.len()
+    }
+
+    /// Whether nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.times.is_empty()
+    }
+
+    /// Agent `i` at sample `k`.
+    pub fn agent(&self, k: usize, i: usize) -> &AgentSample {
+        &self.agents[k * self.names.len() + i]
+    }
+
+    /// Pair `p`'s hand-point distance at sample `k` (m).
+    pub fn distance(&self, k: usize, p: usize) -> f64 {
+        self.distances[k * self.pairs.len() + p]
+    }
+
+    /// Takes one sample.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn sample(
+        &mut self,
+        t: f64,
+        leader: &LeaderSample,
+        altitude: &AltitudeReference,
+        bodies: &[Body],
+        disturbances: &[DisturbanceModel],
+        commands: &[AgentCommand],
+        offsets: &[Vec2],
+    ) {
+        self.times.push(t);
+        self.leader.push(*leader);
+        for (i, b) in bodies.iter().enumerate() {
+            let (z, vz) = b.altitude().map_or((0.0, 0.0), |a| (a.z, a.vz));
+            self.agents.push(AgentSample {
+                position: b.position(),
+                velocity: b.velocity(),
+                heading: b.heading(),
+                z,
+                vz,
+                z_ref: if self.is_uav[i] { altitude.c_p } else { 0.0 },
+                error: b.position() - leader.position - offsets[i],
+                velocity_error: b.velocity() - leader.velocity,
+                command: commands[i],
+                lumped: b.lumped(t, &disturbances[i]),
+                centre: b.centre(),
+            });
+        }
+        for &(i, j) in &self.pairs {
+            self.distances
+                .push((bodies[i].position() - bodies[j].position()).norm());
+            self.centre_distances
+                .push((bodies[i].centre() - bodies[j].centre()).norm());
+        }
+        self.log_encounters(t, bodies);
+    }
+
+    fn log_encounters(&mut self, t: f64, bodies: &[Body]) {
+        let n = self.usvs.len();
+        for a in 0..n {
+            for b in 0..n {
+                if a == b {
+                    continue;
+                }
+                let (i, j) = (self.usvs[a], self.usvs[b]);
+                let own = VesselState::new(
+                    bodies[i].position(),
+                    bodies[i].velocity(),
+                    bodies[i].heading(),
+                );
+                let other = VesselState::new(
+                    bodies[j].position(),
+                    bodies[j].velocity(),
+                    bodies[j].heading(),
+                );
+                let r = self.classifier.pair(&own, &other);
+                let now = Some((r.ring, r.situation));
+                let slot = &mut self.last[a * n + b];
+                // Log changes, but not the quiet start of pairs that begin in the safe ring.
+                if *slot != now && !(slot.is_none() && r.ring == Ring::Safe) {
+                    self.events.push(Event {
+                        t,
+                        own: i,
+                        other: j,
+                        range: r.geometry.range,
+                        zone: r.zone,
+                        ring: r.ring,
+                        role: r.role,
+                        situation: r.situation,
+                    });
+                }
+                *slot = now;
+            }
+        }
+    }
+
+    /// The CSV header: every column with its unit.
+    pub fn header(&self) -> Vec<String> {
+        let mut h = vec![
+            "t_s".to_string(),
+            "leader_x_m".into(),
+            "leader_y_m".into(),
+            "leader_vx_m_s".into(),
+            "leader_vy_m_s".into(),
+        ];
+        for (i, n) in self.names.iter().enumerate() {
+            let mut col = |s: &str| h.push(format!("{n}_{s}"));
+            for s in ["x_m", "y_m", "vx_m_s", "vy_m_s", "heading_rad"] {
+                col(s);
+            }
+            if self.is_uav[i] {
+                for s in ["z_m", "vz_m_s", "z_ref_m"] {
+                    col(s);
+                }
+            }
+            for s in [
+                "ex_m", "ey_m", "evx_m_s", "evy_m_s", "e1x_m", "e1y_m", "e2x_m_s", "e2y_m_s",
+            ] {
+                col(s);
+            }
+            if self.is_uav[i] {
+                for s in ["ux_n", "uy_n", "uz_n"] {
+                    col(s);
+                }
+            } else {
+                for s in ["tau_u_n", "tau_r_nm"] {
+                    col(s);
+                }
+            }
+            for s in [
+                "fhat_x_m_s2",
+                "fhat_y_m_s2",
+                "f_x_m_s2",
+                "f_y_m_s2",
+                "aca_x_m_s2",
+                "aca_y_m_s2",
+            ] {
+                col(s);
+            }
+        }
+        for &(i, j) in &self.pairs {
+            h.push(format!("d_{}_{}_m", self.names[i], self.names[j]));
+        }
+        for &(i, j) in &self.pairs {
+            h.push(format!("dc_{}_{}_m", self.names[i], self.names[j]));
+        }
+        h
+    }
+
+    /// Writes the time series as CSV: the header, then one row per control sample.
+    /// Numbers use Rust's shortest round-trip formatting, so output is reproducible bit for bit.
+    ///
+    /// # Errors
+    /// I/O errors of `w`.
+    pub fn write_csv(&self, w: &mut impl Write) -> io::Result<()> {
+        writeln!(w, "{}", self.header().join(","))?;
+        let mut row: Vec<f64> = Vec::new();
+        for k in 0..self.len() {
+            row.clear();
+            let l = &self.leader[k];
+            row.extend([
+                self.times[k],
+                l.position.x,
+                l.position.y,
+                l.velocity.x,
+                l.velocity.y,
+            ]);
+            for i in 0..self.names.len() {
+                let a = self.agent(k, i);
+                let c = &a.command;
+                row.extend([
+                    a.position.x,
+                    a.position.y,
+                    a.velocity.x,
+                    a.velocity.y,
+                    a.heading,
+                ]);
+                if self.is_uav[i] {
+                    row.extend([a.z, a.vz, a.z_ref]);
+                }
+                row.extend([
+                    a.error.x,
+                    a.error.y,
+                    a.velocity_error.x,
+                    a.velocity_error.y,
+                    c.e1.x,
+                    c.e1.y,
+                    c.e2.x,
+                    c.e2.y,
+                ]);
+                row.extend([c.input.x, c.input.y]);
+                if self.is_uav[i] {
+                    row.push(c.vertical);
+                }
+                row.extend([
+                    c.lumped_estimate.x,
+                    c.lumped_estimate.y,
+                    a.lumped.x,
+                    a.lumped.y,
+                    c.avoidance.x,
+                    c.avoidance.y,
+                ]);
+            }
+            let p = self.pairs.len();
+            row.extend_from_slice(&self.distances[k * p..(k + 1) * p]);
+            row.extend_from_slice(&self.centre_distances[k * p..(k + 1) * p]);
+            let mut first = true;
+            for v in &row {
+                if !first {
+                    w.write_all(b",")?;
+                }
+                first = false;
+                write!(w, "{v}")?;
+            }
+            w.write_all(b"\n")?;
+        }
+        Ok(())
+    }
+
+    /// Writes the encounter events as CSV.
+    ///
+    /// # Errors
+    /// I/O errors of `w`.
+    pub fn write_events_csv(&self, w: &mut impl Write) -> io::Result<()> {
+        writeln!(
+            w,
+            "t_s,own,other,range_m,zone,ring,role,situation,colregs_rules"
+        )?;
+        for e in &self.events {
+            writeln!(
+                w,
+                "{},{},{},{},{:?},{:?},{:?},{:?},\"{}\"",
+                e.t,
+                self.names[e.own],
+                self.names[e.other],
+                e.range,
+                e.zone,
+                e.ring,
+                e.role,
+                e.situation,
+                e.situation.rules()
+            )?;
+        }
+        Ok(())
+    }
+}

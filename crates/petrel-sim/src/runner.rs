@@ -1,0 +1,296 @@
+//! The runner: zero-order-hold control at the control rate, RK4 plants in between.
+//!
+//! Each control step at t_k: measure every agent; the formation controller computes the
+//! inputs from the observers' F̂_k, the consensus errors and the avoidance law; the observers
+//! advance with the applied G·u; the recorder (if any) takes the sample; the plants advance to
+//! t_{k+1} with the inputs held. After every step the states are checked: a non-finite or
+//! runaway value stops the run with the time, the agent and the quantity.
+
+use crate::body::Body;
+use crate::laws::{Altitude, Avoidance, DisturbanceModel, Observer};
+use crate::record::Recording;
+use crate::scenario::{AgentFile, Scenario, UavModel};
+use petrel_core::Vec2;
+use petrel_core::frames::deg;
+use petrel_formation::{
+    AgentCommand, AgentKind, AgentMeasurement, AgentSpec, FormationController, FormationError,
+    LeaderState,
+};
+use petrel_vehicles::quadrotor::{Quadrotor, ReducedQuadrotor};
+use petrel_vehicles::usv::Usv;
+
+/// Why a run stopped early.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// A state or input became non-finite or ran away.
+    #[error("simulation diverged at t = {t:.3} s: agent {agent} has {quantity} = {value}")]
+    Diverged {
+        /// Simulated time (s).
+        t: f64,
+        /// The agent's name.
+        agent: String,
+        /// The state or input component.
+        quantity: String,
+        /// Its value.
+        value: f64,
+    },
+    /// The controller failed (a singular input matrix).
+    #[error("controller failed at t = {t:.3} s: {source}")]
+    Controller {
+        /// Simulated time (s).
+        t: f64,
+        /// The controller's error.
+        source: FormationError,
+    },
+}
+
+/// A scenario being simulated.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    scenario: Scenario,
+    controller: FormationController<Observer, Avoidance, Altitude>,
+    bodies: Vec<Body>,
+    disturbances: Vec<DisturbanceModel>,
+    measurements: Vec<AgentMeasurement>,
+    commands: Vec<AgentCommand>,
+    step: usize,
+}
+
+impl Simulation {
+    /// Builds the plants and laws of `scenario` at t = 0.
+    ///
+    /// # Panics
+    /// Never for a validated scenario.
+    pub fn new(scenario: &Scenario) -> Self {
+        let bodies: Vec<Body> = scenario
+            .agents
+            .iter()
+            .map(|a| body(&a.file, scenario.file.simulation.uav_model))
+            .collect();
+        let specs = scenario
+            .agents
+            .iter()
+            .map(|a| AgentSpec {
+                kind: if a.file.is_uav() {
+                    AgentKind::Uav
+                } else {
+                    AgentKind::Usv
+                },
+                gain: a.gain,
+                offset: a.file.offset(),
+                observer: scenario.observer(),
+                altitude: a.file.is_uav().then(|| scenario.altitude_law()),
+            })
+            .collect();
+        let mut controller =
+            FormationController::new(scenario.graph.clone(), specs, scenario.avoidance())
+                .expect("validated scenario");
+        let disturbances = (0..bodies.len()).map(|i| scenario.disturbance(i)).collect();
+        let measurements: Vec<AgentMeasurement> = bodies.iter().map(measure).collect();
+        controller.initialise(&measurements);
+        let commands = vec![AgentCommand::default(); bodies.len()];
+        Self {
+            scenario: scenario.clone(),
+            controller,
+            bodies,
+            disturbances,
+            measurements,
+            commands,
+            step: 0,
+        }
+    }
+
+    /// The scenario.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The current simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.scenario.dt
+    }
+
+    /// Whether every step has been taken.
+    pub fn finished(&self) -> bool {
+        self.step >= self.scenario.steps
+    }
+
+    /// The bodies.
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &FormationController<Observer, Avoidance, Altitude> {
+        &self.controller
+    }
+
+    /// One control step; the recorder, if given, takes the sample at its start.
+    ///
+    /// # Errors
+    /// Divergence or a controller failure, with the time and agent.
+    pub fn step(&mut self, recording: Option<&mut Recording>) -> Result<(), SimError> {
+        let t = self.time();
+        let s = &self.scenario;
+        let leader = s.leader.at(t);
+        let leader_state = LeaderState {
+            position: leader.position,
+            velocity: leader.velocity,
+        };
+        let altitude_reference = s.file.altitude.reference.at(t);
+        for (m, b) in self.measurements.iter_mut().zip(&self.bodies) {
+            *m = measure(b);
+        }
+        self.controller
+            .step(
+                &self.measurements,
+                &leader_state,
+                &altitude_reference,
+                s.dt,
+                &mut self.commands,
+            )
+            .map_err(|source| SimError::Controller { t, source })?;
+        for (i, c) in self.commands.iter().enumerate() {
+            if let Some((quantity, value)) = [
+                ("input[0]", c.input.x),
+                ("input[1]", c.input.y),
+                ("vertical input", c.vertical),
+            ]
+            .into_iter()
+            .find(|(_, v)| !v.is_finite())
+            {
+                return Err(self.diverged(t, i, quantity, value));
+            }
+        }
+        if let Some(rec) = recording {
+            rec.sample(
+                t,
+                &leader,
+                &altitude_reference,
+                &self.bodies,
+                &self.disturbances,
+                &self.commands,
+                self.controller.offsets(),
+            );
+        }
+        let (dt, substeps) = (s.dt, s.file.simulation.substeps);
+        for ((b, c), d) in self
+            .bodies
+            .iter_mut()
+            .zip(&self.commands)
+            .zip(&self.disturbances)
+        {
+            let input = b.input(&c.input, c.vertical);
+            b.advance(t, &input, d, dt, substeps);
+        }
+        self.step += 1;
+        let t_next = self.time();
+        for i in 0..self.bodies.len() {
+            if let Some((quantity, value)) = self.bodies[i].fault() {
+                return Err(self.diverged(t_next, i, quantity, value));
+            }
+        }
+        Ok(())
+    }
+
+    fn diverged(&self, t: f64, agent: usize, quantity: &str, value: f64) -> SimError {
+        SimError::Diverged {
+            t,
+            agent: self.scenario.agents[agent].name.clone(),
+            quantity: quantity.to_string(),
+            value,
+        }
+    }
+
+    /// Runs to the end without recording (the benchmark path).
+    ///
+    /// # Errors
+    /// As [`Self::step`].
+    pub fn run(&mut self) -> Result<(), SimError> {
+        while !self.finished() {
+            self.step(None)?;
+        }
+        Ok(())
+    }
+
+    /// Runs to the end, recording every sample; `progress` is called with the fraction done
+    /// about a hundred times.
+    ///
+    /// # Errors
+    /// As [`Self::step`]; the samples up to the failure are lost with it.
+    pub fn run_recorded(&mut self, mut progress: impl FnMut(f64)) -> Result<Recording, SimError> {
+        let mut rec = Recording::new(&self.scenario);
+        let every = (self.scenario.steps / 100).max(1);
+        while !self.finished() {
+            self.step(Some(&mut rec))?;
+            if self.step % every == 0 {
+                progress(self.step as f64 / self.scenario.steps as f64);
+            }
+        }
+        Ok(rec)
+    }
+}
+
+/// What the controller measures of a body.
+fn measure(b: &Body) -> AgentMeasurement {
+    AgentMeasurement {
+        position: b.position(),
+        velocity: b.velocity(),
+        heading: b.heading(),
+        input_matrix: b.input_matrix(),
+        altitude: b.altitude(),
+    }
+}
+
+/// The true plant of an agent at t = 0.
+fn body(a: &AgentFile, uav_model: UavModel) -> Body {
+    match a {
+        AgentFile::Usv {
+            position,
+            heading_deg,
+            surge,
+            sway,
+            yaw_rate,
+            params,
+            ..
+        } => {
+            let model = Usv::new(*params).expect("validated");
+            let state = model.state_from_hand_point(
+                &Vec2::from(*position),
+                deg(*heading_deg),
+                *surge,
+                *sway,
+                *yaw_rate,
+            );
+            Body::Usv { model, state }
+        }
+        AgentFile::Uav {
+            position,
+            velocity,
+            params,
+            attitude,
+            ..
+        } => match uav_model {
+            UavModel::Reduced => Body::UavReduced {
+                model: ReducedQuadrotor::new(*params).expect("validated"),
+                state: nalgebra::Vector6::new(
+                    position[0],
+                    position[1],
+                    position[2],
+                    velocity[0],
+                    velocity[1],
+                    velocity[2],
+                ),
+            },
+            UavModel::Full => {
+                let mut state = nalgebra::SVector::<f64, 12>::zeros();
+                state.fixed_rows_mut::<3>(0).copy_from_slice(position);
+                state.fixed_rows_mut::<3>(3).copy_from_slice(velocity);
+                Body::UavFull {
+                    model: Quadrotor::new(*params, *attitude).expect("validated"),
+                    state,
+                }
+            }
+        },
+    }
+}
