@@ -2,16 +2,20 @@
 //!
 //! * `ci`: everything CI checks, in order: formatting, clippy with warnings denied, the test
 //!   suite, the benchmarks in criterion's test mode, and the docs with warnings denied.
+//! * `figures`: the paper's study (`scenarios/paper.toml`) with and without collision
+//!   avoidance: full outputs into `out/paper/{with,without}_avoidance/`, and the figures copied
+//!   into `docs/figures/` for the README.
 
 use std::process::{Command, ExitCode};
 
 fn main() -> ExitCode {
-    let task = std::env::args().nth(1);
-    let result = if task.as_deref() == Some("ci") {
-        ci()
-    } else {
-        eprintln!("usage: cargo xtask <ci>");
-        return ExitCode::from(2);
+    let result = match std::env::args().nth(1).as_deref() {
+        Some("ci") => ci(),
+        Some("figures") => figures(),
+        _ => {
+            eprintln!("usage: cargo xtask <ci|figures>");
+            return ExitCode::from(2);
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -58,4 +62,50 @@ fn ci() -> Result<(), String> {
         &["doc", "--workspace", "--no-deps"],
         &[("RUSTDOCFLAGS", "-D warnings")],
     )
+}
+
+fn figures() -> Result<(), String> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .canonicalize()
+        .map_err(|e| e.to_string())?;
+    for (case, extra) in [
+        ("with_avoidance", None),
+        ("without_avoidance", Some("--no-avoidance")),
+    ] {
+        let out = root.join("out/paper").join(case);
+        let out_str = out.display().to_string();
+        let mut args = vec![
+            "run",
+            "--release",
+            "--quiet",
+            "-p",
+            "petrel-cli",
+            "--",
+            "run",
+            "scenarios/paper.toml",
+            "--out",
+            &out_str,
+        ];
+        args.extend(extra);
+        cargo(&args, &[])?;
+        let docs = root.join("docs/figures").join(case);
+        std::fs::create_dir_all(&docs)
+            .map_err(|e| format!("cannot create {}: {e}", docs.display()))?;
+        let figures = out.join("figures");
+        let entries = std::fs::read_dir(&figures)
+            .map_err(|e| format!("cannot read {}: {e}", figures.display()))?;
+        for entry in entries {
+            let path = entry.map_err(|e| e.to_string())?.path();
+            if let Some(name) = path.file_name() {
+                std::fs::copy(&path, docs.join(name))
+                    .map_err(|e| format!("cannot copy {}: {e}", path.display()))?;
+            }
+        }
+        let summary = out.join("summary.json");
+        std::fs::copy(&summary, docs.join("summary.json"))
+            .map_err(|e| format!("cannot copy {}: {e}", summary.display()))?;
+        eprintln!("xtask: {case}: figures in {}", docs.display());
+    }
+    Ok(())
 }

@@ -186,6 +186,7 @@ impl ApfParams {
 mod degrees {
     use serde::{Deserialize, Deserializer, Serializer};
 
+    #[allow(clippy::trivially_copy_pass_by_ref)] // the signature serde's `with` expects
     pub fn serialize<S: Serializer>(rad: &f64, s: S) -> Result<S::Ok, S::Error> {
         s.serialize_f64(rad.to_degrees())
     }

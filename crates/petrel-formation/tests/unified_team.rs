@@ -78,13 +78,9 @@ fn eso_team_on_the_paper_graph_converges_despite_unknown_dynamics() {
         worst_last < 5e-3,
         "formation error over the last 10 s: {worst_last} m"
     );
-    for i in 0..n {
+    for (i, fi) in f.iter().enumerate() {
         let est = ctl.observer(i).estimates().2;
-        assert!(
-            (est - f[i]).norm() < 1e-3,
-            "agent {i}: F̂ {est} vs F {}",
-            f[i]
-        );
+        assert!((est - fi).norm() < 1e-3, "agent {i}: F̂ {est} vs F {fi}");
     }
 }
 

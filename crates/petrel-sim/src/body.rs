@@ -4,7 +4,7 @@ use crate::laws::DisturbanceModel;
 use nalgebra::{SVector, Vector2, Vector6};
 use petrel_altitude::AltitudeState;
 use petrel_core::{Mat2, Vec2, Vec3};
-use petrel_vehicles::quadrotor::{Quadrotor, ReducedQuadrotor};
+use petrel_vehicles::quadrotor::{Quadrotor, ReducedQuadrotor, thrust_direction};
 use petrel_vehicles::usv::{PSI, Usv};
 use petrel_vehicles::{Plant, UnifiedModel};
 
@@ -120,6 +120,23 @@ impl Body {
         }
     }
 
+    /// The x-y acceleration the input actually produces at the current state, G·u of (11):
+    /// what the observer is fed. For the full UAV model the thrust acts along the *current*
+    /// attitude, not the commanded one; feeding the commanded force would make the ESO read
+    /// the attitude loop's lag as a disturbance and destabilise the outer loop.
+    pub fn applied_acceleration(&self, input: &BodyInput) -> Vec2 {
+        match (self, input) {
+            (Self::Usv { model, state }, BodyInput::Usv(tau)) => model.input_matrix(state) * tau,
+            (Self::UavReduced { model, .. }, BodyInput::Uav(u)) => u.xy() / model.params().m,
+            (Self::UavFull { model, state }, BodyInput::Uav(u)) => {
+                let cmd = model.command_for_force(u, 0.0);
+                (thrust_direction(state[6], state[7], state[8]) * (cmd.thrust / model.params().m))
+                    .xy()
+            }
+            _ => unreachable!("a body is always given its own kind of input"),
+        }
+    }
+
     /// Advances the true state over `period` (s) in `substeps` RK4 steps with `input` held.
     pub fn advance(
         &mut self,
@@ -131,10 +148,10 @@ impl Body {
     ) {
         match (self, input) {
             (Self::Usv { model, state }, BodyInput::Usv(tau)) => {
-                *state = model.advance(t, state, tau, d, period, substeps)
+                *state = model.advance(t, state, tau, d, period, substeps);
             }
             (Self::UavReduced { model, state }, BodyInput::Uav(u)) => {
-                *state = model.advance(t, state, u, d, period, substeps)
+                *state = model.advance(t, state, u, d, period, substeps);
             }
             (Self::UavFull { model, state }, BodyInput::Uav(u)) => {
                 // The force map runs at the control rate; the attitude loop inside the plant.

@@ -123,8 +123,8 @@ pub enum DisturbanceModel {
     Paper(PaperDisturbance),
     /// A steady current/wind.
     Constant(ConstantDisturbance),
-    /// A seeded random gust.
-    Gust(RandomGust),
+    /// A seeded random gust (boxed: its spectrum is large).
+    Gust(Box<RandomGust>),
 }
 
 impl Disturbance for DisturbanceModel {

@@ -79,6 +79,7 @@ pub struct Summary {
 
 impl Summary {
     /// Computes the metrics of `rec`.
+    #[allow(clippy::too_many_lines)] // one metric per field, in the order of the fields
     pub fn of(rec: &Recording, scenario: &str, avoidance: &str, duration: f64) -> Self {
         let n = rec.names.len();
         let window_start = duration - FINAL_WINDOW_S;

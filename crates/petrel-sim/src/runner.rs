@@ -2,11 +2,12 @@
 //!
 //! Each control step at t_k: measure every agent; the formation controller computes the
 //! inputs from the observers' F̂_k, the consensus errors and the avoidance law; the observers
-//! advance with the applied G·u; the recorder (if any) takes the sample; the plants advance to
+//! advance with the G·u the plant actually receives ([`Body::applied_acceleration`]); the
+//! recorder (if any) takes the sample; the plants advance to
 //! t_{k+1} with the inputs held. After every step the states are checked: a non-finite or
 //! runaway value stops the run with the time, the agent and the quantity.
 
-use crate::body::Body;
+use crate::body::{Body, BodyInput};
 use crate::laws::{Altitude, Avoidance, DisturbanceModel, Observer};
 use crate::record::Recording;
 use crate::scenario::{AgentFile, Scenario, UavModel};
@@ -53,6 +54,7 @@ pub struct Simulation {
     disturbances: Vec<DisturbanceModel>,
     measurements: Vec<AgentMeasurement>,
     commands: Vec<AgentCommand>,
+    inputs: Vec<BodyInput>,
     step: usize,
 }
 
@@ -89,6 +91,10 @@ impl Simulation {
         let measurements: Vec<AgentMeasurement> = bodies.iter().map(measure).collect();
         controller.initialise(&measurements);
         let commands = vec![AgentCommand::default(); bodies.len()];
+        let inputs = bodies
+            .iter()
+            .map(|b| b.input(&Vec2::zeros(), 0.0))
+            .collect();
         Self {
             scenario: scenario.clone(),
             controller,
@@ -96,6 +102,7 @@ impl Simulation {
             disturbances,
             measurements,
             commands,
+            inputs,
             step: 0,
         }
     }
@@ -142,7 +149,7 @@ impl Simulation {
             *m = measure(b);
         }
         self.controller
-            .step(
+            .compute(
                 &self.measurements,
                 &leader_state,
                 &altitude_reference,
@@ -162,6 +169,13 @@ impl Simulation {
                 return Err(self.diverged(t, i, quantity, value));
             }
         }
+        for ((input, b), c) in self.inputs.iter_mut().zip(&self.bodies).zip(&self.commands) {
+            *input = b.input(&c.input, c.vertical);
+        }
+        let (bodies, inputs) = (&self.bodies, &self.inputs);
+        self.controller.observe(&self.measurements, |i| {
+            bodies[i].applied_acceleration(&inputs[i])
+        });
         if let Some(rec) = recording {
             rec.sample(
                 t,
@@ -174,14 +188,13 @@ impl Simulation {
             );
         }
         let (dt, substeps) = (s.dt, s.file.simulation.substeps);
-        for ((b, c), d) in self
+        for ((b, input), d) in self
             .bodies
             .iter_mut()
-            .zip(&self.commands)
+            .zip(&self.inputs)
             .zip(&self.disturbances)
         {
-            let input = b.input(&c.input, c.vertical);
-            b.advance(t, &input, d, dt, substeps);
+            b.advance(t, input, d, dt, substeps);
         }
         self.step += 1;
         let t_next = self.time();

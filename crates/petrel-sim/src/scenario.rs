@@ -486,8 +486,10 @@ impl Scenario {
             .ok();
 
         errs.positive("controller.gain", file.controller.gain);
-        if let Some(p) = file.controller.observer.eso_params() {
-            if let Err(e) = Eso::<2>::new(p, dt.max(f64::MIN_POSITIVE)) {
+        // The observer's stability depends on dt: checked only when the rate itself is valid.
+        let dt_valid = dt.is_finite() && dt > 0.0;
+        if let (Some(p), true) = (file.controller.observer.eso_params(), dt_valid) {
+            if let Err(e) = Eso::<2>::new(p, dt) {
                 errs.push(&format!("controller.observer.{}", e.field()), e.to_string());
             }
         }
@@ -508,66 +510,12 @@ impl Scenario {
         if file.agents.is_empty() {
             errs.push("agents", "at least one agent is needed".into());
         }
-        let mut agents = Vec::with_capacity(file.agents.len());
-        for (i, a) in file.agents.iter().enumerate() {
-            let at = |f: &str| format!("agents[{i}].{f}");
-            if a.name().is_empty() {
-                errs.push(&at("name"), "must not be empty".into());
-            }
-            if file.agents[..i].iter().any(|b| b.name() == a.name()) {
-                errs.push(&at("name"), format!("duplicate name {:?}", a.name()));
-            }
-            errs.finite(&at("offset"), &[a.offset().x, a.offset().y]);
-            let gain = a.gain().unwrap_or(file.controller.gain);
-            if a.gain().is_some() {
-                errs.positive(&at("gain"), gain);
-            }
-            match a {
-                AgentFile::Uav {
-                    position,
-                    velocity,
-                    params,
-                    attitude,
-                    ..
-                } => {
-                    errs.finite(&at("position"), position);
-                    errs.finite(&at("velocity"), velocity);
-                    if let Err(e) = params.validate() {
-                        errs.push(&at(&format!("params.{}", e.field())), e.to_string());
-                    }
-                    if let Err(e) = attitude.validate() {
-                        errs.push(&at(&format!("attitude.{}", e.field())), e.to_string());
-                    }
-                }
-                AgentFile::Usv {
-                    position,
-                    heading_deg,
-                    surge,
-                    sway,
-                    yaw_rate,
-                    params,
-                    ..
-                } => {
-                    errs.finite(&at("position"), position);
-                    for (f, v) in [
-                        ("heading_deg", heading_deg),
-                        ("surge", surge),
-                        ("sway", sway),
-                        ("yaw_rate", yaw_rate),
-                    ] {
-                        errs.finite(&at(f), &[*v]);
-                    }
-                    if let Err(e) = params.validate() {
-                        errs.push(&at(&format!("params.{}", e.field())), e.to_string());
-                    }
-                }
-            }
-            agents.push(AgentConfig {
-                name: a.name().to_string(),
-                file: a.clone(),
-                gain,
-            });
-        }
+        let agents: Vec<AgentConfig> = file
+            .agents
+            .iter()
+            .enumerate()
+            .map(|(i, a)| validate_agent(i, a, &file, &mut errs))
+            .collect();
         let kind = if file.graph.directed {
             GraphKind::Directed
         } else {
@@ -602,6 +550,7 @@ impl Scenario {
     }
 
     /// The same scenario with another avoidance law (`petrel run --no-avoidance`).
+    #[must_use]
     pub fn with_avoidance(mut self, law: AvoidanceLaw) -> Self {
         self.file.avoidance.law = law;
         self
@@ -682,15 +631,76 @@ impl Scenario {
                     .seed
                     .wrapping_mul(0x9E37_79B9)
                     .wrapping_add(index as u64);
-                DisturbanceModel::Gust(RandomGust::new(
+                DisturbanceModel::Gust(Box::new(RandomGust::new(
                     seed,
                     usv_force_rms,
                     uav_accel_rms,
                     omega_min,
                     omega_max,
-                ))
+                )))
             }
         }
+    }
+}
+
+/// Checks agent `i` and returns it with its gain resolved.
+fn validate_agent(i: usize, a: &AgentFile, file: &ScenarioFile, errs: &mut Errors) -> AgentConfig {
+    let at = |f: &str| format!("agents[{i}].{f}");
+    if a.name().is_empty() {
+        errs.push(&at("name"), "must not be empty".into());
+    }
+    if file.agents[..i].iter().any(|b| b.name() == a.name()) {
+        errs.push(&at("name"), format!("duplicate name {:?}", a.name()));
+    }
+    errs.finite(&at("offset"), &[a.offset().x, a.offset().y]);
+    let gain = a.gain().unwrap_or(file.controller.gain);
+    if a.gain().is_some() {
+        errs.positive(&at("gain"), gain);
+    }
+    match a {
+        AgentFile::Uav {
+            position,
+            velocity,
+            params,
+            attitude,
+            ..
+        } => {
+            errs.finite(&at("position"), position);
+            errs.finite(&at("velocity"), velocity);
+            if let Err(e) = params.validate() {
+                errs.push(&at(&format!("params.{}", e.field())), e.to_string());
+            }
+            if let Err(e) = attitude.validate() {
+                errs.push(&at(&format!("attitude.{}", e.field())), e.to_string());
+            }
+        }
+        AgentFile::Usv {
+            position,
+            heading_deg,
+            surge,
+            sway,
+            yaw_rate,
+            params,
+            ..
+        } => {
+            errs.finite(&at("position"), position);
+            for (f, v) in [
+                ("heading_deg", heading_deg),
+                ("surge", surge),
+                ("sway", sway),
+                ("yaw_rate", yaw_rate),
+            ] {
+                errs.finite(&at(f), &[*v]);
+            }
+            if let Err(e) = params.validate() {
+                errs.push(&at(&format!("params.{}", e.field())), e.to_string());
+            }
+        }
+    }
+    AgentConfig {
+        name: a.name().to_string(),
+        file: a.clone(),
+        gain,
     }
 }
 

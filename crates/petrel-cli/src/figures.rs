@@ -1,0 +1,481 @@
+//! Figures of a recorded run, as PNG and SVG, reproducing the paper's Figs. 4–12.
+
+use petrel_sim::Recording;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// Where the figure font is read from: DejaVu Sans of Debian's fonts-dejavu-core, unless
+/// `PETREL_FONT` names another TTF file.
+pub const DEFAULT_FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+
+/// Colour of the UAV's lines.
+const UAV_COLOUR: RGBColor = RGBColor(20, 20, 20);
+/// USV colours, in agent order.
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+/// At most this many points per plotted series (the CSV keeps every sample).
+const MAX_POINTS: usize = 2000;
+
+/// Registers the figure font once. Plotters draws text only with a registered font here.
+///
+/// # Errors
+/// When the font file cannot be read or parsed; the message names the file.
+pub fn register_font() -> Result<(), String> {
+    static DONE: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+    DONE.get_or_init(|| {
+        let path = std::env::var("PETREL_FONT").unwrap_or_else(|_| DEFAULT_FONT.to_string());
+        let bytes = std::fs::read(&path).map_err(|e| {
+            format!("cannot read the figure font {path}: {e} (install fonts-dejavu-core or set PETREL_FONT)")
+        })?;
+        let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+        plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).map_err(|_| format!("{path} is not a usable TTF font"))
+    })
+    .clone()
+}
+
+struct Series {
+    name: String,
+    colour: RGBColor,
+    width: u32,
+    points: Vec<(f64, f64)>,
+}
+
+#[derive(Default)]
+struct Panel {
+    title: String,
+    x_label: String,
+    y_label: String,
+    series: Vec<Series>,
+    /// Horizontal reference lines (value, label).
+    hlines: Vec<(f64, String)>,
+    /// Start (circle) and end (cross) markers: (x, y, colour).
+    starts: Vec<(f64, f64, RGBColor)>,
+    ends: Vec<(f64, f64, RGBColor)>,
+    /// Same scale on both axes (trajectories).
+    equal: bool,
+}
+
+struct Figure {
+    file: &'static str,
+    title: String,
+    cols: usize,
+    size: (u32, u32),
+    panels: Vec<Panel>,
+}
+
+fn colour(rec: &Recording, i: usize) -> RGBColor {
+    if rec.is_uav[i] {
+        UAV_COLOUR
+    } else {
+        let k = rec.usvs.iter().position(|&u| u == i).unwrap_or(0);
+        PALETTE[k % PALETTE.len()]
+    }
+}
+
+/// Every k-th sample index so a path has at most [`MAX_POINTS`] points (and the last).
+fn indices(n: usize) -> Vec<usize> {
+    let stride = (n / MAX_POINTS).max(1);
+    let mut v: Vec<usize> = (0..n).step_by(stride).collect();
+    if n > 0 && v.last() != Some(&(n - 1)) {
+        v.push(n - 1);
+    }
+    v
+}
+
+/// Samples `from..` of a time series, thinned to about [`MAX_POINTS`] points by keeping the
+/// smallest and largest value of each bucket, so peaks survive the thinning.
+fn time_points(rec: &Recording, from: usize, f: impl Fn(usize) -> f64) -> Vec<(f64, f64)> {
+    let n = rec.len();
+    let bucket = ((n - from.min(n)) / (MAX_POINTS / 2)).max(1);
+    let mut out = Vec::with_capacity(MAX_POINTS + 2);
+    let mut k = from;
+    while k < n {
+        let end = (k + bucket).min(n);
+        let (lo, hi) = (k..end).fold((k, k), |(lo, hi), j| {
+            let v = f(j);
+            (
+                if v < f(lo) { j } else { lo },
+                if v > f(hi) { j } else { hi },
+            )
+        });
+        for j in if lo <= hi { [lo, hi] } else { [hi, lo] } {
+            if out.last().is_none_or(|&(t, _)| t < rec.times[j]) {
+                out.push((rec.times[j], f(j)));
+            }
+        }
+        k = end;
+    }
+    out
+}
+
+fn series(rec: &Recording, i: usize, from: usize, f: impl Fn(usize) -> f64) -> Series {
+    Series {
+        name: rec.names[i].clone(),
+        colour: colour(rec, i),
+        width: 2,
+        points: time_points(rec, from, f),
+    }
+}
+
+fn time_panel(title: &str, y_label: &str, series: Vec<Series>) -> Panel {
+    Panel {
+        title: title.into(),
+        x_label: "time t (s)".into(),
+        y_label: y_label.into(),
+        series,
+        ..Panel::default()
+    }
+}
+
+/// The figures of one run.
+fn figures(rec: &Recording, label: &str) -> Vec<Figure> {
+    let mut figs = Vec::new();
+    trajectory_figure(rec, label, &mut figs);
+    error_figures(rec, label, &mut figs);
+    effort_figures(rec, label, &mut figs);
+    distance_figure(rec, label, &mut figs);
+    eso_figure(rec, label, &mut figs);
+    figs
+}
+
+/// Figs. 4–5: trajectories in the x-y plane, and the UAV's altitude.
+fn trajectory_figure(rec: &Recording, label: &str, figs: &mut Vec<Figure>) {
+    let n = rec.names.len();
+    let all: Vec<usize> = (0..n).collect();
+    let mut xy = Panel {
+        title: format!("Trajectories in the x-y plane ({label})"),
+        x_label: "x (m)".into(),
+        y_label: "y (m)".into(),
+        equal: true,
+        ..Panel::default()
+    };
+    for &i in &all {
+        let pts: Vec<(f64, f64)> = indices(rec.len())
+            .into_iter()
+            .map(|k| (rec.agent(k, i).position.x, rec.agent(k, i).position.y))
+            .collect();
+        if let (Some(&s), Some(&e)) = (pts.first(), pts.last()) {
+            xy.starts.push((s.0, s.1, colour(rec, i)));
+            xy.ends.push((e.0, e.1, colour(rec, i)));
+        }
+        xy.series.push(Series {
+            name: rec.names[i].clone(),
+            colour: colour(rec, i),
+            width: 2,
+            points: pts,
+        });
+    }
+    let leader: Vec<(f64, f64)> = indices(rec.len())
+        .into_iter()
+        .map(|k| (rec.leader[k].position.x, rec.leader[k].position.y))
+        .collect();
+    xy.series.push(Series {
+        name: "virtual leader".into(),
+        colour: RGBColor(150, 150, 150),
+        width: 1,
+        points: leader,
+    });
+    let mut altitude = time_panel("UAV altitude", "altitude z (m)", Vec::new());
+    for i in (0..n).filter(|&i| rec.is_uav[i]) {
+        altitude
+            .series
+            .push(series(rec, i, 0, |k| rec.agent(k, i).z));
+        let mut r = series(rec, i, 0, |k| rec.agent(k, i).z_ref);
+        r.name = format!("{} reference", rec.names[i]);
+        r.colour = RGBColor(150, 150, 150);
+        r.width = 1;
+        altitude.series.push(r);
+    }
+    figs.push(Figure {
+        file: "trajectories",
+        title: format!("Formation evolution ({label}) — Figs. 4/5"),
+        cols: 2,
+        size: (1600, 700),
+        panels: vec![xy, altitude],
+    });
+}
+
+/// Fig. 6: position tracking errors; Fig. 7: velocity errors.
+fn error_figures(rec: &Recording, label: &str, figs: &mut Vec<Figure>) {
+    let n = rec.names.len();
+    let all: Vec<usize> = (0..n).collect();
+    for (file, what, unit, pick) in [
+        (
+            "position_errors",
+            "Position tracking error x − x_l − δ",
+            "m",
+            0usize,
+        ),
+        ("velocity_errors", "Velocity error ẋ − ẋ_l", "m/s", 1),
+    ] {
+        let value = |k: usize, i: usize, c: usize| {
+            let a = rec.agent(k, i);
+            if pick == 0 {
+                a.error[c]
+            } else {
+                a.velocity_error[c]
+            }
+        };
+        let panels = ["x", "y"]
+            .iter()
+            .enumerate()
+            .map(|(c, axis)| {
+                time_panel(
+                    &format!("{what}, {axis}"),
+                    &format!("{axis} error ({unit})"),
+                    all.iter()
+                        .map(|&i| series(rec, i, 0, |k| value(k, i, c)))
+                        .collect(),
+                )
+            })
+            .collect();
+        figs.push(Figure {
+            file,
+            title: format!("{what} ({label}) — Fig. {}", 6 + pick),
+            cols: 1,
+            size: (1200, 900),
+            panels,
+        });
+    }
+}
+
+/// Figs. 8–9: surge force and yaw moment, whole run and after the initial step response.
+fn effort_figures(rec: &Recording, label: &str, figs: &mut Vec<Figure>) {
+    let first_after = |t: f64| rec.times.partition_point(|&s| s < t);
+    let settle = first_after(5.0);
+    for (file, what, unit, c, fig) in [
+        ("surge_force", "Surge force τ_u", "N", 0usize, 8),
+        ("yaw_torque", "Yaw moment τ_r", "N·m", 1, 9),
+    ] {
+        let lines = |from: usize| {
+            rec.usvs
+                .iter()
+                .map(|&i| series(rec, i, from, |k| rec.agent(k, i).command.input[c]))
+                .collect()
+        };
+        let panels = vec![
+            time_panel(
+                &format!("{what}, whole run"),
+                &format!("{what} ({unit})"),
+                lines(0),
+            ),
+            time_panel(
+                &format!("{what}, t ≥ 5 s"),
+                &format!("{what} ({unit})"),
+                lines(settle),
+            ),
+        ];
+        figs.push(Figure {
+            file,
+            title: format!("{what} of the USVs ({label}) — Fig. {fig}"),
+            cols: 1,
+            size: (1200, 900),
+            panels,
+        });
+    }
+}
+
+/// Figs. 10–11: pairwise distances with the collision line 2r₁.
+fn distance_figure(rec: &Recording, label: &str, figs: &mut Vec<Figure>) {
+    let mut d = time_panel(
+        "Hand-point distance between USVs",
+        "distance (m)",
+        Vec::new(),
+    );
+    for (p, &(i, j)) in rec.pairs.iter().enumerate() {
+        d.series.push(Series {
+            name: format!("{}–{}", rec.names[i], rec.names[j]),
+            colour: PALETTE[p % PALETTE.len()],
+            width: 2,
+            points: time_points(rec, 0, |k| rec.distance(k, p)),
+        });
+    }
+    d.hlines.push((
+        rec.collision_distance,
+        format!("collision distance 2r₁ = {} m", rec.collision_distance),
+    ));
+    figs.push(Figure {
+        file: "distances",
+        title: format!("Distances between USVs ({label}) — Figs. 10/11"),
+        cols: 1,
+        size: (1200, 700),
+        panels: vec![d],
+    });
+}
+
+/// Fig. 12: ESO estimates against the true lumped disturbance, per agent and axis.
+fn eso_figure(rec: &Recording, label: &str, figs: &mut Vec<Figure>) {
+    let n = rec.names.len();
+    let all: Vec<usize> = (0..n).collect();
+    let mut eso = Vec::new();
+    for &i in &all {
+        for (c, axis) in ["x", "y"].iter().enumerate() {
+            let mut truth = series(rec, i, 0, |k| rec.agent(k, i).lumped[c]);
+            truth.name = format!("F_{axis} true");
+            truth.colour = RGBColor(120, 120, 120);
+            truth.width = 3;
+            let mut est = series(rec, i, 0, |k| rec.agent(k, i).command.lumped_estimate[c]);
+            est.name = format!("F̂_{axis} ESO");
+            est.width = 1;
+            eso.push(time_panel(
+                &format!("{}: lumped F, {axis}", rec.names[i]),
+                &format!("F_{axis} (m/s²)"),
+                vec![truth, est],
+            ));
+        }
+    }
+    figs.push(Figure {
+        file: "eso",
+        title: format!("ESO estimates of the lumped dynamics ({label}) — Fig. 12"),
+        cols: 2,
+        size: (1400, 300 * n as u32 + 60),
+        panels: eso,
+    });
+}
+
+/// Writes every figure of `rec` into `dir` as `NAME.png` and `NAME.svg`, each through a
+/// temporary file renamed when complete. Returns the files written.
+///
+/// # Errors
+/// Font, drawing or I/O failures, naming the file.
+pub fn write_all(rec: &Recording, dir: &Path, label: &str) -> Result<Vec<PathBuf>, String> {
+    register_font()?;
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let mut written = Vec::new();
+    for fig in figures(rec, label) {
+        for ext in ["png", "svg"] {
+            let final_path = dir.join(format!("{}.{ext}", fig.file));
+            let tmp = dir.join(format!(".{}.partial.{ext}", fig.file));
+            let result = if ext == "png" {
+                draw(
+                    &BitMapBackend::new(&tmp, fig.size).into_drawing_area(),
+                    &fig,
+                )
+            } else {
+                draw(&SVGBackend::new(&tmp, fig.size).into_drawing_area(), &fig)
+            };
+            result.map_err(|e| format!("drawing {}: {e}", final_path.display()))?;
+            std::fs::rename(&tmp, &final_path)
+                .map_err(|e| format!("cannot write {}: {e}", final_path.display()))?;
+            written.push(final_path);
+        }
+    }
+    Ok(written)
+}
+
+fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &Figure) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |err: DrawingAreaErrorKind<DB::ErrorType>| err.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let root = root.titled(&fig.title, ("sans-serif", 26)).map_err(e)?;
+    let rows = fig.panels.len().div_ceil(fig.cols);
+    let areas = root.split_evenly((rows, fig.cols));
+    for (panel, area) in fig.panels.iter().zip(areas.iter()) {
+        draw_panel(area, panel).map_err(e)?;
+    }
+    root.present().map_err(e)
+}
+
+fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
+    let mut x = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut y = (f64::INFINITY, f64::NEG_INFINITY);
+    for &(a, b) in panel.series.iter().flat_map(|s| &s.points) {
+        if a.is_finite() && b.is_finite() {
+            x = (x.0.min(a), x.1.max(a));
+            y = (y.0.min(b), y.1.max(b));
+        }
+    }
+    for (v, _) in &panel.hlines {
+        y = (y.0.min(*v), y.1.max(*v));
+    }
+    if !x.0.is_finite() {
+        return ((0.0, 1.0), (0.0, 1.0));
+    }
+    let pad = |(lo, hi): (f64, f64), frac: f64| {
+        let span = (hi - lo).max(1e-9);
+        (lo - frac * span, hi + frac * span)
+    };
+    let (mut x, mut y) = (pad(x, 0.02), pad(y, 0.08));
+    if panel.equal {
+        // Grow the shorter span so one metre is the same length on both axes (roughly: the
+        // panels are wider than tall by the figure's aspect).
+        let (sx, sy) = (x.1 - x.0, (y.1 - y.0) * 1.6);
+        if sx > sy {
+            let grow = (sx - sy) / 1.6 / 2.0;
+            y = (y.0 - grow, y.1 + grow);
+        } else {
+            let grow = (sy - sx) / 2.0;
+            x = (x.0 - grow, x.1 + grow);
+        }
+    }
+    (x, y)
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let ((x0, x1), (y0, y1)) = bounds(panel);
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc(panel.x_label.as_str())
+        .y_desc(panel.y_label.as_str())
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()?;
+    for (v, label) in &panel.hlines {
+        let red = RGBColor(200, 0, 0);
+        chart
+            .draw_series(LineSeries::new([(x0, *v), (x1, *v)], red.stroke_width(2)))?
+            .label(label.as_str())
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], red.stroke_width(2)));
+    }
+    for s in &panel.series {
+        let c = s.colour;
+        let w = s.width;
+        chart
+            .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(w)))?
+            .label(s.name.as_str())
+            .legend(move |(x, y)| {
+                PathElement::new([(x, y), (x + 20, y)], c.stroke_width(w.max(2)))
+            });
+    }
+    chart.draw_series(
+        panel
+            .starts
+            .iter()
+            .map(|&(x, y, c)| Circle::new((x, y), 5, c.filled())),
+    )?;
+    chart.draw_series(
+        panel
+            .ends
+            .iter()
+            .map(|&(x, y, c)| Cross::new((x, y), 6, c.stroke_width(2))),
+    )?;
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(180, 180, 180))
+        .label_font(("sans-serif", 14))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    Ok(())
+}

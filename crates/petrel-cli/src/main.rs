@@ -1,0 +1,315 @@
+//! `petrel`: run and check formation-control scenarios.
+//!
+//! * `petrel run SCENARIO --out DIR [--no-avoidance]` writes `timeseries.csv`, `events.csv`,
+//!   `summary.json` and `figures/*.png|svg` into DIR and prints a summary table.
+//! * `petrel check SCENARIO` validates a scenario and prints the graph summary (L + B
+//!   eigenvalues, Theorem 4), the ESO bound and the formation gain check.
+//!
+//! Exit status: 0 on success, 2 on an invalid scenario or command line, 1 when a run fails
+//! (divergence, I/O).
+
+mod figures;
+
+use clap::{Parser, Subcommand};
+use petrel_sim::scenario::AvoidanceLaw;
+use petrel_sim::{Recording, Scenario, ScenarioError, Simulation, Summary};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "petrel",
+    version,
+    about = "Formation control of UAV–USV teams with COLREGs-aware collision avoidance"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate a scenario and write its data, summary and figures.
+    Run {
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+        /// Output directory (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Disable collision avoidance (the paper's Fig. 5 case).
+        #[arg(long)]
+        no_avoidance: bool,
+        /// Skip the figures.
+        #[arg(long)]
+        no_figures: bool,
+    },
+    /// Validate a scenario and print its graph, observer and gain analysis.
+    Check {
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+    },
+}
+
+/// A failure and its exit status.
+struct Failure {
+    status: u8,
+    message: String,
+}
+
+impl From<ScenarioError> for Failure {
+    fn from(e: ScenarioError) -> Self {
+        let message = match &e {
+            ScenarioError::Invalid(list) => format!(
+                "invalid scenario ({} errors):\n  {}",
+                list.len(),
+                e.to_string().replace('\n', "\n  ")
+            ),
+            _ => format!("invalid scenario: {e}"),
+        };
+        Self { status: 2, message }
+    }
+}
+
+fn failure(message: String) -> Failure {
+    Failure { status: 1, message }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run {
+            scenario,
+            out,
+            no_avoidance,
+            no_figures,
+        } => run(&scenario, &out, no_avoidance, no_figures),
+        Command::Check { scenario } => check(&scenario),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("petrel: {}", f.message);
+            ExitCode::from(f.status)
+        }
+    }
+}
+
+fn run(path: &Path, out: &Path, no_avoidance: bool, no_figures: bool) -> Result<(), Failure> {
+    let mut scenario = Scenario::load(path)?;
+    if no_avoidance {
+        scenario = scenario.with_avoidance(AvoidanceLaw::None);
+    }
+    let law = format!("{:?}", scenario.file.avoidance.law).to_lowercase();
+    let bar = indicatif::ProgressBar::new(100);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} simulating [{bar:40}] {pos}% ({elapsed})",
+        )
+        .map_err(|e| failure(e.to_string()))?
+        .progress_chars("=> "),
+    );
+    let started = std::time::Instant::now();
+    let rec = Simulation::new(&scenario)
+        .run_recorded(|f| {
+            // Short runs finish before a bar would help; draw it only after a moment.
+            if started.elapsed().as_millis() > 300 {
+                bar.set_position((f * 100.0) as u64);
+            }
+        })
+        .map_err(|e| failure(e.to_string()));
+    bar.finish_and_clear();
+    let rec = rec?;
+    let name = if scenario.file.name.is_empty() {
+        path.display().to_string()
+    } else {
+        scenario.file.name.clone()
+    };
+    let summary = Summary::of(&rec, &name, &law, scenario.file.simulation.duration);
+    std::fs::create_dir_all(out)
+        .map_err(|e| failure(format!("cannot create {}: {e}", out.display())))?;
+    write_atomic(&out.join("timeseries.csv"), |w| rec.write_csv(w))?;
+    write_atomic(&out.join("events.csv"), |w| rec.write_events_csv(w))?;
+    let json = serde_json::to_string_pretty(&summary).map_err(|e| failure(e.to_string()))?;
+    write_atomic(&out.join("summary.json"), |w| writeln!(w, "{json}"))?;
+    let label = if law == "none" {
+        "without collision avoidance".to_string()
+    } else {
+        format!("with {law} collision avoidance")
+    };
+    if !no_figures {
+        figures::write_all(&rec, &out.join("figures"), &label).map_err(failure)?;
+    }
+    print_table(&summary, &rec, out);
+    Ok(())
+}
+
+/// Writes through a temporary file in the same directory, renamed when complete, so a reader
+/// never sees a half-written file.
+fn write_atomic(
+    path: &Path,
+    body: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> Result<(), Failure> {
+    let tmp = path.with_extension("partial");
+    let io = |e: std::io::Error| failure(format!("cannot write {}: {e}", path.display()));
+    let file = std::fs::File::create(&tmp).map_err(io)?;
+    let mut w = std::io::BufWriter::new(file);
+    body(&mut w).map_err(io)?;
+    w.into_inner()
+        .map_err(|e| io(e.into_error()))?
+        .sync_all()
+        .map_err(io)?;
+    std::fs::rename(&tmp, path).map_err(io)
+}
+
+fn print_table(s: &Summary, rec: &Recording, out: &Path) {
+    let opt = |v: Option<f64>, unit: &str| {
+        v.map_or_else(|| "—".to_string(), |v| format!("{v:.3} {unit}"))
+    };
+    println!(
+        "{} — avoidance: {}, {} s, {} steps",
+        s.scenario, s.avoidance, s.duration_s, s.steps
+    );
+    let pair = s.min_distance_pair.as_ref().map_or_else(String::new, |p| {
+        format!(
+            " ({}–{} at {:.2} s)",
+            p[0],
+            p[1],
+            s.min_distance_t_s.unwrap_or(0.0)
+        )
+    });
+    println!(
+        "  min USV distance       {}{pair}",
+        opt(s.min_distance_m, "m")
+    );
+    println!(
+        "  min hull distance      {}",
+        opt(s.min_hull_distance_m, "m")
+    );
+    println!(
+        "  collisions (d ≤ {} m)  {}{}",
+        s.collision_distance_m,
+        s.collisions.len(),
+        s.first_collision_s
+            .map_or_else(String::new, |t| format!(", first at {t:.2} s"))
+    );
+    println!(
+        "  peak τ_u / τ_r         {:.1} N / {:.1} N·m",
+        s.peak_tau_u_n, s.peak_tau_r_nm
+    );
+    println!(
+        "  altitude error, last 10 s  {:.4} m",
+        s.altitude_error_last10s_m
+    );
+    println!(
+        "  {:<8} {:>18} {:>20}",
+        "agent", "track err 10 s (m)", "ESO err >10 s (m/s²)"
+    );
+    for name in &rec.names {
+        println!(
+            "  {:<8} {:>18.4} {:>20.4}",
+            name, s.tracking_error_last10s_m[name], s.eso_error_max_m_s2[name]
+        );
+    }
+    println!("  wrote {}", out.display());
+}
+
+fn check(path: &Path) -> Result<(), Failure> {
+    let s = Scenario::load(path)?;
+    let f = &s.file;
+    println!(
+        "{}: valid",
+        if f.name.is_empty() {
+            path.display().to_string()
+        } else {
+            f.name.clone()
+        }
+    );
+    println!(
+        "  {} agents ({} UAV, {} USV), {} s at {} Hz ({} steps, {} RK4 sub-steps)",
+        s.agents.len(),
+        s.agents.iter().filter(|a| a.file.is_uav()).count(),
+        s.agents.iter().filter(|a| !a.file.is_uav()).count(),
+        f.simulation.duration,
+        f.simulation.control_rate,
+        s.steps,
+        f.simulation.substeps
+    );
+    let g = &s.graph;
+    let spectrum = g.spectrum().map_err(|e| failure(e.to_string()))?;
+    let t4 = g.theorem4().map_err(|e| failure(e.to_string()))?;
+    println!("graph: {:?}, {} links", g.kind(), g.link_count());
+    println!(
+        "  eigenvalues of L + B: [{}]",
+        spectrum
+            .real
+            .iter()
+            .map(|l| format!("{l:.4}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    println!(
+        "  Theorem 4: L + B {} (smallest eigenvalue {:.4})",
+        if t4.positive_definite {
+            "is positive definite"
+        } else {
+            "is NOT positive definite"
+        },
+        t4.min_eigenvalue
+    );
+    match f.controller.observer.eso_params() {
+        Some(p) => {
+            let b = petrel_observer::EsoBound::new(&p, &nalgebra::Matrix3::identity())
+                .map_err(|e| failure(e.to_string()))?;
+            println!(
+                "observer: ESO, epsilon = {:.4} s (omega_o = {:.1} rad/s), omega_o*dt = {:.3}",
+                p.epsilon,
+                1.0 / p.epsilon,
+                s.dt / p.epsilon
+            );
+            println!(
+                "  Lyapunov (39) with Q = I: residual {:.1e}, P eigenvalues [{:.4}, {:.4}]",
+                b.residual(&p),
+                b.p_min,
+                b.p_max
+            );
+            println!(
+                "  bound (38): |F - F^| <= {:.4} x max|dF/dt| (paper's radius {:.4} x max|dF/dt|)",
+                b.ultimate(1.0),
+                b.radius_38(1.0)
+            );
+        }
+        None => println!("observer: none (F^ = 0)"),
+    }
+    if g.kind() == petrel_consensus::GraphKind::Undirected {
+        let k: Vec<f64> = s.agents.iter().map(|a| a.gain).collect();
+        let zeta: Vec<f64> = k.iter().map(|k| k / 4.0).collect();
+        let c = petrel_consensus::gains::check_gains(g, &k, &zeta, 0.0)
+            .map_err(|e| failure(e.to_string()))?;
+        println!(
+            "formation gains k = [{}], Young constants zeta = k/4",
+            k.iter()
+                .map(|k| format!("{k}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        println!(
+            "  condition of (43)-(46): lambda_min(Theta_rho - Xi) = {:.4} -> {}",
+            c.lambda_min,
+            if c.satisfied {
+                format!("satisfied, V1 decays at rate >= {:.4} 1/s", c.decay_rate)
+            } else {
+                "not satisfied: (47) gives no guarantee (the loop may still converge)".into()
+            }
+        );
+    }
+    let a = &f.avoidance.params;
+    println!(
+        "avoidance: {:?}, collision distance 2r1 = {} m, r2 = {} m, r3 = {} m",
+        f.avoidance.law,
+        a.collision_distance(),
+        a.r2,
+        a.r3
+    );
+    Ok(())
+}

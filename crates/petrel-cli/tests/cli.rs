@@ -1,0 +1,168 @@
+//! The `petrel` binary: outputs, exit statuses and reproducibility.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn petrel(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_petrel"))
+        .args(args)
+        .output()
+        .expect("run petrel")
+}
+
+fn paper() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper.toml")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("petrel-cli-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+#[test]
+fn run_writes_data_summary_and_figures() {
+    let out = scratch("run");
+    let o = petrel(&[
+        "run",
+        paper().to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        table.contains("min USV distance") && table.contains("USV4"),
+        "{table}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "min_distance_m",
+        "min_distance_pair",
+        "first_collision_s",
+        "collisions",
+        "tracking_error_last10s_m",
+        "eso_error_max_m_s2",
+        "peak_tau_u_n",
+        "peak_tau_r_nm",
+        "altitude_error_last10s_m",
+    ] {
+        assert!(summary.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert!(summary["first_collision_s"].is_null());
+    assert!(summary["min_distance_m"].as_f64().unwrap() > 1.0);
+    for fig in [
+        "trajectories",
+        "position_errors",
+        "velocity_errors",
+        "surge_force",
+        "yaw_torque",
+        "distances",
+        "eso",
+    ] {
+        for ext in ["png", "svg"] {
+            let f = out.join("figures").join(format!("{fig}.{ext}"));
+            assert!(
+                std::fs::metadata(&f).is_ok_and(|m| m.len() > 10_000),
+                "{} missing or empty",
+                f.display()
+            );
+        }
+    }
+    let leftovers: Vec<_> = walk(&out)
+        .into_iter()
+        .filter(|p| p.to_string_lossy().contains("partial"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+fn walk(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        } else {
+            out.push(p);
+        }
+    }
+    out
+}
+
+#[test]
+fn no_avoidance_collides_and_two_runs_are_byte_identical() {
+    let (a, b) = (scratch("a"), scratch("b"));
+    for dir in [&a, &b] {
+        let o = petrel(&[
+            "run",
+            paper().to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+            "--no-avoidance",
+            "--no-figures",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    for file in ["summary.json", "timeseries.csv", "events.csv"] {
+        let (x, y) = (
+            std::fs::read(a.join(file)).unwrap(),
+            std::fs::read(b.join(file)).unwrap(),
+        );
+        assert!(x == y, "{file} differs between two runs");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["first_collision_s"].as_f64().unwrap() < 5.0);
+    assert_eq!(summary["avoidance"], "none");
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}
+
+#[test]
+fn check_prints_the_analysis() {
+    let o = petrel(&["check", paper().to_str().unwrap()]);
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    for needle in [
+        "eigenvalues of L + B",
+        "0.1004",
+        "Theorem 4: L + B is positive definite",
+        "bound (38)",
+        "condition of (43)-(46)",
+    ] {
+        assert!(text.contains(needle), "missing {needle:?} in\n{text}");
+    }
+}
+
+#[test]
+fn invalid_scenarios_exit_2_with_the_field_named() {
+    let dir = scratch("bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(paper()).unwrap();
+    for (from, to, field) in [
+        ("duration = 80.0", "duration = nan", "simulation.duration"),
+        ("r3 = 2.0", "r3 = 1.2", "avoidance.params.r2"),
+        ("substeps = 4", "substeps = 4\nsubstepz = 1", "substepz"),
+    ] {
+        let bad = dir.join("bad.toml");
+        std::fs::write(&bad, text.replacen(from, to, 1)).unwrap();
+        for cmd in ["check", "run"] {
+            let o = petrel(
+                &[cmd, bad.to_str().unwrap(), "--out", dir.to_str().unwrap()]
+                    [..if cmd == "check" { 2 } else { 4 }],
+            );
+            assert_eq!(o.status.code(), Some(2), "{cmd} on {field}");
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(
+                err.contains(field),
+                "{cmd}: error does not name {field}: {err}"
+            );
+            assert!(!err.contains("panicked"), "{err}");
+        }
+    }
+    let missing = petrel(&["check", "/nonexistent/scenario.toml"]);
+    assert_eq!(missing.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
+}

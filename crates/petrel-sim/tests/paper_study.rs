@@ -1,0 +1,136 @@
+//! The paper's Section 4 study, end to end: the acceptance criteria of the formation issue.
+
+use petrel_sim::scenario::AvoidanceLaw;
+use petrel_sim::{Recording, Scenario, Simulation, Summary};
+
+fn paper() -> Scenario {
+    Scenario::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/paper.toml"
+    )))
+    .unwrap()
+}
+
+fn run(law: AvoidanceLaw) -> (Recording, Summary) {
+    let s = paper().with_avoidance(law);
+    let rec = Simulation::new(&s).run_recorded(|_| {}).unwrap();
+    let summary = Summary::of(&rec, "paper", "test", s.file.simulation.duration);
+    (rec, summary)
+}
+
+/// Both runs must track the formation and estimate the lumped dynamics.
+fn assert_tracks_and_estimates(s: &Summary, case: &str) {
+    for (name, &e) in &s.tracking_error_last10s_m {
+        assert!(
+            e < 0.05,
+            "{case}: {name} tracking error over the last 10 s is {e} m"
+        );
+    }
+    for (name, &e) in &s.eso_error_max_m_s2 {
+        let scale = s.lumped_peak_after_transient_m_s2[name];
+        assert!(
+            e < 0.1 * scale,
+            "{case}: {name} ESO error {e} m/s² is not below 10% of the peak |F| {scale}"
+        );
+    }
+    assert!(
+        s.altitude_error_last10s_m < 0.05,
+        "{case}: altitude error {}",
+        s.altitude_error_last10s_m
+    );
+}
+
+#[test]
+fn with_avoidance_no_pair_comes_within_collision_distance() {
+    let (rec, s) = run(AvoidanceLaw::Improved);
+    assert_eq!(rec.len(), 8000);
+    let min = s.min_distance_m.unwrap();
+    assert!(
+        min > 1.0,
+        "closest pair {:?} at {min} m",
+        s.min_distance_pair
+    );
+    assert!(s.collisions.is_empty() && s.first_collision_s.is_none());
+    assert_tracks_and_estimates(&s, "with avoidance");
+    // The encounters were classified and logged.
+    assert!(
+        rec.events
+            .iter()
+            .any(|e| e.ring == petrel_apf::Ring::Emergency)
+    );
+}
+
+#[test]
+fn without_avoidance_a_pair_collides_in_the_first_five_seconds() {
+    let (_, s) = run(AvoidanceLaw::None);
+    let first = s.first_collision_s.expect("a collision without avoidance");
+    assert!(first < 5.0, "first collision at {first} s");
+    assert!(s.min_distance_m.unwrap() < 1.0);
+    assert!(
+        s.collisions
+            .iter()
+            .all(|c| c.depth_m > 0.0 && c.end_s >= c.start_s)
+    );
+    assert_tracks_and_estimates(&s, "without avoidance");
+}
+
+#[test]
+fn the_same_scenario_twice_gives_identical_outputs() {
+    let once = || {
+        let (rec, s) = run(AvoidanceLaw::Improved);
+        let mut csv = Vec::new();
+        rec.write_csv(&mut csv).unwrap();
+        (csv, serde_json::to_string(&s).unwrap())
+    };
+    let (a, b) = (once(), once());
+    assert!(a.0 == b.0, "timeseries differ");
+    assert_eq!(a.1, b.1);
+}
+
+#[test]
+fn full_uav_model_flies_the_study_too() {
+    let mut s = paper();
+    s.file.simulation.uav_model = petrel_sim::scenario::UavModel::Full;
+    let rec = Simulation::new(&s).run_recorded(|_| {}).unwrap();
+    let sum = Summary::of(&rec, "paper", "full", 80.0);
+    assert!(sum.min_distance_m.unwrap() > 1.0);
+    assert!(
+        sum.tracking_error_last10s_m["UAV"] < 0.05,
+        "{:?}",
+        sum.tracking_error_last10s_m
+    );
+    assert!(sum.altitude_error_last10s_m < 0.05);
+}
+
+#[test]
+fn csv_header_names_every_column_with_its_unit() {
+    let mut s = paper();
+    s.steps = 10;
+    let rec = Simulation::new(&s).run_recorded(|_| {}).unwrap();
+    let mut csv = Vec::new();
+    rec.write_csv(&mut csv).unwrap();
+    let text = String::from_utf8(csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(lines.clone().count(), 10);
+    for line in lines {
+        assert_eq!(line.split(',').count(), header.len());
+    }
+    let units = ["_s", "_m", "_m_s", "_rad", "_n", "_nm", "_m_s2"];
+    for col in &header {
+        assert!(
+            units.iter().any(|u| col.ends_with(u)),
+            "column {col} has no unit"
+        );
+    }
+    for col in [
+        "t_s",
+        "UAV_z_m",
+        "USV1_tau_u_n",
+        "USV4_tau_r_nm",
+        "USV2_fhat_x_m_s2",
+        "d_USV1_USV4_m",
+    ] {
+        assert!(header.contains(&col), "missing {col}");
+    }
+}
