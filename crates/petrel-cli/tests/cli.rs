@@ -144,7 +144,7 @@ fn invalid_scenarios_exit_2_with_the_field_named() {
     for (from, to, field) in [
         ("duration = 80.0", "duration = nan", "simulation.duration"),
         ("r3 = 2.0", "r3 = 1.2", "avoidance.params.r2"),
-        ("substeps = 4", "substeps = 4\nsubstepz = 1", "substepz"),
+        ("substeps = 1", "substeps = 1\nsubstepz = 1", "substepz"),
     ] {
         let bad = dir.join("bad.toml");
         std::fs::write(&bad, text.replacen(from, to, 1)).unwrap();

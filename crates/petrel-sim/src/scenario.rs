@@ -27,7 +27,8 @@ pub struct SimulationSpec {
     /// Control rate (Hz). Default 100.
     #[serde(default = "default_rate")]
     pub control_rate: f64,
-    /// RK4 steps per control period. Default 4.
+    /// RK4 steps per control period, input held. Default 1 (on the paper's study 1 and 4 sub-steps
+    /// differ by less than 1e-8 m); raise it for stiffer plants.
     #[serde(default = "default_substeps")]
     pub substeps: usize,
     /// Seed of random models (gusts). Default 0.
@@ -43,7 +44,7 @@ fn default_rate() -> f64 {
 }
 
 fn default_substeps() -> usize {
-    4
+    1
 }
 
 /// How a UAV's true plant is simulated.

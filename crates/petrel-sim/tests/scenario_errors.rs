@@ -107,7 +107,7 @@ fn an_unreachable_agent_is_named() {
 
 #[test]
 fn unknown_fields_and_wrong_types_are_parse_errors_with_a_line() {
-    let err = Scenario::parse(&with("substeps = 4", "substeps = 4\nsubstep = 3")).unwrap_err();
+    let err = Scenario::parse(&with("substeps = 1", "substeps = 1\nsubstep = 3")).unwrap_err();
     let msg = err.to_string();
     assert!(
         matches!(err, ScenarioError::Parse(_)) && msg.contains("substep") && msg.contains("line"),
