@@ -8,6 +8,8 @@
 //!   [`PairReport`] for diagnostics. Implementations: [`ImprovedApf`] (eqs. 14–17 as resolved
 //!   in `docs/paper-deviations.md`), [`ClassicApf`] (radial repulsion, no COLREGs) and
 //!   [`NoAvoidance`] (also implemented by `()`).
+//! * [`NeighbourGrid`]: a spatial hash with cells of side r₃, so finding every vessel's
+//!   neighbours costs O(vessels) per step and allocates nothing once sized.
 //!
 //! Forces are accelerations of the hand point (m/s²), to be added before G⁻¹ in the formation
 //! law. They are never NaN or infinite: a pair at or inside the collision distance d_c = 2 r₁
@@ -25,11 +27,13 @@
 
 pub mod encounter;
 pub mod geometry;
+pub mod neighbours;
 mod params;
 mod potential;
 
 pub use encounter::{Ring, Role, Situation, Zone};
 pub use geometry::PairGeometry;
+pub use neighbours::NeighbourGrid;
 pub use params::{ApfError, ApfParams};
 pub use potential::{ClassicApf, ImprovedApf, barrier, barrier_gradient, closing_potential};
 

@@ -11,6 +11,7 @@
 mod figures;
 
 use clap::{Parser, Subcommand};
+use petrel_sim::record::Detail;
 use petrel_sim::scenario::AvoidanceLaw;
 use petrel_sim::{Recording, Scenario, ScenarioError, Simulation, Summary};
 use std::io::Write;
@@ -111,7 +112,7 @@ fn run(path: &Path, out: &Path, no_avoidance: bool, no_figures: bool) -> Result<
     );
     let started = std::time::Instant::now();
     let rec = Simulation::new(&scenario)
-        .run_recorded(|f| {
+        .run_recorded(Detail::Full, |f| {
             // Short runs finish before a bar would help; draw it only after a moment.
             if started.elapsed().as_millis() > 300 {
                 bar.set_position((f * 100.0) as u64);

@@ -18,7 +18,7 @@
 //! all drop-in. A control step allocates nothing: every buffer is sized at construction.
 
 use petrel_altitude::{AltitudeController, AltitudeReference, AltitudeState};
-use petrel_apf::{CollisionAvoidance, VesselState};
+use petrel_apf::{CollisionAvoidance, NeighbourGrid, VesselState};
 use petrel_consensus::CommGraph;
 use petrel_core::{Mat2, Vec2};
 use petrel_observer::DisturbanceObserver;
@@ -76,6 +76,18 @@ pub struct AgentCommand {
     pub lumped_estimate: Vec2,
     /// Collision-avoidance acceleration a_ca (m/s²).
     pub avoidance: Vec2,
+}
+
+/// How a USV's avoidance neighbours are found.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum NeighbourSearch {
+    /// Test every other USV: O(N) per agent, O(N²) per step. Fine for small teams.
+    AllPairs,
+    /// A spatial hash with cells of the avoidance law's detection radius: O(1) per agent on
+    /// average. The neighbours are visited in index order either way, so both searches give
+    /// bit-identical forces.
+    #[default]
+    Grid,
 }
 
 /// One agent's laws and formation parameters.
@@ -156,6 +168,9 @@ pub struct FormationController<O, A, H> {
     e2: Vec<Vec2>,
     vessels: Vec<VesselState>,
     neighbours: Vec<VesselState>,
+    neighbour_ids: Vec<usize>,
+    search: NeighbourSearch,
+    grid: NeighbourGrid,
 }
 
 impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
@@ -218,14 +233,24 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
             offset_rates: zero.clone(),
             observers,
             altitude,
-            avoidance,
             positions: zero.clone(),
             velocities: zero.clone(),
             e1: zero.clone(),
             e2: zero,
             vessels: Vec::with_capacity(n),
             neighbours: Vec::with_capacity(n),
+            neighbour_ids: Vec::with_capacity(n),
+            search: NeighbourSearch::default(),
+            grid: NeighbourGrid::new(avoidance.detection_radius()),
+            avoidance,
         })
+    }
+
+    /// Chooses how avoidance neighbours are found (default [`NeighbourSearch::Grid`]).
+    #[must_use]
+    pub fn with_neighbour_search(mut self, search: NeighbourSearch) -> Self {
+        self.search = search;
+        self
     }
 
     /// The number of agents.
@@ -320,9 +345,14 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
                 .iter()
                 .map(|m| VesselState::new(m.position, m.velocity, m.heading)),
         );
+        // A law with no range (no avoidance) needs no neighbours at all.
+        let avoiding = self.avoidance.detection_radius() > 0.0;
+        if avoiding && self.search == NeighbourSearch::Grid {
+            self.grid.rebuild(self.vessels.iter().map(|v| v.position));
+        }
         for i in 0..n {
             let m = &measurements[i];
-            let avoidance = if self.kinds[i] == AgentKind::Usv {
+            let avoidance = if avoiding && self.kinds[i] == AgentKind::Usv {
                 self.usv_neighbours(i);
                 self.avoidance
                     .acceleration(&self.vessels[i], &self.neighbours)
@@ -354,20 +384,29 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
         Ok(())
     }
 
-    /// Fills the neighbour buffer with every other USV within the avoidance law's range.
-    /// O(USVs) per agent; large fleets use a spatial grid instead (see the sim).
+    /// Fills the neighbour buffer with every other USV within the avoidance law's range, in
+    /// index order.
     fn usv_neighbours(&mut self, i: usize) {
         let own = self.vessels[i].position;
-        let r = self.avoidance.detection_radius();
-        self.neighbours.clear();
-        for (j, v) in self.vessels.iter().enumerate() {
-            if j != i
-                && self.kinds[j] == AgentKind::Usv
-                && (v.position - own).norm_squared() <= r * r
-            {
-                self.neighbours.push(*v);
+        let r2 = self.avoidance.detection_radius().powi(2);
+        let (vessels, kinds, ids) = (&self.vessels, &self.kinds, &mut self.neighbour_ids);
+        let wanted = |j: usize| {
+            j != i && kinds[j] == AgentKind::Usv && (vessels[j].position - own).norm_squared() <= r2
+        };
+        ids.clear();
+        match self.search {
+            NeighbourSearch::AllPairs => ids.extend((0..vessels.len()).filter(|&j| wanted(j))),
+            NeighbourSearch::Grid => {
+                self.grid.for_each_candidate(&own, |j| {
+                    if wanted(j) {
+                        ids.push(j);
+                    }
+                });
+                ids.sort_unstable();
             }
         }
+        self.neighbours.clear();
+        self.neighbours.extend(ids.iter().map(|&j| vessels[j]));
     }
 
     /// Advances every observer with the measured positions and the accelerations G·u that

@@ -11,17 +11,18 @@
 //!   metrics, written as JSON.
 //!
 //! ```
-//! use petrel_sim::{Scenario, Simulation, Summary};
+//! use petrel_sim::{Scenario, Simulation, Summary, record::Detail};
 //! let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper.toml")).unwrap();
 //! let mut scenario = Scenario::parse(&text).unwrap();
 //! scenario.steps = 100; // one second is enough for an example
-//! let rec = Simulation::new(&scenario).run_recorded(|_| {}).unwrap();
+//! let rec = Simulation::new(&scenario).run_recorded(Detail::Full, |_| {}).unwrap();
 //! assert_eq!(rec.len(), 100);
 //! let summary = Summary::of(&rec, "paper", "improved", 1.0);
 //! assert!(summary.min_distance_m.unwrap() > 0.0);
 //! ```
 
 pub mod body;
+pub mod generate;
 pub mod laws;
 pub mod leader;
 pub mod metrics;

@@ -1,6 +1,7 @@
 //! Metrics of a recorded run, written as `summary.json`.
 
-use crate::record::Recording;
+use crate::record::{AgentSample, Recording};
+use crate::scenario::Scenario;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -37,7 +38,9 @@ pub struct Summary {
     pub steps: usize,
     /// Collision distance d_c = 2r₁ (m).
     pub collision_distance_m: f64,
-    /// Smallest hand-point distance between two USVs (m); null with fewer than two USVs.
+    /// Smallest hand-point distance between two USVs (m). Exact up to
+    /// [`crate::record::ALL_PAIRS_MAX`] USVs; above, over the pairs that came within r₃
+    /// (null when none did, or with fewer than two USVs).
     pub min_distance_m: Option<f64>,
     /// The pair at the smallest distance.
     pub min_distance_pair: Option<[String; 2]>,
@@ -77,159 +80,206 @@ pub struct Summary {
     pub encounter_events: usize,
 }
 
-impl Summary {
-    /// Computes the metrics of `rec`.
-    #[allow(clippy::too_many_lines)] // one metric per field, in the order of the fields
-    pub fn of(rec: &Recording, scenario: &str, avoidance: &str, duration: f64) -> Self {
-        let n = rec.names.len();
-        let window_start = duration - FINAL_WINDOW_S;
-        let transient = TRANSIENT_S.min(duration * 0.5);
-        let in_window: Vec<usize> = (0..rec.len())
-            .filter(|&k| rec.times[k] >= window_start)
-            .collect();
-        let after_transient: Vec<usize> = (0..rec.len())
-            .filter(|&k| rec.times[k] >= transient)
-            .collect();
-        let max_over =
-            |ks: &[usize], f: &dyn Fn(usize) -> f64| ks.iter().map(|&k| f(k)).fold(0.0, f64::max);
-        let per_agent = |f: &dyn Fn(usize) -> f64| -> BTreeMap<String, f64> {
-            (0..n).map(|i| (rec.names[i].clone(), f(i))).collect()
-        };
-        let usv_map = |f: &dyn Fn(usize) -> f64| -> BTreeMap<String, f64> {
-            rec.usvs
-                .iter()
-                .map(|&i| (rec.names[i].clone(), f(i)))
-                .collect()
-        };
+/// Per-agent running metrics.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct AgentAcc {
+    track_max: f64,
+    track_sum: f64,
+    window_samples: usize,
+    velocity_max: f64,
+    eso_max: f64,
+    lumped_max: f64,
+    input_peak: [f64; 2],
+    input_sumsq: [f64; 2],
+    samples: usize,
+    force_peak: f64,
+    altitude_max: f64,
+}
 
-        let tracking = per_agent(&|i| max_over(&in_window, &|k| rec.agent(k, i).error.norm()));
-        let tracking_mean = per_agent(&|i| {
-            let s: f64 = in_window
-                .iter()
-                .map(|&k| rec.agent(k, i).error.norm())
-                .sum();
-            s / in_window.len().max(1) as f64
-        });
-        let velocity =
-            per_agent(&|i| max_over(&in_window, &|k| rec.agent(k, i).velocity_error.norm()));
-        let eso = per_agent(&|i| {
-            max_over(&after_transient, &|k| {
-                (rec.agent(k, i).lumped - rec.agent(k, i).command.lumped_estimate).norm()
-            })
-        });
-        let lumped = per_agent(&|i| max_over(&after_transient, &|k| rec.agent(k, i).lumped.norm()));
-        let all: Vec<usize> = (0..rec.len()).collect();
-        let peak_usv = |c: usize| {
-            rec.usvs
-                .iter()
-                .map(|&i| max_over(&all, &|k| rec.agent(k, i).command.input[c].abs()))
-                .fold(0.0, f64::max)
-        };
-        let rms = |c: usize| {
-            usv_map(&|i| {
-                let s: f64 = all
-                    .iter()
-                    .map(|&k| rec.agent(k, i).command.input[c].powi(2))
-                    .sum();
-                (s / all.len().max(1) as f64).sqrt()
-            })
-        };
-        let uavs: Vec<usize> = (0..n).filter(|&i| rec.is_uav[i]).collect();
-        let peak_uav_force_n = uavs
-            .iter()
-            .map(|&i| {
-                max_over(&all, &|k| {
-                    let c = &rec.agent(k, i).command;
-                    (c.input.norm_squared() + c.vertical * c.vertical).sqrt()
-                })
-            })
-            .fold(0.0, f64::max);
-        let altitude_error = uavs
-            .iter()
-            .map(|&i| {
-                max_over(&in_window, &|k| {
-                    (rec.agent(k, i).z - rec.agent(k, i).z_ref).abs()
-                })
-            })
-            .fold(0.0, f64::max);
+/// The summary's metrics, accumulated sample by sample so that a run needs no stored time
+/// series to be summarised (sweeps run thousands of them).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Accumulator {
+    window_start: f64,
+    transient: f64,
+    collision_distance: f64,
+    agents: Vec<AgentAcc>,
+    /// (distance, t, i, j) of the closest hand points.
+    closest: Option<(f64, f64, usize, usize)>,
+    /// (distance, i, j) of the closest hull centres.
+    closest_hull: Option<(f64, usize, usize)>,
+    /// Open collisions by pair, and the last sample time each was seen inside.
+    open: BTreeMap<(usize, usize), (Collision, f64)>,
+    /// Pairs found inside d_c at the current sample.
+    inside: Vec<(usize, usize)>,
+    closed: Vec<Collision>,
+    names: Vec<String>,
+    t: f64,
+}
 
-        let pair_names = |p: usize| {
-            [
-                rec.names[rec.pairs[p].0].clone(),
-                rec.names[rec.pairs[p].1].clone(),
-            ]
-        };
-        let closest = |d: &[f64]| -> Option<(f64, usize, usize)> {
-            let np = rec.pairs.len();
-            let mut best: Option<(f64, usize, usize)> = None;
-            for k in 0..rec.len() {
-                for p in 0..np {
-                    let v = d[k * np + p];
-                    if best.is_none_or(|b| v < b.0) {
-                        best = Some((v, k, p));
-                    }
-                }
-            }
-            best
-        };
-        let hand = closest(&rec.distances);
-        let hull = closest(&rec.centre_distances);
-        let collisions = collisions(rec, &pair_names);
+impl Accumulator {
+    /// An empty accumulator for `scenario`.
+    pub fn new(scenario: &Scenario) -> Self {
+        let duration = scenario.file.simulation.duration;
         Self {
-            scenario: scenario.to_string(),
-            avoidance: avoidance.to_string(),
-            duration_s: duration,
-            steps: rec.len(),
-            collision_distance_m: rec.collision_distance,
-            min_distance_m: hand.map(|h| h.0),
-            min_distance_pair: hand.map(|h| pair_names(h.2)),
-            min_distance_t_s: hand.map(|h| rec.times[h.1]),
-            min_hull_distance_m: hull.map(|h| h.0),
-            min_hull_distance_pair: hull.map(|h| pair_names(h.2)),
-            first_collision_s: collisions.iter().map(|c| c.start_s).reduce(f64::min),
-            collisions,
-            tracking_error_last10s_m: tracking,
-            tracking_error_last10s_mean_m: tracking_mean,
-            velocity_error_last10s_m_s: velocity,
-            eso_error_max_m_s2: eso,
-            lumped_peak_after_transient_m_s2: lumped,
-            peak_tau_u_n: peak_usv(0),
-            peak_tau_r_nm: peak_usv(1),
-            rms_tau_u_n: rms(0),
-            rms_tau_r_nm: rms(1),
-            peak_uav_force_n,
-            altitude_error_last10s_m: altitude_error,
-            encounter_events: rec.events.len(),
+            window_start: duration - FINAL_WINDOW_S,
+            transient: TRANSIENT_S.min(duration * 0.5),
+            collision_distance: scenario.file.avoidance.params.collision_distance(),
+            agents: vec![AgentAcc::default(); scenario.agents.len()],
+            closest: None,
+            closest_hull: None,
+            open: BTreeMap::new(),
+            inside: Vec::new(),
+            closed: Vec::new(),
+            names: scenario.agents.iter().map(|a| a.name.clone()).collect(),
+            t: 0.0,
+        }
+    }
+
+    pub(crate) fn begin_sample(&mut self, t: f64) {
+        self.t = t;
+        self.inside.clear();
+    }
+
+    pub(crate) fn agent(&mut self, t: f64, i: usize, is_uav: bool, a: &AgentSample) {
+        let m = &mut self.agents[i];
+        let c = &a.command;
+        m.samples += 1;
+        if t >= self.window_start {
+            let e = a.error.norm();
+            m.track_max = m.track_max.max(e);
+            m.track_sum += e;
+            m.window_samples += 1;
+            m.velocity_max = m.velocity_max.max(a.velocity_error.norm());
+            if is_uav {
+                m.altitude_max = m.altitude_max.max((a.z - a.z_ref).abs());
+            }
+        }
+        if t >= self.transient {
+            m.eso_max = m.eso_max.max((a.lumped - c.lumped_estimate).norm());
+            m.lumped_max = m.lumped_max.max(a.lumped.norm());
+        }
+        for k in 0..2 {
+            m.input_peak[k] = m.input_peak[k].max(c.input[k].abs());
+            m.input_sumsq[k] += c.input[k] * c.input[k];
+        }
+        if is_uav {
+            m.force_peak = m
+                .force_peak
+                .max((c.input.norm_squared() + c.vertical * c.vertical).sqrt());
+        }
+    }
+
+    /// USV pair (i < j) at hand-point distance `d` and hull-centre distance `dc` (m).
+    pub(crate) fn pair(&mut self, t: f64, i: usize, j: usize, d: f64, dc: f64) {
+        if self.closest.is_none_or(|c| d < c.0) {
+            self.closest = Some((d, t, i, j));
+        }
+        if self.closest_hull.is_none_or(|c| dc < c.0) {
+            self.closest_hull = Some((dc, i, j));
+        }
+        if d <= self.collision_distance {
+            let pair = [self.names[i].clone(), self.names[j].clone()];
+            let (c, last) = self.open.entry((i, j)).or_insert_with(|| {
+                (
+                    Collision {
+                        pair,
+                        start_s: t,
+                        end_s: t,
+                        min_distance_m: d,
+                        depth_m: 0.0,
+                    },
+                    t,
+                )
+            });
+            c.end_s = t;
+            *last = t;
+            c.min_distance_m = c.min_distance_m.min(d);
+            c.depth_m = self.collision_distance - c.min_distance_m;
+            self.inside.push((i, j));
+        }
+    }
+
+    pub(crate) fn end_sample(&mut self) {
+        let t = self.t;
+        let ended: Vec<(usize, usize)> = self
+            .open
+            .iter()
+            .filter(|(_, (_, last))| *last < t)
+            .map(|(k, _)| *k)
+            .collect();
+        for k in ended {
+            if let Some((c, _)) = self.open.remove(&k) {
+                self.closed.push(c);
+            }
         }
     }
 }
 
-/// Intervals with the hand-point distance at or below d_c, per pair, in time order.
-fn collisions(rec: &Recording, pair_names: &dyn Fn(usize) -> [String; 2]) -> Vec<Collision> {
-    let d_c = rec.collision_distance;
-    let mut out = Vec::new();
-    for p in 0..rec.pairs.len() {
-        let mut open: Option<Collision> = None;
-        for k in 0..rec.len() {
-            let d = rec.distance(k, p);
-            let t = rec.times[k];
-            if d <= d_c {
-                let c = open.get_or_insert_with(|| Collision {
-                    pair: pair_names(p),
-                    start_s: t,
-                    end_s: t,
-                    min_distance_m: d,
-                    depth_m: 0.0,
-                });
-                c.end_s = t;
-                c.min_distance_m = c.min_distance_m.min(d);
-                c.depth_m = d_c - c.min_distance_m;
-            } else if let Some(c) = open.take() {
-                out.push(c);
-            }
+impl Summary {
+    /// The summary of a finished recording.
+    pub fn of(rec: &Recording, scenario: &str, avoidance: &str, duration: f64) -> Self {
+        let m = &rec.metrics;
+        let per_agent = |f: &dyn Fn(&AgentAcc) -> f64| -> BTreeMap<String, f64> {
+            m.agents
+                .iter()
+                .zip(&m.names)
+                .map(|(a, n)| (n.clone(), f(a)))
+                .collect()
+        };
+        let usv_map = |f: &dyn Fn(&AgentAcc) -> f64| -> BTreeMap<String, f64> {
+            rec.usvs
+                .iter()
+                .map(|&i| (m.names[i].clone(), f(&m.agents[i])))
+                .collect()
+        };
+        let rms = |k: usize| usv_map(&|a| (a.input_sumsq[k] / a.samples.max(1) as f64).sqrt());
+        let usv_peak = |k: usize| {
+            rec.usvs
+                .iter()
+                .map(|&i| m.agents[i].input_peak[k])
+                .fold(0.0, f64::max)
+        };
+        let uavs = || (0..m.agents.len()).filter(|&i| rec.is_uav[i]);
+        let mut collisions: Vec<Collision> = m
+            .closed
+            .iter()
+            .cloned()
+            .chain(m.open.values().map(|(c, _)| c.clone()))
+            .collect();
+        collisions.sort_by(|a, b| {
+            a.start_s
+                .total_cmp(&b.start_s)
+                .then_with(|| a.pair.cmp(&b.pair))
+        });
+        let names = |i: usize, j: usize| [m.names[i].clone(), m.names[j].clone()];
+        Self {
+            scenario: scenario.to_string(),
+            avoidance: avoidance.to_string(),
+            duration_s: duration,
+            steps: m.agents.first().map_or(0, |a| a.samples),
+            collision_distance_m: m.collision_distance,
+            min_distance_m: m.closest.map(|c| c.0),
+            min_distance_pair: m.closest.map(|c| names(c.2, c.3)),
+            min_distance_t_s: m.closest.map(|c| c.1),
+            min_hull_distance_m: m.closest_hull.map(|c| c.0),
+            min_hull_distance_pair: m.closest_hull.map(|c| names(c.1, c.2)),
+            first_collision_s: collisions.first().map(|c| c.start_s),
+            collisions,
+            tracking_error_last10s_m: per_agent(&|a| a.track_max),
+            tracking_error_last10s_mean_m: per_agent(&|a| {
+                a.track_sum / a.window_samples.max(1) as f64
+            }),
+            velocity_error_last10s_m_s: per_agent(&|a| a.velocity_max),
+            eso_error_max_m_s2: per_agent(&|a| a.eso_max),
+            lumped_peak_after_transient_m_s2: per_agent(&|a| a.lumped_max),
+            peak_tau_u_n: usv_peak(0),
+            peak_tau_r_nm: usv_peak(1),
+            rms_tau_u_n: rms(0),
+            rms_tau_r_nm: rms(1),
+            peak_uav_force_n: uavs().map(|i| m.agents[i].force_peak).fold(0.0, f64::max),
+            altitude_error_last10s_m: uavs().map(|i| m.agents[i].altitude_max).fold(0.0, f64::max),
+            encounter_events: rec.events.len(),
         }
-        out.extend(open);
     }
-    out.sort_by(|a, b| a.start_s.total_cmp(&b.start_s));
-    out
 }

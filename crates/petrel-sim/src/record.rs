@@ -4,11 +4,15 @@
 use crate::body::Body;
 use crate::laws::DisturbanceModel;
 use crate::leader::LeaderSample;
+use crate::metrics::Accumulator;
 use crate::scenario::Scenario;
 use petrel_altitude::AltitudeReference;
-use petrel_apf::{CollisionAvoidance, ImprovedApf, Ring, Role, Situation, VesselState, Zone};
+use petrel_apf::{
+    CollisionAvoidance, ImprovedApf, NeighbourGrid, Ring, Role, Situation, VesselState, Zone,
+};
 use petrel_core::Vec2;
 use petrel_formation::AgentCommand;
+use std::collections::BTreeMap;
 use std::io::{self, Write};
 
 /// One agent at one sample.
@@ -59,6 +63,20 @@ pub struct Event {
     pub situation: Situation,
 }
 
+/// Up to this many USVs every pair's distance is kept as a time series (CSV columns, the
+/// distance figure), and metrics use every pair; above it only pairs within r₃ are examined,
+/// found through the spatial grid, so recording stays O(agents) per step.
+pub const ALL_PAIRS_MAX: usize = 16;
+
+/// How much a [`Recording`] keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Detail {
+    /// Every sample of every agent (for `timeseries.csv` and figures).
+    Full,
+    /// Only what the summary needs, accumulated on the fly (Monte Carlo sweeps).
+    Metrics,
+}
+
 /// Everything recorded along a run.
 #[derive(Debug, Clone)]
 pub struct Recording {
@@ -68,13 +86,14 @@ pub struct Recording {
     pub is_uav: Vec<bool>,
     /// Indices of the USVs.
     pub usvs: Vec<usize>,
-    /// The USV pairs (i < j), agent indices.
+    /// The USV pairs (i < j, agent indices) whose distances are kept as time series: all of
+    /// them up to [`ALL_PAIRS_MAX`] USVs, none above.
     pub pairs: Vec<(usize, usize)>,
     /// Sample times (s).
     pub times: Vec<f64>,
     /// Leader samples.
     pub leader: Vec<LeaderSample>,
-    /// `times.len() × names.len()` agent samples, row-major.
+    /// `times.len() × names.len()` agent samples, row-major ([`Detail::Full`] only).
     pub agents: Vec<AgentSample>,
     /// `times.len() × pairs.len()` hand-point distances (m).
     pub distances: Vec<f64>,
@@ -84,33 +103,46 @@ pub struct Recording {
     pub events: Vec<Event>,
     /// Collision distance d_c = 2r₁ (m).
     pub collision_distance: f64,
+    /// The metrics, accumulated at every sample.
+    pub metrics: Accumulator,
+    detail: Detail,
     classifier: ImprovedApf,
-    last: Vec<Option<(Ring, Situation)>>,
+    grid: NeighbourGrid,
+    last: BTreeMap<(usize, usize), (Ring, Situation)>,
+    seen: Vec<(usize, usize)>,
 }
 
 impl Recording {
-    /// An empty recording for `scenario`, with room for every step.
-    pub fn new(scenario: &Scenario) -> Self {
+    /// An empty recording for `scenario`, with room for every step it keeps.
+    pub fn new(scenario: &Scenario, detail: Detail) -> Self {
         let names: Vec<String> = scenario.agents.iter().map(|a| a.name.clone()).collect();
         let is_uav: Vec<bool> = scenario.agents.iter().map(|a| a.file.is_uav()).collect();
         let usvs: Vec<usize> = (0..names.len()).filter(|&i| !is_uav[i]).collect();
         let mut pairs = Vec::new();
-        for (a, &i) in usvs.iter().enumerate() {
-            for &j in &usvs[a + 1..] {
-                pairs.push((i, j));
+        if usvs.len() <= ALL_PAIRS_MAX {
+            for (a, &i) in usvs.iter().enumerate() {
+                for &j in &usvs[a + 1..] {
+                    pairs.push((i, j));
+                }
             }
         }
         let steps = scenario.steps;
+        let full = detail == Detail::Full;
+        let params = &scenario.file.avoidance.params;
         Self {
-            agents: Vec::with_capacity(steps * names.len()),
+            agents: Vec::with_capacity(if full { steps * names.len() } else { 0 }),
             distances: Vec::with_capacity(steps * pairs.len()),
             centre_distances: Vec::with_capacity(steps * pairs.len()),
             times: Vec::with_capacity(steps),
             leader: Vec::with_capacity(steps),
             events: Vec::new(),
             collision_distance: scenario.file.avoidance.params.collision_distance(),
+            metrics: Accumulator::new(scenario),
+            detail,
             classifier: scenario.classifier(),
-            last: vec![None; usvs.len() * usvs.len()],
+            grid: NeighbourGrid::new(params.r3),
+            last: BTreeMap::new(),
+            seen: Vec::new(),
             names,
             is_uav,
             usvs,
@@ -150,11 +182,15 @@ impl Recording {
         commands: &[AgentCommand],
         offsets: &[Vec2],
     ) {
-        self.times.push(t);
-        self.leader.push(*leader);
+        let full = self.detail == Detail::Full;
+        if full {
+            self.times.push(t);
+            self.leader.push(*leader);
+        }
+        self.metrics.begin_sample(t);
         for (i, b) in bodies.iter().enumerate() {
             let (z, vz) = b.altitude().map_or((0.0, 0.0), |a| (a.z, a.vz));
-            self.agents.push(AgentSample {
+            let sample = AgentSample {
                 position: b.position(),
                 velocity: b.velocity(),
                 heading: b.heading(),
@@ -166,25 +202,103 @@ impl Recording {
                 command: commands[i],
                 lumped: b.lumped(t, &disturbances[i]),
                 centre: b.centre(),
-            });
+            };
+            self.metrics.agent(t, i, self.is_uav[i], &sample);
+            if full {
+                self.agents.push(sample);
+            }
         }
-        for &(i, j) in &self.pairs {
-            self.distances
-                .push((bodies[i].position() - bodies[j].position()).norm());
-            self.centre_distances
-                .push((bodies[i].centre() - bodies[j].centre()).norm());
+        if full {
+            for &(i, j) in &self.pairs {
+                self.distances
+                    .push((bodies[i].position() - bodies[j].position()).norm());
+                self.centre_distances
+                    .push((bodies[i].centre() - bodies[j].centre()).norm());
+            }
         }
-        self.log_encounters(t, bodies);
+        self.examine_pairs(t, bodies);
     }
 
-    fn log_encounters(&mut self, t: f64, bodies: &[Body]) {
-        let n = self.usvs.len();
-        for a in 0..n {
-            for b in 0..n {
-                if a == b {
-                    continue;
+    /// Every ordered USV pair within r₃ (all pairs for small fleets): distances for the
+    /// metrics, and ring or situation changes for the event log. A pair that leaves r₃ is
+    /// logged once as safe.
+    fn examine_pairs(&mut self, t: f64, bodies: &[Body]) {
+        let r3 = self.classifier.params().r3;
+        let small = self.usvs.len() <= ALL_PAIRS_MAX;
+        self.seen.clear();
+        if small {
+            for &i in &self.usvs {
+                for &j in &self.usvs {
+                    if i != j {
+                        self.seen.push((i, j));
+                    }
                 }
-                let (i, j) = (self.usvs[a], self.usvs[b]);
+            }
+        } else {
+            self.grid
+                .rebuild(self.usvs.iter().map(|&i| bodies[i].position()));
+            for (a, &i) in self.usvs.iter().enumerate() {
+                let p = bodies[i].position();
+                let (usvs, seen) = (&self.usvs, &mut self.seen);
+                self.grid.for_each_candidate(&p, |b| {
+                    let j = usvs[b];
+                    if b != a && (bodies[j].position() - p).norm() <= r3 {
+                        seen.push((i, j));
+                    }
+                });
+            }
+            self.seen.sort_unstable();
+        }
+        for k in 0..self.seen.len() {
+            let (i, j) = self.seen[k];
+            if i < j {
+                let d = (bodies[i].position() - bodies[j].position()).norm();
+                let dc = (bodies[i].centre() - bodies[j].centre()).norm();
+                self.metrics.pair(t, i, j, d, dc);
+            }
+            let own = VesselState::new(
+                bodies[i].position(),
+                bodies[i].velocity(),
+                bodies[i].heading(),
+            );
+            let other = VesselState::new(
+                bodies[j].position(),
+                bodies[j].velocity(),
+                bodies[j].heading(),
+            );
+            let r = self.classifier.pair(&own, &other);
+            let now = (r.ring, r.situation);
+            let before = self.last.get(&(i, j)).copied();
+            // Pairs that come into view already safe are not news.
+            if before != Some(now) && !(before.is_none() && r.ring == Ring::Safe) {
+                self.events.push(Event {
+                    t,
+                    own: i,
+                    other: j,
+                    range: r.geometry.range,
+                    zone: r.zone,
+                    ring: r.ring,
+                    role: r.role,
+                    situation: r.situation,
+                });
+            }
+            if r.ring == Ring::Safe {
+                self.last.remove(&(i, j));
+            } else {
+                self.last.insert((i, j), now);
+            }
+        }
+        // Pairs tracked before but out of range now have left the detection radius.
+        if !small {
+            let seen = &self.seen;
+            let gone: Vec<(usize, usize)> = self
+                .last
+                .keys()
+                .filter(|k| seen.binary_search(k).is_err())
+                .copied()
+                .collect();
+            for (i, j) in gone {
+                self.last.remove(&(i, j));
                 let own = VesselState::new(
                     bodies[i].position(),
                     bodies[i].velocity(),
@@ -196,24 +310,19 @@ impl Recording {
                     bodies[j].heading(),
                 );
                 let r = self.classifier.pair(&own, &other);
-                let now = Some((r.ring, r.situation));
-                let slot = &mut self.last[a * n + b];
-                // Log changes, but not the quiet start of pairs that begin in the safe ring.
-                if *slot != now && !(slot.is_none() && r.ring == Ring::Safe) {
-                    self.events.push(Event {
-                        t,
-                        own: i,
-                        other: j,
-                        range: r.geometry.range,
-                        zone: r.zone,
-                        ring: r.ring,
-                        role: r.role,
-                        situation: r.situation,
-                    });
-                }
-                *slot = now;
+                self.events.push(Event {
+                    t,
+                    own: i,
+                    other: j,
+                    range: r.geometry.range,
+                    zone: r.zone,
+                    ring: r.ring,
+                    role: r.role,
+                    situation: r.situation,
+                });
             }
         }
+        self.metrics.end_sample();
     }
 
     /// The CSV header: every column with its unit.

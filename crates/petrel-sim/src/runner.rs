@@ -9,7 +9,7 @@
 
 use crate::body::{Body, BodyInput};
 use crate::laws::{Altitude, Avoidance, DisturbanceModel, Observer};
-use crate::record::Recording;
+use crate::record::{Detail, Recording};
 use crate::scenario::{AgentFile, Scenario, UavModel};
 use petrel_core::Vec2;
 use petrel_core::frames::deg;
@@ -226,13 +226,17 @@ impl Simulation {
         Ok(())
     }
 
-    /// Runs to the end, recording every sample; `progress` is called with the fraction done
-    /// about a hundred times.
+    /// Runs to the end, recording every sample at `detail`; `progress` is called with the
+    /// fraction done about a hundred times.
     ///
     /// # Errors
     /// As [`Self::step`]; the samples up to the failure are lost with it.
-    pub fn run_recorded(&mut self, mut progress: impl FnMut(f64)) -> Result<Recording, SimError> {
-        let mut rec = Recording::new(&self.scenario);
+    pub fn run_recorded(
+        &mut self,
+        detail: Detail,
+        mut progress: impl FnMut(f64),
+    ) -> Result<Recording, SimError> {
+        let mut rec = Recording::new(&self.scenario, detail);
         let every = (self.scenario.steps / 100).max(1);
         while !self.finished() {
             self.step(Some(&mut rec))?;

@@ -58,12 +58,14 @@ pub enum UavModel {
     Full,
 }
 
-/// `[graph]`.
+/// `[graph]`: exactly one of `adjacency` (dense) and `links` (sparse, for large fleets).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GraphSpec {
     /// Adjacency rows, in agent order: `adjacency[i][j]` = a_ij (agent i hears agent j).
-    pub adjacency: Vec<Vec<f64>>,
+    pub adjacency: Option<Vec<Vec<f64>>>,
+    /// Links `[i, j, a_ij]` (agent indices from 0); undirected links are added both ways.
+    pub links: Option<Vec<(usize, usize, f64)>>,
     /// Leader weights b_i, one per agent.
     pub leader: Vec<f64>,
     /// Directed links. Default false (the paper's undirected graph).
@@ -511,32 +513,22 @@ impl Scenario {
         if file.agents.is_empty() {
             errs.push("agents", "at least one agent is needed".into());
         }
+        let mut seen = std::collections::HashSet::new();
+        for (i, a) in file.agents.iter().enumerate() {
+            if !seen.insert(a.name()) {
+                errs.push(
+                    &format!("agents[{i}].name"),
+                    format!("duplicate name {:?}", a.name()),
+                );
+            }
+        }
         let agents: Vec<AgentConfig> = file
             .agents
             .iter()
             .enumerate()
             .map(|(i, a)| validate_agent(i, a, &file, &mut errs))
             .collect();
-        let kind = if file.graph.directed {
-            GraphKind::Directed
-        } else {
-            GraphKind::Undirected
-        };
-        let graph = if file.graph.adjacency.len() == file.agents.len() {
-            CommGraph::from_rows(&file.graph.adjacency, &file.graph.leader, kind)
-                .map_err(|e| errs.push(graph_path(&e), name_agents(&e, &file.agents)))
-                .ok()
-        } else {
-            errs.push(
-                "graph.adjacency",
-                format!(
-                    "has {} rows but there are {} agents",
-                    file.graph.adjacency.len(),
-                    file.agents.len()
-                ),
-            );
-            None
-        };
+        let graph = build_graph(&file, &mut errs);
         match (errs.0.is_empty(), leader, graph) {
             (true, Some(leader), Some(graph)) => Ok(Self {
                 file,
@@ -650,9 +642,6 @@ fn validate_agent(i: usize, a: &AgentFile, file: &ScenarioFile, errs: &mut Error
     if a.name().is_empty() {
         errs.push(&at("name"), "must not be empty".into());
     }
-    if file.agents[..i].iter().any(|b| b.name() == a.name()) {
-        errs.push(&at("name"), format!("duplicate name {:?}", a.name()));
-    }
     errs.finite(&at("offset"), &[a.offset().x, a.offset().y]);
     let gain = a.gain().unwrap_or(file.controller.gain);
     if a.gain().is_some() {
@@ -705,14 +694,55 @@ fn validate_agent(i: usize, a: &AgentFile, file: &ScenarioFile, errs: &mut Error
     }
 }
 
-/// The field a graph error belongs to.
-fn graph_path(e: &GraphError) -> &'static str {
-    match e {
-        GraphError::LeaderLength { .. }
-        | GraphError::BadLeaderWeight { .. }
-        | GraphError::NoLeaderLink => "graph.leader",
-        _ => "graph.adjacency",
-    }
+/// The communication graph from whichever form the file uses.
+fn build_graph(file: &ScenarioFile, errs: &mut Errors) -> Option<CommGraph> {
+    let g = &file.graph;
+    let kind = if g.directed {
+        GraphKind::Directed
+    } else {
+        GraphKind::Undirected
+    };
+    let n = file.agents.len();
+    let built = match (&g.adjacency, &g.links) {
+        (Some(rows), None) => {
+            if rows.len() != n {
+                errs.push(
+                    "graph.adjacency",
+                    format!("has {} rows but there are {n} agents", rows.len()),
+                );
+                return None;
+            }
+            CommGraph::from_rows(rows, &g.leader, kind)
+        }
+        (None, Some(links)) => CommGraph::from_edges(n, links, &g.leader, kind),
+        (Some(_), Some(_)) => {
+            errs.push("graph", "give either adjacency or links, not both".into());
+            return None;
+        }
+        (None, None) => {
+            errs.push(
+                "graph",
+                "needs adjacency (dense rows) or links ([i, j, weight] triples)".into(),
+            );
+            return None;
+        }
+    };
+    let field = if g.links.is_some() {
+        "graph.links"
+    } else {
+        "graph.adjacency"
+    };
+    built
+        .map_err(|e| {
+            let path = match e {
+                GraphError::LeaderLength { .. }
+                | GraphError::BadLeaderWeight { .. }
+                | GraphError::NoLeaderLink => "graph.leader",
+                _ => field,
+            };
+            errs.push(path, name_agents(&e, &file.agents));
+        })
+        .ok()
 }
 
 /// The graph error's message, with agent indices followed by their names.

@@ -1,5 +1,6 @@
 //! The paper's Section 4 study, end to end: the acceptance criteria of the formation issue.
 
+use petrel_sim::record::Detail;
 use petrel_sim::scenario::AvoidanceLaw;
 use petrel_sim::{Recording, Scenario, Simulation, Summary};
 
@@ -13,7 +14,9 @@ fn paper() -> Scenario {
 
 fn run(law: AvoidanceLaw) -> (Recording, Summary) {
     let s = paper().with_avoidance(law);
-    let rec = Simulation::new(&s).run_recorded(|_| {}).unwrap();
+    let rec = Simulation::new(&s)
+        .run_recorded(Detail::Full, |_| {})
+        .unwrap();
     let summary = Summary::of(&rec, "paper", "test", s.file.simulation.duration);
     (rec, summary)
 }
@@ -91,7 +94,9 @@ fn the_same_scenario_twice_gives_identical_outputs() {
 fn full_uav_model_flies_the_study_too() {
     let mut s = paper();
     s.file.simulation.uav_model = petrel_sim::scenario::UavModel::Full;
-    let rec = Simulation::new(&s).run_recorded(|_| {}).unwrap();
+    let rec = Simulation::new(&s)
+        .run_recorded(Detail::Full, |_| {})
+        .unwrap();
     let sum = Summary::of(&rec, "paper", "full", 80.0);
     assert!(sum.min_distance_m.unwrap() > 1.0);
     assert!(
@@ -106,7 +111,9 @@ fn full_uav_model_flies_the_study_too() {
 fn csv_header_names_every_column_with_its_unit() {
     let mut s = paper();
     s.steps = 10;
-    let rec = Simulation::new(&s).run_recorded(|_| {}).unwrap();
+    let rec = Simulation::new(&s)
+        .run_recorded(Detail::Full, |_| {})
+        .unwrap();
     let mut csv = Vec::new();
     rec.write_csv(&mut csv).unwrap();
     let text = String::from_utf8(csv).unwrap();

@@ -1,0 +1,380 @@
+//! Scenario generation for large teams (`petrel generate`).
+//!
+//! The generated team keeps a lattice formation (spacing above r₃, so the formation itself
+//! is free of avoidance forces) around a leader moving along +x, and starts the vessels where
+//! they must cross each other to reach their slots. The graph is built on the formation
+//! offsets, made connected, and agent 0 hears the leader.
+
+use petrel_apf::NeighbourGrid;
+use petrel_core::Vec2;
+use petrel_core::rng::SplitMix64;
+use std::fmt::Write as _;
+use std::str::FromStr;
+
+/// Where the vessels start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layout {
+    /// On the formation lattice rotated by 180°: every vessel crosses the centre.
+    Lattice,
+    /// On a circle, each sent to the slot on the far side.
+    Ring,
+    /// Uniformly at random in a square, at least one spacing apart, slots assigned at random.
+    Random,
+}
+
+impl FromStr for Layout {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "lattice" => Ok(Self::Lattice),
+            "ring" => Ok(Self::Ring),
+            "random" => Ok(Self::Random),
+            _ => Err(format!(
+                "unknown layout {s:?}: expected lattice, ring or random"
+            )),
+        }
+    }
+}
+
+/// How the communication graph is built on the formation offsets.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GraphShape {
+    /// Each agent linked to its K nearest (links are two-way).
+    Knn(usize),
+    /// Agent i linked to i + 1 (and the last to the first).
+    Ring,
+    /// Agents whose offsets are within R metres linked.
+    Geometric(f64),
+}
+
+impl FromStr for GraphShape {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("unknown graph {s:?}: expected knn:K, ring or geometric:R");
+        match s.split_once(':') {
+            None if s == "ring" => Ok(Self::Ring),
+            Some(("knn", k)) => k
+                .parse()
+                .ok()
+                .filter(|&k| k > 0)
+                .map(Self::Knn)
+                .ok_or_else(bad),
+            Some(("geometric", r)) => r
+                .parse()
+                .ok()
+                .filter(|r: &f64| r.is_finite() && *r > 0.0)
+                .map(Self::Geometric)
+                .ok_or_else(bad),
+            _ => Err(bad()),
+        }
+    }
+}
+
+/// What to generate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GenerateSpec {
+    /// Number of USVs (≥ 1).
+    pub usvs: usize,
+    /// Number of UAVs.
+    pub uavs: usize,
+    /// Start layout.
+    pub layout: Layout,
+    /// Graph shape.
+    pub graph: GraphShape,
+    /// Random seed (the random layout; recorded in the scenario for gusts).
+    pub seed: u64,
+    /// Lattice spacing (m); must exceed r₃ = 2 m. Default 3.
+    pub spacing: f64,
+    /// Simulated time (s). Default 60.
+    pub duration: f64,
+}
+
+impl GenerateSpec {
+    /// A spec with the default spacing and duration.
+    pub fn new(usvs: usize, uavs: usize, layout: Layout, graph: GraphShape, seed: u64) -> Self {
+        Self {
+            usvs,
+            uavs,
+            layout,
+            graph,
+            seed,
+            spacing: 3.0,
+            duration: 60.0,
+        }
+    }
+}
+
+/// The USV formation offsets: a centred lattice, as square as possible.
+fn lattice(n: usize, spacing: f64) -> Vec<Vec2> {
+    let cols = (n as f64).sqrt().ceil().max(1.0) as usize;
+    let rows = n.div_ceil(cols);
+    (0..n)
+        .map(|k| {
+            let (c, r) = ((k % cols) as f64, (k / cols) as f64);
+            Vec2::new(
+                (c - (cols as f64 - 1.0) / 2.0) * spacing,
+                (r - (rows as f64 - 1.0) / 2.0) * spacing,
+            )
+        })
+        .collect()
+}
+
+/// Starting hand points for the USVs, for each offset.
+fn starts(spec: &GenerateSpec, offsets: &[Vec2], leader: Vec2) -> Vec<Vec2> {
+    let n = offsets.len();
+    match spec.layout {
+        Layout::Lattice => offsets.iter().map(|d| leader - d).collect(),
+        Layout::Ring => {
+            let radius = (n as f64 * spacing_on_ring(spec) / std::f64::consts::TAU)
+                .max(offsets.iter().map(Vec2::norm).fold(0.0, f64::max) + spec.spacing);
+            offsets
+                .iter()
+                .map(|d| {
+                    // From the far side of the slot's bearing.
+                    let a = d.y.atan2(d.x) + std::f64::consts::PI;
+                    leader + Vec2::new(a.cos(), a.sin()) * radius
+                })
+                .collect()
+        }
+        Layout::Random => {
+            let mut rng = SplitMix64::new(spec.seed);
+            let side = spec.spacing * (n as f64).sqrt() * 2.0;
+            let mut placed: Vec<Vec2> = Vec::with_capacity(n);
+            let mut grid = NeighbourGrid::new(spec.spacing);
+            while placed.len() < n {
+                let p =
+                    leader + Vec2::new(rng.uniform(-side, side), rng.uniform(-side, side)) * 0.5;
+                let mut clear = true;
+                grid.for_each_candidate(&p, |j| {
+                    clear &= (placed[j] - p).norm() >= spec.spacing * 0.5;
+                });
+                if clear {
+                    placed.push(p);
+                    grid.rebuild(placed.iter().copied());
+                }
+            }
+            // A random assignment of slots (Fisher–Yates) makes paths cross.
+            for i in (1..n).rev() {
+                let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+                placed.swap(i, j);
+            }
+            placed
+        }
+    }
+}
+
+fn spacing_on_ring(spec: &GenerateSpec) -> f64 {
+    spec.spacing * 1.5
+}
+
+/// Links on the offsets, symmetric, then made connected by chaining components.
+fn links(shape: GraphShape, points: &[Vec2], spacing: f64) -> Vec<(usize, usize)> {
+    let n = points.len();
+    let mut set = std::collections::BTreeSet::new();
+    let mut add = |i: usize, j: usize| {
+        if i != j {
+            set.insert((i.min(j), i.max(j)));
+        }
+    };
+    match shape {
+        GraphShape::Ring => {
+            for i in 0..n.saturating_sub(1) {
+                add(i, i + 1);
+            }
+            if n > 2 {
+                add(n - 1, 0);
+            }
+        }
+        GraphShape::Knn(k) => {
+            // On a lattice of this spacing the k nearest lie within one cell of this size.
+            let mut grid = NeighbourGrid::new(spacing * ((k as f64).sqrt() + 1.0));
+            grid.rebuild(points.iter().copied());
+            let mut near: Vec<(f64, usize)> = Vec::new();
+            for i in 0..n {
+                near.clear();
+                grid.for_each_candidate(&points[i], |j| {
+                    if j != i {
+                        near.push(((points[j] - points[i]).norm(), j));
+                    }
+                });
+                if near.len() < k.min(n - 1) {
+                    near = (0..n)
+                        .filter(|&j| j != i)
+                        .map(|j| ((points[j] - points[i]).norm(), j))
+                        .collect();
+                }
+                near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                for &(_, j) in near.iter().take(k) {
+                    add(i, j);
+                }
+            }
+        }
+        GraphShape::Geometric(r) => {
+            let mut grid = NeighbourGrid::new(r);
+            grid.rebuild(points.iter().copied());
+            for i in 0..n {
+                grid.for_each_candidate(&points[i], |j| {
+                    if (points[j] - points[i]).norm() <= r {
+                        add(i, j);
+                    }
+                });
+            }
+        }
+    }
+    // Union–find, then chain the components' smallest members.
+    let mut parent: Vec<usize> = (0..n).collect();
+    for &(i, j) in &set {
+        let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+        parent[a.max(b)] = a.min(b);
+    }
+    let mut reps: Vec<usize> = (0..n).filter(|&i| root(&mut parent, i) == i).collect();
+    reps.sort_unstable();
+    for w in reps.windows(2) {
+        set.insert((w[0], w[1]));
+    }
+    set.into_iter().collect()
+}
+
+/// The root of `i` in a union–find forest, halving paths on the way.
+fn root(p: &mut [usize], mut i: usize) -> usize {
+    while p[i] != i {
+        p[i] = p[p[i]];
+        i = p[i];
+    }
+    i
+}
+
+/// The scenario file text for `spec`.
+///
+/// # Errors
+/// A spec that cannot make a valid team (no USV, spacing not above r₃, bad duration).
+pub fn generate(spec: &GenerateSpec) -> Result<String, String> {
+    if spec.usvs == 0 {
+        return Err("--usvs must be at least 1".into());
+    }
+    if !(spec.spacing.is_finite() && spec.spacing > 2.0) {
+        return Err(format!(
+            "spacing must exceed r3 = 2 m, got {}",
+            spec.spacing
+        ));
+    }
+    if !(spec.duration.is_finite() && spec.duration > 0.0) {
+        return Err(format!("duration must be positive, got {}", spec.duration));
+    }
+    let leader = Vec2::zeros();
+    let usv_offsets = lattice(spec.usvs, spec.spacing);
+    let usv_starts = starts(spec, &usv_offsets, leader);
+    let uav_offsets: Vec<Vec2> = (0..spec.uavs)
+        .map(|m| {
+            Vec2::new(
+                (m as f64 - (spec.uavs as f64 - 1.0) / 2.0) * spec.spacing,
+                0.0,
+            )
+        })
+        .collect();
+    // Graph nodes: UAVs first, then USVs; built on the offsets.
+    let nodes: Vec<Vec2> = uav_offsets.iter().chain(&usv_offsets).copied().collect();
+    let n = nodes.len();
+    let edges = links(spec.graph, &nodes, spec.spacing);
+
+    let mut t = String::new();
+    let w = &mut t;
+    let _ = writeln!(
+        w,
+        "# Generated by `petrel generate`: {} USVs, {} UAVs, layout {:?}, graph {:?}, seed {}.",
+        spec.usvs, spec.uavs, spec.layout, spec.graph, spec.seed
+    );
+    let _ = writeln!(
+        w,
+        "name = \"generated-{}usv-{}uav-{:?}-seed{}\"\n",
+        spec.usvs, spec.uavs, spec.layout, spec.seed
+    );
+    let _ = writeln!(
+        w,
+        "[simulation]\nduration = {:?}\ncontrol_rate = 100.0\nsubsteps = 1\nseed = {}\n",
+        spec.duration, spec.seed
+    );
+    let _ = writeln!(
+        w,
+        "[leader]\nkind = \"line\"\nstart = [0.0, 0.0]\nvelocity = [0.5, 0.0]\n"
+    );
+    let _ = writeln!(w, "[graph]");
+    let _ = write!(w, "leader = [1.0");
+    for _ in 1..n {
+        let _ = write!(w, ", 0.0");
+    }
+    let _ = writeln!(w, "]\nlinks = [");
+    for (i, j) in &edges {
+        let _ = writeln!(w, "  [{i}, {j}, 1.0],");
+    }
+    let _ = writeln!(w, "]\n");
+    let _ = writeln!(w, "[disturbance]\nkind = \"paper\"\n");
+    for (m, d) in uav_offsets.iter().enumerate() {
+        let p = leader + d;
+        let _ = writeln!(
+            w,
+            "[[agents]]\nkind = \"uav\"\nname = \"UAV{}\"\nposition = [{:?}, {:?}, 10.0]\noffset = [{:?}, {:?}]\n",
+            m + 1,
+            p.x,
+            p.y,
+            d.x,
+            d.y
+        );
+    }
+    for (k, (d, s)) in usv_offsets.iter().zip(&usv_starts).enumerate() {
+        let target = leader + d;
+        let heading = (target - s).y.atan2((target - s).x).to_degrees();
+        let _ = writeln!(
+            w,
+            "[[agents]]\nkind = \"usv\"\nname = \"USV{}\"\nposition = [{:?}, {:?}]\nheading_deg = {:?}\noffset = [{:?}, {:?}]\n",
+            k + 1,
+            s.x,
+            s.y,
+            heading,
+            d.x,
+            d.y
+        );
+    }
+    Ok(t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Scenario;
+
+    #[test]
+    fn every_shape_and_layout_makes_a_valid_scenario() {
+        for layout in [Layout::Lattice, Layout::Ring, Layout::Random] {
+            for graph in [
+                GraphShape::Knn(3),
+                GraphShape::Ring,
+                GraphShape::Geometric(3.5),
+            ] {
+                let text = generate(&GenerateSpec::new(23, 2, layout, graph, 5)).unwrap();
+                let s =
+                    Scenario::parse(&text).unwrap_or_else(|e| panic!("{layout:?} {graph:?}: {e}"));
+                assert_eq!(s.agents.len(), 25);
+                assert!(s.graph.theorem4().unwrap().positive_definite);
+            }
+        }
+    }
+
+    #[test]
+    fn starts_are_apart_and_formation_spacing_is_above_r3() {
+        let spec = GenerateSpec::new(40, 0, Layout::Random, GraphShape::Knn(4), 9);
+        let offsets = lattice(40, spec.spacing);
+        let s = starts(&spec, &offsets, Vec2::zeros());
+        for i in 0..40 {
+            for j in 0..i {
+                assert!((s[i] - s[j]).norm() >= 1.5 - 1e-12);
+                assert!((offsets[i] - offsets[j]).norm() >= 3.0 - 1e-12);
+            }
+        }
+        assert!(
+            "knn:0".parse::<GraphShape>().is_err() && "geometric:-1".parse::<GraphShape>().is_err()
+        );
+    }
+}
