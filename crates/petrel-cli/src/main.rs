@@ -5,14 +5,29 @@
 //! * `petrel check SCENARIO` validates a scenario and prints the graph summary (L + B
 //!   eigenvalues, Theorem 4), the ESO bound and the formation gain check.
 //!
+//! * `petrel generate --usvs N …` writes a scenario for a large team.
+//! * `petrel sweep SCENARIO --runs N …` runs a Monte Carlo campaign; `petrel merge` combines
+//!   shards.
+//!
 //! Exit status: 0 on success, 2 on an invalid scenario or command line, 1 when a run fails
 //! (divergence, I/O).
 
+/// `println!` that ignores a closed stdout (`petrel check … | head` must not panic).
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+
+mod campaign;
 mod figures;
 
 use clap::{Parser, Subcommand};
+use petrel_sim::generate::{GenerateSpec, GraphShape, Layout, generate};
 use petrel_sim::record::Detail;
 use petrel_sim::scenario::AvoidanceLaw;
+use petrel_sim::sweep::{Shard, SweepSpec, Vary};
 use petrel_sim::{Recording, Scenario, ScenarioError, Simulation, Summary};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -50,10 +65,76 @@ enum Command {
         /// The scenario file (TOML).
         scenario: PathBuf,
     },
+    /// Write a scenario for a large team: lattice formation, crossing starts, a connected graph.
+    Generate {
+        /// Number of USVs.
+        #[arg(long)]
+        usvs: usize,
+        /// Number of UAVs.
+        #[arg(long, default_value_t = 0)]
+        uavs: usize,
+        /// Start layout: lattice, ring or random.
+        #[arg(long, default_value = "lattice")]
+        layout: Layout,
+        /// Graph: knn:K, ring or geometric:R.
+        #[arg(long, default_value = "knn:4")]
+        graph: GraphShape,
+        /// Random seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Simulated time (s).
+        #[arg(long, default_value_t = 60.0)]
+        duration: f64,
+        /// Output scenario file.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Run a Monte Carlo campaign of randomised runs of a scenario, in parallel.
+    Sweep {
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+        /// Number of runs in the whole campaign.
+        #[arg(long)]
+        runs: usize,
+        /// Campaign seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Draw a parameter uniformly per run: NAME=LOW..HIGH (e.g. controller.gain=1..3,
+        /// agents.*.params.m_u=20..30). Repeatable.
+        #[arg(long)]
+        vary: Vec<Vary>,
+        /// Start-position jitter (m, uniform per axis).
+        #[arg(long, default_value_t = 0.3)]
+        jitter: f64,
+        /// USV heading jitter (degrees).
+        #[arg(long, default_value_t = 10.0)]
+        heading_jitter: f64,
+        /// Run only shard I of N (runs r with r mod N = I).
+        #[arg(long)]
+        shard: Option<Shard>,
+        /// Worker threads (0: every core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Disable collision avoidance.
+        #[arg(long)]
+        no_avoidance: bool,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Combine the outputs of sharded sweeps into the files one unsharded sweep writes.
+    Merge {
+        /// Shard output directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 /// A failure and its exit status.
-struct Failure {
+pub(crate) struct Failure {
     status: u8,
     message: String,
 }
@@ -72,7 +153,7 @@ impl From<ScenarioError> for Failure {
     }
 }
 
-fn failure(message: String) -> Failure {
+pub(crate) fn failure(message: String) -> Failure {
     Failure { status: 1, message }
 }
 
@@ -86,6 +167,47 @@ fn main() -> ExitCode {
             no_figures,
         } => run(&scenario, &out, no_avoidance, no_figures),
         Command::Check { scenario } => check(&scenario),
+        Command::Generate {
+            usvs,
+            uavs,
+            layout,
+            graph,
+            seed,
+            duration,
+            out,
+        } => {
+            let mut spec = GenerateSpec::new(usvs, uavs, layout, graph, seed);
+            spec.duration = duration;
+            generate(&spec)
+                .map_err(|message| Failure { status: 2, message })
+                .and_then(|text| {
+                    write_atomic(&out, |w| w.write_all(text.as_bytes()))?;
+                    say!("wrote {} ({} USVs, {} UAVs)", out.display(), usvs, uavs);
+                    Ok(())
+                })
+        }
+        Command::Sweep {
+            scenario,
+            runs,
+            seed,
+            vary,
+            jitter,
+            heading_jitter,
+            shard,
+            threads,
+            no_avoidance,
+            out,
+        } => {
+            let spec = SweepSpec {
+                runs,
+                seed,
+                vary,
+                jitter,
+                heading_jitter_deg: heading_jitter,
+            };
+            campaign::sweep(&scenario, &spec, shard, threads, no_avoidance, &out)
+        }
+        Command::Merge { dirs, out } => campaign::merge(&dirs, &out),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -167,9 +289,12 @@ fn print_table(s: &Summary, rec: &Recording, out: &Path) {
     let opt = |v: Option<f64>, unit: &str| {
         v.map_or_else(|| "—".to_string(), |v| format!("{v:.3} {unit}"))
     };
-    println!(
+    say!(
         "{} — avoidance: {}, {} s, {} steps",
-        s.scenario, s.avoidance, s.duration_s, s.steps
+        s.scenario,
+        s.avoidance,
+        s.duration_s,
+        s.steps
     );
     let pair = s.min_distance_pair.as_ref().map_or_else(String::new, |p| {
         format!(
@@ -179,46 +304,51 @@ fn print_table(s: &Summary, rec: &Recording, out: &Path) {
             s.min_distance_t_s.unwrap_or(0.0)
         )
     });
-    println!(
+    say!(
         "  min USV distance       {}{pair}",
         opt(s.min_distance_m, "m")
     );
-    println!(
+    say!(
         "  min hull distance      {}",
         opt(s.min_hull_distance_m, "m")
     );
-    println!(
+    say!(
         "  collisions (d ≤ {} m)  {}{}",
         s.collision_distance_m,
         s.collisions.len(),
         s.first_collision_s
             .map_or_else(String::new, |t| format!(", first at {t:.2} s"))
     );
-    println!(
+    say!(
         "  peak τ_u / τ_r         {:.1} N / {:.1} N·m",
-        s.peak_tau_u_n, s.peak_tau_r_nm
+        s.peak_tau_u_n,
+        s.peak_tau_r_nm
     );
-    println!(
+    say!(
         "  altitude error, last 10 s  {:.4} m",
         s.altitude_error_last10s_m
     );
-    println!(
+    say!(
         "  {:<8} {:>18} {:>20}",
-        "agent", "track err 10 s (m)", "ESO err >10 s (m/s²)"
+        "agent",
+        "track err 10 s (m)",
+        "ESO err >10 s (m/s²)"
     );
     for name in &rec.names {
-        println!(
+        say!(
             "  {:<8} {:>18.4} {:>20.4}",
-            name, s.tracking_error_last10s_m[name], s.eso_error_max_m_s2[name]
+            name,
+            s.tracking_error_last10s_m[name],
+            s.eso_error_max_m_s2[name]
         );
     }
-    println!("  wrote {}", out.display());
+    say!("  wrote {}", out.display());
 }
 
 fn check(path: &Path) -> Result<(), Failure> {
     let s = Scenario::load(path)?;
     let f = &s.file;
-    println!(
+    say!(
         "{}: valid",
         if f.name.is_empty() {
             path.display().to_string()
@@ -226,7 +356,7 @@ fn check(path: &Path) -> Result<(), Failure> {
             f.name.clone()
         }
     );
-    println!(
+    say!(
         "  {} agents ({} UAV, {} USV), {} s at {} Hz ({} steps, {} RK4 sub-steps)",
         s.agents.len(),
         s.agents.iter().filter(|a| a.file.is_uav()).count(),
@@ -239,8 +369,8 @@ fn check(path: &Path) -> Result<(), Failure> {
     let g = &s.graph;
     let spectrum = g.spectrum().map_err(|e| failure(e.to_string()))?;
     let t4 = g.theorem4().map_err(|e| failure(e.to_string()))?;
-    println!("graph: {:?}, {} links", g.kind(), g.link_count());
-    println!(
+    say!("graph: {:?}, {} links", g.kind(), g.link_count());
+    say!(
         "  eigenvalues of L + B: [{}]",
         spectrum
             .real
@@ -249,7 +379,7 @@ fn check(path: &Path) -> Result<(), Failure> {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    println!(
+    say!(
         "  Theorem 4: L + B {} (smallest eigenvalue {:.4})",
         if t4.positive_definite {
             "is positive definite"
@@ -262,39 +392,39 @@ fn check(path: &Path) -> Result<(), Failure> {
         Some(p) => {
             let b = petrel_observer::EsoBound::new(&p, &nalgebra::Matrix3::identity())
                 .map_err(|e| failure(e.to_string()))?;
-            println!(
+            say!(
                 "observer: ESO, epsilon = {:.4} s (omega_o = {:.1} rad/s), omega_o*dt = {:.3}",
                 p.epsilon,
                 1.0 / p.epsilon,
                 s.dt / p.epsilon
             );
-            println!(
+            say!(
                 "  Lyapunov (39) with Q = I: residual {:.1e}, P eigenvalues [{:.4}, {:.4}]",
                 b.residual(&p),
                 b.p_min,
                 b.p_max
             );
-            println!(
+            say!(
                 "  bound (38): |F - F^| <= {:.4} x max|dF/dt| (paper's radius {:.4} x max|dF/dt|)",
                 b.ultimate(1.0),
                 b.radius_38(1.0)
             );
         }
-        None => println!("observer: none (F^ = 0)"),
+        None => say!("observer: none (F^ = 0)"),
     }
     if g.kind() == petrel_consensus::GraphKind::Undirected {
         let k: Vec<f64> = s.agents.iter().map(|a| a.gain).collect();
         let zeta: Vec<f64> = k.iter().map(|k| k / 4.0).collect();
         let c = petrel_consensus::gains::check_gains(g, &k, &zeta, 0.0)
             .map_err(|e| failure(e.to_string()))?;
-        println!(
+        say!(
             "formation gains k = [{}], Young constants zeta = k/4",
             k.iter()
                 .map(|k| format!("{k}"))
                 .collect::<Vec<_>>()
                 .join(", ")
         );
-        println!(
+        say!(
             "  condition of (43)-(46): lambda_min(Theta_rho - Xi) = {:.4} -> {}",
             c.lambda_min,
             if c.satisfied {
@@ -305,7 +435,7 @@ fn check(path: &Path) -> Result<(), Failure> {
         );
     }
     let a = &f.avoidance.params;
-    println!(
+    say!(
         "avoidance: {:?}, collision distance 2r1 = {} m, r2 = {} m, r3 = {} m",
         f.avoidance.law,
         a.collision_distance(),

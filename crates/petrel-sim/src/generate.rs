@@ -18,7 +18,8 @@ pub enum Layout {
     Lattice,
     /// On a circle, each sent to the slot on the far side.
     Ring,
-    /// Uniformly at random in a square, at least one spacing apart, slots assigned at random.
+    /// Uniformly at random in a square, at least one spacing (> r₃) apart, slots assigned at
+    /// random.
     Random,
 }
 
@@ -127,19 +128,27 @@ fn starts(spec: &GenerateSpec, offsets: &[Vec2], leader: Vec2) -> Vec<Vec2> {
     match spec.layout {
         Layout::Lattice => offsets.iter().map(|d| leader - d).collect(),
         Layout::Ring => {
+            // Evenly spaced on a circle (1.5 spacings apart), in the order of the slots'
+            // bearings, each start on the far side of its slot.
             let radius = (n as f64 * spacing_on_ring(spec) / std::f64::consts::TAU)
                 .max(offsets.iter().map(Vec2::norm).fold(0.0, f64::max) + spec.spacing);
-            offsets
-                .iter()
-                .map(|d| {
-                    // From the far side of the slot's bearing.
-                    let a = d.y.atan2(d.x) + std::f64::consts::PI;
-                    leader + Vec2::new(a.cos(), a.sin()) * radius
-                })
-                .collect()
+            let bearing = |d: &Vec2| d.y.atan2(d.x);
+            let mut by_bearing: Vec<usize> = (0..n).collect();
+            by_bearing.sort_by(|&a, &b| {
+                bearing(&offsets[a])
+                    .total_cmp(&bearing(&offsets[b]))
+                    .then(a.cmp(&b))
+            });
+            let mut out = vec![Vec2::zeros(); n];
+            for (rank, &k) in by_bearing.iter().enumerate() {
+                let a = std::f64::consts::PI + std::f64::consts::TAU * rank as f64 / n as f64;
+                out[k] = leader + Vec2::new(a.cos(), a.sin()) * radius;
+            }
+            out
         }
         Layout::Random => {
             let mut rng = SplitMix64::new(spec.seed);
+            // One vessel per (2 spacing)² on average: rejection sampling finishes quickly.
             let side = spec.spacing * (n as f64).sqrt() * 2.0;
             let mut placed: Vec<Vec2> = Vec::with_capacity(n);
             let mut grid = NeighbourGrid::new(spec.spacing);
@@ -148,7 +157,7 @@ fn starts(spec: &GenerateSpec, offsets: &[Vec2], leader: Vec2) -> Vec<Vec2> {
                     leader + Vec2::new(rng.uniform(-side, side), rng.uniform(-side, side)) * 0.5;
                 let mut clear = true;
                 grid.for_each_candidate(&p, |j| {
-                    clear &= (placed[j] - p).norm() >= spec.spacing * 0.5;
+                    clear &= (placed[j] - p).norm() >= spec.spacing;
                 });
                 if clear {
                     placed.push(p);
@@ -364,13 +373,18 @@ mod tests {
 
     #[test]
     fn starts_are_apart_and_formation_spacing_is_above_r3() {
-        let spec = GenerateSpec::new(40, 0, Layout::Random, GraphShape::Knn(4), 9);
-        let offsets = lattice(40, spec.spacing);
-        let s = starts(&spec, &offsets, Vec2::zeros());
-        for i in 0..40 {
-            for j in 0..i {
-                assert!((s[i] - s[j]).norm() >= 1.5 - 1e-12);
-                assert!((offsets[i] - offsets[j]).norm() >= 3.0 - 1e-12);
+        for layout in [Layout::Lattice, Layout::Ring, Layout::Random] {
+            let spec = GenerateSpec::new(40, 0, layout, GraphShape::Knn(4), 9);
+            let offsets = lattice(40, spec.spacing);
+            let s = starts(&spec, &offsets, Vec2::zeros());
+            for i in 0..40 {
+                for j in 0..i {
+                    assert!(
+                        (s[i] - s[j]).norm() >= 3.0 - 1e-9,
+                        "{layout:?}: starts {i}, {j}"
+                    );
+                    assert!((offsets[i] - offsets[j]).norm() >= 3.0 - 1e-12);
+                }
             }
         }
         assert!(

@@ -29,6 +29,7 @@ pub mod metrics;
 pub mod record;
 pub mod runner;
 pub mod scenario;
+pub mod sweep;
 
 pub use metrics::Summary;
 pub use record::Recording;

@@ -1,0 +1,219 @@
+//! `petrel sweep` and `petrel merge`: campaign files.
+//!
+//! A campaign directory holds `sweep.json` (the campaign: scenario, runs, seed, draws; and
+//! the shard, for a shard), `runs.csv` (one row per run, in run order), `aggregate.json`
+//! (collision rate, quantiles) and `figures/` (histograms). Merging shards recomputes the
+//! last three from the union of the rows, so it writes exactly what one unsharded sweep writes.
+
+use crate::{Failure, failure, figures, write_atomic};
+use petrel_sim::Scenario;
+use petrel_sim::scenario::AvoidanceLaw;
+use petrel_sim::sweep::{self, Aggregate, RunRow, Shard, SweepSpec};
+use serde::Serialize;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// `sweep.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+struct Manifest {
+    scenario: String,
+    avoidance: String,
+    runs: usize,
+    seed: u64,
+    vary: Vec<(String, f64, f64)>,
+    jitter: f64,
+    heading_jitter_deg: f64,
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    shard: Option<String>,
+}
+
+impl Manifest {
+    fn spec(&self) -> SweepSpec {
+        SweepSpec {
+            runs: self.runs,
+            seed: self.seed,
+            vary: self
+                .vary
+                .iter()
+                .map(|(path, low, high)| sweep::Vary {
+                    path: path.clone(),
+                    low: *low,
+                    high: *high,
+                })
+                .collect(),
+            jitter: self.jitter,
+            heading_jitter_deg: self.heading_jitter_deg,
+        }
+    }
+}
+
+pub(crate) fn sweep(
+    path: &Path,
+    spec: &SweepSpec,
+    shard: Option<Shard>,
+    threads: usize,
+    no_avoidance: bool,
+    out: &Path,
+) -> Result<(), Failure> {
+    // Validate the base scenario first: a bad file is the user's error (status 2).
+    let scenario = Scenario::load(path)?;
+    let mut text = std::fs::read_to_string(path)
+        .map_err(|e| failure(format!("cannot read {}: {e}", path.display())))?;
+    if no_avoidance {
+        // Override the law in the text so every run's scenario carries it.
+        let mut v: toml::Value = toml::from_str(&text).map_err(|e| failure(e.to_string()))?;
+        if let Some(t) = v.as_table_mut() {
+            let avoidance = t
+                .entry("avoidance")
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            if let Some(a) = avoidance.as_table_mut() {
+                a.insert("law".into(), toml::Value::String("none".into()));
+            }
+        }
+        text = toml::to_string(&v).map_err(|e| failure(e.to_string()))?;
+    }
+    let law = if no_avoidance {
+        AvoidanceLaw::None
+    } else {
+        scenario.file.avoidance.law
+    };
+    let bar = indicatif::ProgressBar::new(spec.runs as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} runs [{bar:40}] {pos}/{len} ({elapsed}, eta {eta})",
+        )
+        .map_err(|e| failure(e.to_string()))?
+        .progress_chars("=> "),
+    );
+    let rows = sweep::sweep(&text, spec, shard, threads, &|done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })
+    .map_err(|e| Failure {
+        status: 2,
+        message: e.to_string(),
+    })?;
+    bar.finish_and_clear();
+    let manifest = Manifest {
+        scenario: if scenario.file.name.is_empty() {
+            path.display().to_string()
+        } else {
+            scenario.file.name.clone()
+        },
+        avoidance: format!("{law:?}").to_lowercase(),
+        runs: spec.runs,
+        seed: spec.seed,
+        vary: spec
+            .vary
+            .iter()
+            .map(|v| (v.path.clone(), v.low, v.high))
+            .collect(),
+        jitter: spec.jitter,
+        heading_jitter_deg: spec.heading_jitter_deg,
+        shard: shard.map(|s| format!("{}/{}", s.index, s.count)),
+    };
+    write_campaign(&manifest, &rows, out)
+}
+
+/// Writes every campaign file for `rows`.
+fn write_campaign(manifest: &Manifest, rows: &[RunRow], out: &Path) -> Result<(), Failure> {
+    std::fs::create_dir_all(out)
+        .map_err(|e| failure(format!("cannot create {}: {e}", out.display())))?;
+    let spec = manifest.spec();
+    let manifest_json = pretty(manifest)?;
+    write_atomic(&out.join("sweep.json"), |w| writeln!(w, "{manifest_json}"))?;
+    write_atomic(&out.join("runs.csv"), |w| {
+        w.write_all(sweep::runs_csv(&spec.vary, rows).as_bytes())
+    })?;
+    let aggregate = Aggregate::of(rows);
+    let aggregate_json = pretty(&aggregate)?;
+    write_atomic(&out.join("aggregate.json"), |w| {
+        writeln!(w, "{aggregate_json}")
+    })?;
+    figures::write_histograms(rows, &out.join("figures")).map_err(failure)?;
+    say!(
+        "{} runs: {} ok, {} invalid, {} diverged; collision rate {}; min distance median {} m; wrote {}",
+        aggregate.runs,
+        aggregate.ok,
+        aggregate.invalid,
+        aggregate.diverged,
+        aggregate
+            .collision_rate
+            .map_or_else(|| "—".into(), |r| format!("{:.1}%", 100.0 * r)),
+        aggregate
+            .min_distance_m
+            .p50
+            .map_or_else(|| "—".into(), |d| format!("{d:.3}")),
+        out.display()
+    );
+    Ok(())
+}
+
+fn pretty<T: Serialize>(v: &T) -> Result<String, Failure> {
+    serde_json::to_string_pretty(v).map_err(|e| failure(e.to_string()))
+}
+
+pub(crate) fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
+    let mut manifest: Option<Manifest> = None;
+    let mut rows: Vec<RunRow> = Vec::new();
+    for dir in dirs {
+        let read = |name: &str| {
+            std::fs::read_to_string(dir.join(name)).map_err(|e| Failure {
+                status: 2,
+                message: format!("cannot read {}: {e}", dir.join(name).display()),
+            })
+        };
+        let mut m: Manifest = serde_json::from_str(&read("sweep.json")?).map_err(|e| Failure {
+            status: 2,
+            message: format!("{}: {e}", dir.join("sweep.json").display()),
+        })?;
+        m.shard = None;
+        if let Some(first) = &manifest {
+            if *first != m {
+                return Err(Failure {
+                    status: 2,
+                    message: format!("{} belongs to another campaign", dir.display()),
+                });
+            }
+        }
+        let part =
+            sweep::parse_runs_csv(&read("runs.csv")?, &m.spec().vary).map_err(|e| Failure {
+                status: 2,
+                message: format!("{}: {e}", dir.display()),
+            })?;
+        rows.extend(part);
+        manifest = Some(m);
+    }
+    let manifest = manifest.ok_or_else(|| Failure {
+        status: 2,
+        message: "nothing to merge".into(),
+    })?;
+    rows.sort_by_key(|r| r.run);
+    for (k, r) in rows.iter().enumerate() {
+        if r.run != k {
+            let what = if r.run < k {
+                format!("run {} appears twice", r.run)
+            } else {
+                format!("run {k} is missing")
+            };
+            return Err(Failure {
+                status: 2,
+                message: format!(
+                    "the shards do not make one campaign of {} runs: {what}",
+                    manifest.runs
+                ),
+            });
+        }
+    }
+    if rows.len() != manifest.runs {
+        return Err(Failure {
+            status: 2,
+            message: format!(
+                "the shards hold {} of the campaign's {} runs",
+                rows.len(),
+                manifest.runs
+            ),
+        });
+    }
+    write_campaign(&manifest, &rows, out)
+}

@@ -1,0 +1,492 @@
+//! Monte Carlo campaigns: many runs of one scenario with randomised starts, disturbances and
+//! parameters, in parallel, shardable across machines, with the same results for any thread
+//! count and any sharding.
+//!
+//! Run r of a campaign with seed S draws everything from its own generator, seeded from
+//! (S, r) alone: the starting hand points (uniform within ±`jitter` m) and USV headings
+//! (±`heading_jitter_deg`), every `--vary` parameter (uniform in its range), and the
+//! scenario's `simulation.seed` (so seeded gusts differ per run). A run's row therefore does
+//! not depend on which thread or shard computed it, and the aggregate is computed from the
+//! rows in run order.
+
+use crate::record::Detail;
+use crate::{Scenario, ScenarioError, Simulation, Summary};
+use petrel_core::rng::SplitMix64;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// A parameter drawn uniformly per run: `path` (dotted, with `[i]` indices and `*` for every
+/// element of an array, e.g. `agents.*.params.m_u`) in [`low`, `high`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Vary {
+    /// The field's path.
+    pub path: String,
+    /// Lower end.
+    pub low: f64,
+    /// Upper end.
+    pub high: f64,
+}
+
+impl std::str::FromStr for Vary {
+    type Err = String;
+
+    /// `NAME=LOW..HIGH`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("--vary takes NAME=LOW..HIGH, got {s:?}");
+        let (path, range) = s.split_once('=').ok_or_else(bad)?;
+        let (lo, hi) = range.split_once("..").ok_or_else(bad)?;
+        let (low, high): (f64, f64) = (
+            lo.trim().parse().map_err(|_| bad())?,
+            hi.trim().parse().map_err(|_| bad())?,
+        );
+        if path.is_empty() || !(low.is_finite() && high.is_finite() && low <= high) {
+            return Err(bad());
+        }
+        Ok(Self {
+            path: path.trim().to_string(),
+            low,
+            high,
+        })
+    }
+}
+
+/// A campaign.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepSpec {
+    /// Number of runs in the whole campaign.
+    pub runs: usize,
+    /// Campaign seed.
+    pub seed: u64,
+    /// Parameters drawn per run.
+    pub vary: Vec<Vary>,
+    /// Start-position jitter (m), uniform per axis.
+    pub jitter: f64,
+    /// USV heading jitter (degrees), uniform.
+    pub heading_jitter_deg: f64,
+}
+
+/// Which runs this process computes: run r belongs to shard r mod count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// This shard (0-based).
+    pub index: usize,
+    /// Number of shards.
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+
+    /// `I/N` with 0 ≤ I < N.
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("--shard takes I/N with 0 <= I < N, got {s:?}");
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count): (usize, usize) =
+            (i.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Self { index, count })
+    }
+}
+
+/// One run's outcome.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunRow {
+    /// Run index in the campaign.
+    pub run: usize,
+    /// The run's seed.
+    pub seed: u64,
+    /// `ok`, `invalid` or `diverged`.
+    pub status: String,
+    /// The drawn value of each `vary`, in order.
+    pub values: Vec<f64>,
+    /// Smallest USV hand-point distance (m), NaN when unknown.
+    pub min_distance_m: f64,
+    /// Number of collision events.
+    pub collisions: usize,
+    /// First collision (s), NaN when none.
+    pub first_collision_s: f64,
+    /// Largest tracking error over the last 10 s, over all agents (m).
+    pub tracking_error_max_m: f64,
+    /// Largest ESO error after the transient, over all agents (m/s²).
+    pub eso_error_max_m_s2: f64,
+    /// Peak |τ_u| (N).
+    pub peak_tau_u_n: f64,
+    /// Peak |τ_r| (N·m).
+    pub peak_tau_r_nm: f64,
+    /// Altitude error over the last 10 s (m).
+    pub altitude_error_m: f64,
+    /// Why a run failed (commas removed), empty when it did not.
+    pub note: String,
+}
+
+/// Fixed columns of `runs.csv` before and after the varied parameters.
+const HEAD: [&str; 3] = ["run", "seed", "status"];
+const TAIL: [&str; 9] = [
+    "min_distance_m",
+    "collisions",
+    "first_collision_s",
+    "tracking_error_max_m",
+    "eso_error_max_m_s2",
+    "peak_tau_u_n",
+    "peak_tau_r_nm",
+    "altitude_error_m",
+    "note",
+];
+
+/// The seed of run `r` of a campaign seeded `seed`.
+pub fn run_seed(seed: u64, r: usize) -> u64 {
+    let mut g = SplitMix64::new(seed ^ (r as u64).wrapping_mul(0xD1B5_4A32_D192_ED03));
+    g.next_u64()
+}
+
+/// Sets every field matching `path` in `v` to `x`; returns how many were set.
+fn set_path(v: &mut toml::Value, path: &[&str], x: f64) -> usize {
+    let Some((head, rest)) = path.split_first() else {
+        *v = toml::Value::Float(x);
+        return 1;
+    };
+    let (key, index) = match head.split_once('[') {
+        Some((k, i)) => (k, i.strip_suffix(']').and_then(|i| i.parse::<usize>().ok())),
+        None => (*head, None),
+    };
+    let Some(child) = v.get_mut(key) else {
+        return 0;
+    };
+    match (child, index, rest.first()) {
+        (toml::Value::Array(items), Some(i), _) => {
+            items.get_mut(i).map_or(0, |c| set_path(c, rest, x))
+        }
+        (toml::Value::Array(items), None, Some(&"*")) => {
+            items.iter_mut().map(|c| set_path(c, &rest[1..], x)).sum()
+        }
+        (child, None, _) => set_path(child, rest, x),
+        _ => 0,
+    }
+}
+
+/// The scenario of run `r`: the base text with the run's draws applied.
+///
+/// # Errors
+/// A path that matches nothing, or a scenario that the draws make invalid.
+pub fn run_scenario(
+    base: &toml::Value,
+    spec: &SweepSpec,
+    r: usize,
+) -> Result<(Scenario, Vec<f64>), String> {
+    let seed = run_seed(spec.seed, r);
+    let mut rng = SplitMix64::new(seed);
+    let mut v = base.clone();
+    let mut values = Vec::with_capacity(spec.vary.len());
+    for vary in &spec.vary {
+        let x = rng.uniform(vary.low, vary.high);
+        let parts: Vec<&str> = vary.path.split('.').collect();
+        if set_path(&mut v, &parts, x) == 0 {
+            return Err(format!(
+                "--vary {}: no such field in the scenario",
+                vary.path
+            ));
+        }
+        values.push(x);
+    }
+    if let Some(sim) = v.get_mut("simulation").and_then(toml::Value::as_table_mut) {
+        sim.insert("seed".into(), toml::Value::Integer((seed >> 1) as i64));
+    }
+    if let Some(agents) = v.get_mut("agents").and_then(toml::Value::as_array_mut) {
+        for a in agents {
+            let is_usv = a.get("kind").and_then(toml::Value::as_str) == Some("usv");
+            if let Some(pos) = a.get_mut("position").and_then(toml::Value::as_array_mut) {
+                for c in pos.iter_mut().take(2) {
+                    let x = c
+                        .as_float()
+                        .or_else(|| c.as_integer().map(|i| i as f64))
+                        .unwrap_or(0.0);
+                    *c = toml::Value::Float(x + rng.uniform(-spec.jitter, spec.jitter));
+                }
+            }
+            if is_usv {
+                let h = a
+                    .get("heading_deg")
+                    .and_then(|h| h.as_float().or_else(|| h.as_integer().map(|i| i as f64)))
+                    .unwrap_or(0.0);
+                let dh = rng.uniform(-spec.heading_jitter_deg, spec.heading_jitter_deg);
+                if let Some(t) = a.as_table_mut() {
+                    t.insert("heading_deg".into(), toml::Value::Float(h + dh));
+                }
+            }
+        }
+    }
+    let file = v.try_into().map_err(|e: toml::de::Error| e.to_string())?;
+    let scenario = Scenario::from_file(file).map_err(|e| e.to_string())?;
+    Ok((scenario, values))
+}
+
+fn clean(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if matches!(c, ',' | '"' | '\n' | '\r') {
+                ' '
+            } else {
+                c
+            }
+        })
+        .collect()
+}
+
+fn one_run(base: &toml::Value, spec: &SweepSpec, r: usize) -> RunRow {
+    let seed = run_seed(spec.seed, r);
+    let mut row = RunRow {
+        run: r,
+        seed,
+        status: "ok".into(),
+        values: vec![f64::NAN; spec.vary.len()],
+        min_distance_m: f64::NAN,
+        collisions: 0,
+        first_collision_s: f64::NAN,
+        tracking_error_max_m: f64::NAN,
+        eso_error_max_m_s2: f64::NAN,
+        peak_tau_u_n: f64::NAN,
+        peak_tau_r_nm: f64::NAN,
+        altitude_error_m: f64::NAN,
+        note: String::new(),
+    };
+    let (scenario, values) = match run_scenario(base, spec, r) {
+        Ok(x) => x,
+        Err(e) => {
+            row.status = "invalid".into();
+            row.note = clean(&e);
+            return row;
+        }
+    };
+    row.values = values;
+    let rec = match Simulation::new(&scenario).run_recorded(Detail::Metrics, |_| {}) {
+        Ok(rec) => rec,
+        Err(e) => {
+            row.status = "diverged".into();
+            row.note = clean(&e.to_string());
+            return row;
+        }
+    };
+    let s = Summary::of(&rec, "", "", scenario.file.simulation.duration);
+    let max = |m: &std::collections::BTreeMap<String, f64>| m.values().copied().fold(0.0, f64::max);
+    row.min_distance_m = s.min_distance_m.unwrap_or(f64::NAN);
+    row.collisions = s.collisions.len();
+    row.first_collision_s = s.first_collision_s.unwrap_or(f64::NAN);
+    row.tracking_error_max_m = max(&s.tracking_error_last10s_m);
+    row.eso_error_max_m_s2 = max(&s.eso_error_max_m_s2);
+    row.peak_tau_u_n = s.peak_tau_u_n;
+    row.peak_tau_r_nm = s.peak_tau_r_nm;
+    row.altitude_error_m = s.altitude_error_last10s_m;
+    row
+}
+
+/// Runs the campaign's runs that belong to `shard` on `threads` threads (0: all cores),
+/// calling `progress(done, total)` as runs finish. Rows come back in run order.
+///
+/// # Errors
+/// A scenario text that is not TOML, a bad thread pool, or a `--vary` path that matches
+/// nothing (checked on run 0 so the whole campaign fails early).
+pub fn sweep(
+    base_text: &str,
+    spec: &SweepSpec,
+    shard: Option<Shard>,
+    threads: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<RunRow>, ScenarioError> {
+    let base: toml::Value =
+        toml::from_str(base_text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+    if let Err(e) = run_scenario(&base, spec, 0) {
+        if e.starts_with("--vary") {
+            return Err(ScenarioError::Parse(e));
+        }
+    }
+    let shard = shard.unwrap_or(Shard { index: 0, count: 1 });
+    let runs: Vec<usize> = (0..spec.runs)
+        .filter(|r| r % shard.count == shard.index)
+        .collect();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| ScenarioError::Parse(e.to_string()))?;
+    let done = AtomicUsize::new(0);
+    let total = runs.len();
+    Ok(pool.install(|| {
+        runs.par_iter()
+            .map(|&r| {
+                let row = one_run(&base, spec, r);
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                row
+            })
+            .collect()
+    }))
+}
+
+/// The header of `runs.csv` for `vary`.
+pub fn header(vary: &[Vary]) -> Vec<String> {
+    HEAD.iter()
+        .map(ToString::to_string)
+        .chain(vary.iter().map(|v| v.path.clone()))
+        .chain(TAIL.iter().map(ToString::to_string))
+        .collect()
+}
+
+/// `runs.csv`: the header, then one row per run, in run order.
+pub fn runs_csv(vary: &[Vary], rows: &[RunRow]) -> String {
+    let mut s = header(vary).join(",");
+    s.push('\n');
+    for r in rows {
+        let _ = write!(s, "{},{},{}", r.run, r.seed, r.status);
+        for v in &r.values {
+            let _ = write!(s, ",{v}");
+        }
+        let _ = writeln!(
+            s,
+            ",{},{},{},{},{},{},{},{},{}",
+            r.min_distance_m,
+            r.collisions,
+            r.first_collision_s,
+            r.tracking_error_max_m,
+            r.eso_error_max_m_s2,
+            r.peak_tau_u_n,
+            r.peak_tau_r_nm,
+            r.altitude_error_m,
+            r.note
+        );
+    }
+    s
+}
+
+/// Parses `runs.csv` back (for `petrel merge`).
+///
+/// # Errors
+/// A header that does not match `vary`, or a malformed row (its line number).
+pub fn parse_runs_csv(text: &str, vary: &[Vary]) -> Result<Vec<RunRow>, String> {
+    let mut lines = text.lines();
+    let want = header(vary).join(",");
+    if lines.next() != Some(want.as_str()) {
+        return Err("runs.csv header does not match the campaign (sweep.json)".into());
+    }
+    let k = vary.len();
+    lines
+        .enumerate()
+        .map(|(n, line)| {
+            let f: Vec<&str> = line.split(',').collect();
+            let bad = |what: &str| format!("runs.csv line {}: {what}", n + 2);
+            if f.len() != HEAD.len() + k + TAIL.len() {
+                return Err(bad("wrong number of fields"));
+            }
+            let num = |s: &str| {
+                s.parse::<f64>()
+                    .map_err(|_| bad(&format!("not a number: {s}")))
+            };
+            let int = |s: &str| {
+                s.parse::<usize>()
+                    .map_err(|_| bad(&format!("not a count: {s}")))
+            };
+            let t = HEAD.len() + k;
+            Ok(RunRow {
+                run: int(f[0])?,
+                seed: f[1].parse().map_err(|_| bad("bad seed"))?,
+                status: f[2].to_string(),
+                values: f[3..t].iter().map(|s| num(s)).collect::<Result<_, _>>()?,
+                min_distance_m: num(f[t])?,
+                collisions: int(f[t + 1])?,
+                first_collision_s: num(f[t + 2])?,
+                tracking_error_max_m: num(f[t + 3])?,
+                eso_error_max_m_s2: num(f[t + 4])?,
+                peak_tau_u_n: num(f[t + 5])?,
+                peak_tau_r_nm: num(f[t + 6])?,
+                altitude_error_m: num(f[t + 7])?,
+                note: f[t + 8].to_string(),
+            })
+        })
+        .collect()
+}
+
+/// Quantiles of a sample.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Quantiles {
+    /// Number of finite values.
+    pub count: usize,
+    /// Smallest.
+    pub min: Option<f64>,
+    /// 5th percentile.
+    pub p05: Option<f64>,
+    /// 25th.
+    pub p25: Option<f64>,
+    /// Median.
+    pub p50: Option<f64>,
+    /// 75th.
+    pub p75: Option<f64>,
+    /// 95th.
+    pub p95: Option<f64>,
+    /// Largest.
+    pub max: Option<f64>,
+}
+
+impl Quantiles {
+    /// Quantiles (nearest rank) of the finite values.
+    pub fn of(values: impl Iterator<Item = f64>) -> Self {
+        let mut v: Vec<f64> = values.filter(|x| x.is_finite()).collect();
+        v.sort_by(f64::total_cmp);
+        let q = |p: f64| {
+            (!v.is_empty())
+                .then(|| v[((p * (v.len() - 1) as f64).round() as usize).min(v.len() - 1)])
+        };
+        Self {
+            count: v.len(),
+            min: q(0.0),
+            p05: q(0.05),
+            p25: q(0.25),
+            p50: q(0.5),
+            p75: q(0.75),
+            p95: q(0.95),
+            max: q(1.0),
+        }
+    }
+}
+
+/// `aggregate.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Aggregate {
+    /// Runs in the rows.
+    pub runs: usize,
+    /// Runs that completed.
+    pub ok: usize,
+    /// Runs whose scenario the draws made invalid.
+    pub invalid: usize,
+    /// Runs that diverged.
+    pub diverged: usize,
+    /// Completed runs with at least one collision.
+    pub collided: usize,
+    /// collided / ok.
+    pub collision_rate: Option<f64>,
+    /// Smallest USV distance per run (m).
+    pub min_distance_m: Quantiles,
+    /// Largest tracking error over the last 10 s per run (m).
+    pub tracking_error_max_m: Quantiles,
+    /// Largest ESO error per run (m/s²).
+    pub eso_error_max_m_s2: Quantiles,
+}
+
+impl Aggregate {
+    /// The statistics of `rows`.
+    pub fn of(rows: &[RunRow]) -> Self {
+        let ok: Vec<&RunRow> = rows.iter().filter(|r| r.status == "ok").collect();
+        let collided = ok.iter().filter(|r| r.collisions > 0).count();
+        Self {
+            runs: rows.len(),
+            ok: ok.len(),
+            invalid: rows.iter().filter(|r| r.status == "invalid").count(),
+            diverged: rows.iter().filter(|r| r.status == "diverged").count(),
+            collided,
+            collision_rate: (!ok.is_empty()).then(|| collided as f64 / ok.len() as f64),
+            min_distance_m: Quantiles::of(ok.iter().map(|r| r.min_distance_m)),
+            tracking_error_max_m: Quantiles::of(ok.iter().map(|r| r.tracking_error_max_m)),
+            eso_error_max_m_s2: Quantiles::of(ok.iter().map(|r| r.eso_error_max_m_s2)),
+        }
+    }
+}
