@@ -3,9 +3,10 @@
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use petrel_benches::{paper, paper_after};
-use petrel_formation::{AgentCommand, AgentMeasurement, LeaderState};
+use petrel_benches::{fleet, measurements, paper, paper_after};
+use petrel_formation::{AgentCommand, LeaderState};
 use petrel_sim::Simulation;
+use petrel_sim::sweep::{SweepSpec, sweep};
 use std::hint::black_box;
 
 fn controller_step(c: &mut Criterion) {
@@ -13,17 +14,7 @@ fn controller_step(c: &mut Criterion) {
     let sim = paper_after(80);
     let s = sim.scenario();
     let mut ctl = sim.controller().clone();
-    let meas: Vec<AgentMeasurement> = sim
-        .bodies()
-        .iter()
-        .map(|b| AgentMeasurement {
-            position: b.position(),
-            velocity: b.velocity(),
-            heading: b.heading(),
-            input_matrix: b.input_matrix(),
-            altitude: b.altitude(),
-        })
-        .collect();
+    let meas = measurements(&sim);
     let t = sim.time();
     let l = s.leader.at(t);
     let leader = LeaderState {
@@ -55,5 +46,65 @@ fn whole_run(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, controller_step, whole_run);
+/// One control step of a generated fleet of N USVs (random starts at least 3 m apart, kNN
+/// graph) with the grid neighbour search, at the first step. Later in these runs the fleets
+/// crowd together (the unlimited formation law overpowers the avoidance law), and the
+/// step cost then measures the crowd's density rather than the algorithm. Reported per step;
+/// divide by N for ns per agent-step.
+fn fleet_step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("controller_step");
+    for n in [10usize, 100, 1000, 4000, 10000] {
+        let s = fleet(n, 10.0);
+        let mut sim = Simulation::new(&s);
+        sim.step(None).unwrap();
+        let mut ctl = sim.controller().clone();
+        let meas = measurements(&sim);
+        let t = sim.time();
+        let l = s.leader.at(t);
+        let leader = LeaderState {
+            position: l.position,
+            velocity: l.velocity,
+        };
+        let reference = s.file.altitude.reference.at(t);
+        let mut out = vec![AgentCommand::default(); n];
+        if n >= 4000 {
+            group.sample_size(20);
+        }
+        group.bench_function(format!("usvs_{n}"), |b| {
+            b.iter(|| {
+                ctl.step(black_box(&meas), &leader, &reference, 0.01, &mut out)
+                    .unwrap();
+                black_box(out[0].input)
+            });
+        });
+    }
+    group.finish();
+}
+
+/// A campaign of 8 runs of 10 s of the paper's study on 1 and on 2 threads.
+fn campaign(c: &mut Criterion) {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../scenarios/paper.toml"
+    ))
+    .unwrap()
+    .replacen("duration = 80.0", "duration = 10.0", 1);
+    let spec = SweepSpec {
+        runs: 8,
+        seed: 1,
+        vary: vec![],
+        jitter: 0.3,
+        heading_jitter_deg: 10.0,
+    };
+    let mut group = c.benchmark_group("sweep");
+    group.sample_size(10);
+    for threads in [1usize, 2] {
+        group.bench_function(format!("threads_{threads}"), |b| {
+            b.iter(|| sweep(black_box(&text), &spec, None, threads, &|_, _| {}).unwrap());
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, controller_step, whole_run, fleet_step, campaign);
 criterion_main!(benches);

@@ -24,3 +24,30 @@ pub fn paper_after(steps: usize) -> Simulation {
     }
     sim
 }
+
+/// What the controller measures of every body of `sim`.
+pub fn measurements(sim: &Simulation) -> Vec<petrel_formation::AgentMeasurement> {
+    sim.bodies()
+        .iter()
+        .map(|b| petrel_formation::AgentMeasurement {
+            position: b.position(),
+            velocity: b.velocity(),
+            heading: b.heading(),
+            input_matrix: b.input_matrix(),
+            altitude: b.altitude(),
+        })
+        .collect()
+}
+
+/// A generated fleet of `usvs` USVs (random crossing starts, kNN graph with K = 4).
+///
+/// # Panics
+/// If generation fails (it does not for `usvs` ≥ 1).
+pub fn fleet(usvs: usize, duration: f64) -> Scenario {
+    use petrel_sim::generate::{GenerateSpec, GraphShape, Layout, generate};
+    let spec = GenerateSpec {
+        duration,
+        ..GenerateSpec::new(usvs, 0, Layout::Random, GraphShape::Knn(4), 7)
+    };
+    Scenario::parse(&generate(&spec).expect("valid spec")).expect("generated scenarios are valid")
+}

@@ -3,17 +3,29 @@
 //! timings are not, and live in the benchmarks).
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+std::thread_local! {
+    // Per thread, so tests running in parallel do not see each other's allocations. A const
+    // initialiser keeps the counter itself from allocating.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
+
+fn count() {
+    ALLOCATIONS.with(|c| c.set(c.get() + 1));
+}
 
 #[allow(unsafe_code)]
 // SAFETY: every call is forwarded unchanged to the system allocator; only a counter is added.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -24,7 +36,7 @@ unsafe impl GlobalAlloc for Counting {
     }
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -37,10 +49,39 @@ static GLOBAL: Counting = Counting;
 fn a_control_step_of_the_paper_study_does_not_allocate() {
     // Start inside the encounter phase, where the avoidance law is busiest.
     let mut sim = petrel_benches::paper_after(50);
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     for _ in 0..100 {
         sim.step(None).unwrap();
     }
-    let during = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let during = allocations() - before;
     assert_eq!(during, 0, "{during} heap allocations in 100 control steps");
+}
+
+#[test]
+fn a_control_step_of_a_100_agent_fleet_does_not_allocate() {
+    use petrel_sim::generate::{GenerateSpec, GraphShape, Layout, generate};
+    let text = generate(&GenerateSpec::new(
+        96,
+        4,
+        Layout::Random,
+        GraphShape::Knn(4),
+        1,
+    ))
+    .unwrap();
+    let scenario = petrel_sim::Scenario::parse(&text).unwrap();
+    assert_eq!(scenario.agents.len(), 100);
+    let mut sim = petrel_sim::Simulation::new(&scenario);
+    // Warm-up: the neighbour buffers grow to their largest size in the first encounters.
+    for _ in 0..50 {
+        sim.step(None).unwrap();
+    }
+    let before = allocations();
+    for _ in 0..100 {
+        sim.step(None).unwrap();
+    }
+    let during = allocations() - before;
+    assert_eq!(
+        during, 0,
+        "{during} heap allocations in 100 control steps of 100 agents"
+    );
 }

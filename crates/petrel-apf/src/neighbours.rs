@@ -19,9 +19,9 @@ pub struct NeighbourGrid {
     start: Vec<usize>,
     /// Fill cursor per bucket during a rebuild.
     cursor: Vec<usize>,
-    /// Vessel indices, bucket by bucket.
-    order: Vec<usize>,
-    /// Cell coordinates of each vessel.
+    /// (vessel index, cell), bucket by bucket: a query scans contiguous memory.
+    order: Vec<(usize, (i64, i64))>,
+    /// Cell coordinates of each vessel, in index order (used while rebuilding).
     cells: Vec<(i64, i64)>,
 }
 
@@ -78,10 +78,11 @@ impl NeighbourGrid {
         self.cursor.clear();
         self.cursor.extend_from_slice(&self.start[..buckets]);
         self.order.clear();
-        self.order.resize(n, 0);
+        self.order.resize(n, (0, (0, 0)));
         for i in 0..n {
-            let b = self.bucket(self.cells[i]);
-            self.order[self.cursor[b]] = i;
+            let c = self.cells[i];
+            let b = self.bucket(c);
+            self.order[self.cursor[b]] = (i, c);
             self.cursor[b] += 1;
         }
     }
@@ -104,8 +105,7 @@ impl NeighbourGrid {
                 }
                 seen[k] = b;
                 k += 1;
-                for &j in &self.order[self.start[b]..self.start[b + 1]] {
-                    let (jx, jy) = self.cells[j];
+                for &(j, (jx, jy)) in &self.order[self.start[b]..self.start[b + 1]] {
                     if (jx - cx).abs() <= 1 && (jy - cy).abs() <= 1 {
                         visit(j);
                     }

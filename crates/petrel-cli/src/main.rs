@@ -100,7 +100,7 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         seed: u64,
         /// Draw a parameter uniformly per run: NAME=LOW..HIGH (e.g. controller.gain=1..3,
-        /// agents.*.params.m_u=20..30). Repeatable.
+        /// agents.usv.params.m_u=20..30). Repeatable.
         #[arg(long)]
         vary: Vec<Vary>,
         /// Start-position jitter (m, uniform per axis).
@@ -388,29 +388,28 @@ fn check(path: &Path) -> Result<(), Failure> {
         },
         t4.min_eigenvalue
     );
-    match f.controller.observer.eso_params() {
-        Some(p) => {
-            let b = petrel_observer::EsoBound::new(&p, &nalgebra::Matrix3::identity())
-                .map_err(|e| failure(e.to_string()))?;
-            say!(
-                "observer: ESO, epsilon = {:.4} s (omega_o = {:.1} rad/s), omega_o*dt = {:.3}",
-                p.epsilon,
-                1.0 / p.epsilon,
-                s.dt / p.epsilon
-            );
-            say!(
-                "  Lyapunov (39) with Q = I: residual {:.1e}, P eigenvalues [{:.4}, {:.4}]",
-                b.residual(&p),
-                b.p_min,
-                b.p_max
-            );
-            say!(
-                "  bound (38): |F - F^| <= {:.4} x max|dF/dt| (paper's radius {:.4} x max|dF/dt|)",
-                b.ultimate(1.0),
-                b.radius_38(1.0)
-            );
-        }
-        None => say!("observer: none (F^ = 0)"),
+    if let Some(p) = f.controller.observer.eso_params() {
+        let b = petrel_observer::EsoBound::new(&p, &nalgebra::Matrix3::identity())
+            .map_err(|e| failure(e.to_string()))?;
+        say!(
+            "observer: ESO, epsilon = {:.4} s (omega_o = {:.1} rad/s), omega_o*dt = {:.3}",
+            p.epsilon,
+            1.0 / p.epsilon,
+            s.dt / p.epsilon
+        );
+        say!(
+            "  Lyapunov (39) with Q = I: residual {:.1e}, P eigenvalues [{:.4}, {:.4}]",
+            b.residual(&p),
+            b.p_min,
+            b.p_max
+        );
+        say!(
+            "  bound (38): |F - F^| <= {:.4} x max|dF/dt| (paper's radius {:.4} x max|dF/dt|)",
+            b.ultimate(1.0),
+            b.radius_38(1.0)
+        );
+    } else {
+        say!("observer: none (F^ = 0)");
     }
     if g.kind() == petrel_consensus::GraphKind::Undirected {
         let k: Vec<f64> = s.agents.iter().map(|a| a.gain).collect();

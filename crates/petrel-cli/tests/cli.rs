@@ -166,3 +166,113 @@ fn invalid_scenarios_exit_2_with_the_field_named() {
     assert_eq!(missing.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn generate_then_run_a_large_team() {
+    let dir = scratch("gen");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("fleet.toml");
+    let o = petrel(&[
+        "generate",
+        "--usvs",
+        "40",
+        "--uavs",
+        "2",
+        "--layout",
+        "ring",
+        "--graph",
+        "geometric:4",
+        "--seed",
+        "3",
+        "--duration",
+        "5",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(petrel(&["check", file.to_str().unwrap()]).status.success());
+    let o = petrel(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        dir.join("run").to_str().unwrap(),
+        "--no-figures",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let bad = petrel(&["generate", "--usvs", "0", "--out", file.to_str().unwrap()]);
+    assert_eq!(bad.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn merging_three_shards_writes_exactly_what_one_sweep_writes() {
+    let dir = scratch("sweep");
+    std::fs::create_dir_all(&dir).unwrap();
+    let short = dir.join("short.toml");
+    std::fs::write(
+        &short,
+        std::fs::read_to_string(paper())
+            .unwrap()
+            .replacen("duration = 80.0", "duration = 4.0", 1),
+    )
+    .unwrap();
+    let sweep = |extra: &[&str], out: &str| {
+        let mut args = vec![
+            "sweep",
+            short.to_str().unwrap(),
+            "--runs",
+            "7",
+            "--seed",
+            "11",
+            "--vary",
+            "controller.gain=1.5..2.5",
+            "--out",
+        ];
+        let out = dir.join(out);
+        let out_str = out.to_str().unwrap().to_string();
+        args.push(&out_str);
+        args.extend_from_slice(extra);
+        let o = petrel(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        out
+    };
+    let whole = sweep(&[], "whole");
+    let shards: Vec<PathBuf> = (0..3)
+        .map(|i| {
+            sweep(
+                &["--shard", &format!("{i}/3"), "--threads", "1"],
+                &format!("shard{i}"),
+            )
+        })
+        .collect();
+    let merged = dir.join("merged");
+    let mut args = vec!["merge".to_string()];
+    args.extend(shards.iter().map(|p| p.to_str().unwrap().to_string()));
+    args.extend(["--out".to_string(), merged.to_str().unwrap().to_string()]);
+    let o = petrel(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "sweep.json",
+        "runs.csv",
+        "aggregate.json",
+        "figures/min_distance.png",
+        "figures/min_distance.svg",
+        "figures/tracking_error.svg",
+    ] {
+        assert!(
+            std::fs::read(whole.join(f)).unwrap() == std::fs::read(merged.join(f)).unwrap(),
+            "{f} differs after merging"
+        );
+    }
+    // Two shards of three are not a campaign.
+    let o = petrel(&[
+        "merge",
+        shards[0].to_str().unwrap(),
+        shards[1].to_str().unwrap(),
+        "--out",
+        dir.join("partial").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("missing"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -10,12 +10,12 @@
 use crate::body::{Body, BodyInput};
 use crate::laws::{Altitude, Avoidance, DisturbanceModel, Observer};
 use crate::record::{Detail, Recording};
-use crate::scenario::{AgentFile, Scenario, UavModel};
+use crate::scenario::{AgentFile, NeighbourSearchSpec, Scenario, UavModel};
 use petrel_core::Vec2;
 use petrel_core::frames::deg;
 use petrel_formation::{
     AgentCommand, AgentKind, AgentMeasurement, AgentSpec, FormationController, FormationError,
-    LeaderState,
+    LeaderState, NeighbourSearch,
 };
 use petrel_vehicles::quadrotor::{Quadrotor, ReducedQuadrotor};
 use petrel_vehicles::usv::Usv;
@@ -84,9 +84,14 @@ impl Simulation {
                 altitude: a.file.is_uav().then(|| scenario.altitude_law()),
             })
             .collect();
+        let search = match scenario.file.simulation.neighbour_search {
+            NeighbourSearchSpec::Grid => NeighbourSearch::Grid,
+            NeighbourSearchSpec::AllPairs => NeighbourSearch::AllPairs,
+        };
         let mut controller =
             FormationController::new(scenario.graph.clone(), specs, scenario.avoidance())
-                .expect("validated scenario");
+                .expect("validated scenario")
+                .with_neighbour_search(search);
         let disturbances = (0..bodies.len()).map(|i| scenario.disturbance(i)).collect();
         let measurements: Vec<AgentMeasurement> = bodies.iter().map(measure).collect();
         controller.initialise(&measurements);

@@ -37,6 +37,21 @@ pub struct SimulationSpec {
     /// How UAVs are simulated. Default `reduced`.
     #[serde(default)]
     pub uav_model: UavModel,
+    /// How avoidance neighbours are found. Default `grid`; `all_pairs` gives the same forces
+    /// bit for bit, at O(N²) per step.
+    #[serde(default)]
+    pub neighbour_search: NeighbourSearchSpec,
+}
+
+/// `simulation.neighbour_search`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NeighbourSearchSpec {
+    /// The spatial hash grid.
+    #[default]
+    Grid,
+    /// Every pair.
+    AllPairs,
 }
 
 fn default_rate() -> f64 {

@@ -17,8 +17,9 @@ use serde::Serialize;
 use std::fmt::Write as _;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// A parameter drawn uniformly per run: `path` (dotted, with `[i]` indices and `*` for every
-/// element of an array, e.g. `agents.*.params.m_u`) in [`low`, `high`].
+/// A parameter drawn uniformly per run: `path` (dotted, with `[i]` indices, and after an array
+/// `*` for every element or `usv`/`uav` for the elements of that kind, e.g.
+/// `agents.usv.params.m_u`) in [`low`, `high`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Vary {
     /// The field's path.
@@ -143,7 +144,10 @@ pub fn run_seed(seed: u64, r: usize) -> u64 {
     g.next_u64()
 }
 
-/// Sets every field matching `path` in `v` to `x`; returns how many were set.
+/// Sets every field matching `path` in `v` to `x`, creating missing tables on the way (the
+/// schema then refuses a misspelt name); returns how many were set. A path element may carry
+/// an index (`agents[2]`); after an array, `*` selects every element and `usv` or `uav` the
+/// elements of that kind.
 fn set_path(v: &mut toml::Value, path: &[&str], x: f64) -> usize {
     let Some((head, rest)) = path.split_first() else {
         *v = toml::Value::Float(x);
@@ -153,30 +157,51 @@ fn set_path(v: &mut toml::Value, path: &[&str], x: f64) -> usize {
         Some((k, i)) => (k, i.strip_suffix(']').and_then(|i| i.parse::<usize>().ok())),
         None => (*head, None),
     };
-    let Some(child) = v.get_mut(key) else {
+    let Some(table) = v.as_table_mut() else {
         return 0;
     };
+    let child = table
+        .entry(key)
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
     match (child, index, rest.first()) {
         (toml::Value::Array(items), Some(i), _) => {
             items.get_mut(i).map_or(0, |c| set_path(c, rest, x))
         }
-        (toml::Value::Array(items), None, Some(&"*")) => {
-            items.iter_mut().map(|c| set_path(c, &rest[1..], x)).sum()
+        (toml::Value::Array(items), None, Some(&select)) => items
+            .iter_mut()
+            .filter(|c| {
+                select == "*" || c.get("kind").and_then(toml::Value::as_str) == Some(select)
+            })
+            .map(|c| set_path(c, &rest[1..], x))
+            .sum(),
+        (child, None, None) => {
+            *child = toml::Value::Float(x);
+            1
         }
-        (child, None, _) => set_path(child, rest, x),
+        (child @ toml::Value::Table(_), None, _) => set_path(child, rest, x),
         _ => 0,
     }
+}
+
+/// Why a run's scenario could not be made.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunError {
+    /// A `--vary` path, or the structure it produced, does not fit the scenario: the whole
+    /// campaign is wrong.
+    Campaign(String),
+    /// The draws made this run's values invalid (e.g. r₂ ≥ r₃): the run is recorded as such.
+    Invalid(String),
 }
 
 /// The scenario of run `r`: the base text with the run's draws applied.
 ///
 /// # Errors
-/// A path that matches nothing, or a scenario that the draws make invalid.
+/// A path that matches nothing or does not fit the schema, or values the draws make invalid.
 pub fn run_scenario(
     base: &toml::Value,
     spec: &SweepSpec,
     r: usize,
-) -> Result<(Scenario, Vec<f64>), String> {
+) -> Result<(Scenario, Vec<f64>), RunError> {
     let seed = run_seed(spec.seed, r);
     let mut rng = SplitMix64::new(seed);
     let mut v = base.clone();
@@ -185,15 +210,18 @@ pub fn run_scenario(
         let x = rng.uniform(vary.low, vary.high);
         let parts: Vec<&str> = vary.path.split('.').collect();
         if set_path(&mut v, &parts, x) == 0 {
-            return Err(format!(
+            return Err(RunError::Campaign(format!(
                 "--vary {}: no such field in the scenario",
                 vary.path
-            ));
+            )));
         }
         values.push(x);
     }
     if let Some(sim) = v.get_mut("simulation").and_then(toml::Value::as_table_mut) {
-        sim.insert("seed".into(), toml::Value::Integer((seed >> 1) as i64));
+        sim.insert(
+            "seed".into(),
+            toml::Value::Integer(i64::try_from(seed >> 1).unwrap_or(i64::MAX)),
+        );
     }
     if let Some(agents) = v.get_mut("agents").and_then(toml::Value::as_array_mut) {
         for a in agents {
@@ -219,8 +247,10 @@ pub fn run_scenario(
             }
         }
     }
-    let file = v.try_into().map_err(|e: toml::de::Error| e.to_string())?;
-    let scenario = Scenario::from_file(file).map_err(|e| e.to_string())?;
+    let file = v
+        .try_into()
+        .map_err(|e: toml::de::Error| RunError::Campaign(e.to_string()))?;
+    let scenario = Scenario::from_file(file).map_err(|e| RunError::Invalid(e.to_string()))?;
     Ok((scenario, values))
 }
 
@@ -255,7 +285,7 @@ fn one_run(base: &toml::Value, spec: &SweepSpec, r: usize) -> RunRow {
     };
     let (scenario, values) = match run_scenario(base, spec, r) {
         Ok(x) => x,
-        Err(e) => {
+        Err(RunError::Invalid(e) | RunError::Campaign(e)) => {
             row.status = "invalid".into();
             row.note = clean(&e);
             return row;
@@ -298,10 +328,8 @@ pub fn sweep(
 ) -> Result<Vec<RunRow>, ScenarioError> {
     let base: toml::Value =
         toml::from_str(base_text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
-    if let Err(e) = run_scenario(&base, spec, 0) {
-        if e.starts_with("--vary") {
-            return Err(ScenarioError::Parse(e));
-        }
+    if let Err(RunError::Campaign(e)) = run_scenario(&base, spec, 0) {
+        return Err(ScenarioError::Parse(e));
     }
     let shard = shard.unwrap_or(Shard { index: 0, count: 1 });
     let runs: Vec<usize> = (0..spec.runs)
