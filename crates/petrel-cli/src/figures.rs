@@ -343,15 +343,24 @@ fn eso_figure(rec: &Recording, label: &str, figs: &mut Vec<Figure>) {
 }
 
 /// Writes every figure of `rec` into `dir` as `NAME.png` and `NAME.svg`, each through a
-/// temporary file renamed when complete. Returns the files written.
+/// temporary file renamed when complete, stopping before the next figure once `stop` is set.
+/// Returns the files written.
 ///
 /// # Errors
 /// Font, drawing or I/O failures, naming the file.
-pub fn write_all(rec: &Recording, dir: &Path, label: &str) -> Result<Vec<PathBuf>, String> {
+pub fn write_all(
+    rec: &Recording,
+    dir: &Path,
+    label: &str,
+    stop: &std::sync::atomic::AtomicBool,
+) -> Result<Vec<PathBuf>, String> {
     register_font()?;
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let mut written = Vec::new();
     for fig in figures(rec, label) {
+        if stop.load(std::sync::atomic::Ordering::Relaxed) {
+            break;
+        }
         for ext in ["png", "svg"] {
             let final_path = dir.join(format!("{}.{ext}", fig.file));
             let tmp = dir.join(format!(".{}.partial.{ext}", fig.file));

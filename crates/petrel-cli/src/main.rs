@@ -10,7 +10,9 @@
 //!   shards.
 //!
 //! Exit status: 0 on success, 2 on an invalid scenario or command line, 1 when a run fails
-//! (divergence, I/O).
+//! (divergence, I/O), 130 when interrupted (SIGINT/SIGTERM). Every output file is written to a
+//! temporary name and renamed when complete, and an interrupt stops output between files, so
+//! an interrupted run leaves complete files or none.
 
 /// `println!` that ignores a closed stdout (`petrel check … | head` must not panic).
 macro_rules! say {
@@ -28,10 +30,12 @@ use petrel_sim::generate::{GenerateSpec, GraphShape, Layout, generate};
 use petrel_sim::record::Detail;
 use petrel_sim::scenario::AvoidanceLaw;
 use petrel_sim::sweep::{Shard, SweepSpec, Vary};
-use petrel_sim::{Recording, Scenario, ScenarioError, Simulation, Summary};
+use petrel_sim::{Recording, Scenario, ScenarioError, SimError, Simulation, Summary};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 #[derive(Parser)]
 #[command(
@@ -218,7 +222,31 @@ fn main() -> ExitCode {
     }
 }
 
+/// Set by SIGINT/SIGTERM: the run stops at its next progress report, and output stops before
+/// the next file, so every file written is complete.
+fn interrupt_flag() -> Result<Arc<AtomicBool>, Failure> {
+    let flag = Arc::new(AtomicBool::new(false));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(signal, Arc::clone(&flag))
+            .map_err(|e| failure(format!("cannot handle signals: {e}")))?;
+    }
+    Ok(flag)
+}
+
+/// Fails with status 130 when an interrupt arrived.
+fn check_interrupt(flag: &AtomicBool, out: &Path) -> Result<(), Failure> {
+    if flag.load(Ordering::Relaxed) {
+        Err(Failure {
+            status: 130,
+            message: format!("interrupted; every file in {} is complete", out.display()),
+        })
+    } else {
+        Ok(())
+    }
+}
+
 fn run(path: &Path, out: &Path, no_avoidance: bool, no_figures: bool) -> Result<(), Failure> {
+    let stop = interrupt_flag()?;
     let mut scenario = Scenario::load(path)?;
     if no_avoidance {
         scenario = scenario.with_avoidance(AvoidanceLaw::None);
@@ -234,13 +262,23 @@ fn run(path: &Path, out: &Path, no_avoidance: bool, no_figures: bool) -> Result<
     );
     let started = std::time::Instant::now();
     let rec = Simulation::new(&scenario)
-        .run_recorded(Detail::Full, |f| {
-            // Short runs finish before a bar would help; draw it only after a moment.
-            if started.elapsed().as_millis() > 300 {
-                bar.set_position((f * 100.0) as u64);
-            }
-        })
-        .map_err(|e| failure(e.to_string()));
+        .run_recorded_until(
+            Detail::Full,
+            |f| {
+                // Short runs finish before a bar would help; draw it only after a moment.
+                if started.elapsed().as_millis() > 300 {
+                    bar.set_position((f * 100.0) as u64);
+                }
+            },
+            &stop,
+        )
+        .map_err(|e| match e {
+            SimError::Interrupted { .. } => Failure {
+                status: 130,
+                message: format!("{e}; nothing written"),
+            },
+            other => failure(other.to_string()),
+        });
     bar.finish_and_clear();
     let rec = rec?;
     let name = if scenario.file.name.is_empty() {
@@ -251,17 +289,22 @@ fn run(path: &Path, out: &Path, no_avoidance: bool, no_figures: bool) -> Result<
     let summary = Summary::of(&rec, &name, &law, scenario.file.simulation.duration);
     std::fs::create_dir_all(out)
         .map_err(|e| failure(format!("cannot create {}: {e}", out.display())))?;
+    check_interrupt(&stop, out)?;
     write_atomic(&out.join("timeseries.csv"), |w| rec.write_csv(w))?;
+    check_interrupt(&stop, out)?;
     write_atomic(&out.join("events.csv"), |w| rec.write_events_csv(w))?;
+    check_interrupt(&stop, out)?;
     let json = serde_json::to_string_pretty(&summary).map_err(|e| failure(e.to_string()))?;
     write_atomic(&out.join("summary.json"), |w| writeln!(w, "{json}"))?;
+    check_interrupt(&stop, out)?;
     let label = if law == "none" {
         "without collision avoidance".to_string()
     } else {
         format!("with {law} collision avoidance")
     };
     if !no_figures {
-        figures::write_all(&rec, &out.join("figures"), &label).map_err(failure)?;
+        figures::write_all(&rec, &out.join("figures"), &label, &stop).map_err(failure)?;
+        check_interrupt(&stop, out)?;
     }
     print_table(&summary, &rec, out);
     Ok(())

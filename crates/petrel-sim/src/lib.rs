@@ -25,6 +25,7 @@ pub mod body;
 pub mod generate;
 pub mod laws;
 pub mod leader;
+pub mod locate;
 pub mod metrics;
 pub mod record;
 pub mod runner;

@@ -64,16 +64,18 @@ pub struct Summary {
     pub eso_error_max_m_s2: BTreeMap<String, f64>,
     /// Largest ‖F‖ after the 10 s transient, per agent (m/s²), the scale of the ESO error.
     pub lumped_peak_after_transient_m_s2: BTreeMap<String, f64>,
-    /// Largest |τ_u| over the USVs (N).
+    /// Largest applied |τ_u| over the USVs (N).
     pub peak_tau_u_n: f64,
-    /// Largest |τ_r| over the USVs (N·m).
+    /// Largest applied |τ_r| over the USVs (N·m).
     pub peak_tau_r_nm: f64,
     /// RMS τ_u per USV (N).
     pub rms_tau_u_n: BTreeMap<String, f64>,
     /// RMS τ_r per USV (N·m).
     pub rms_tau_r_nm: BTreeMap<String, f64>,
-    /// Largest ‖u_a‖ over the UAVs (N).
+    /// Largest applied ‖u_a‖ over the UAVs (N).
     pub peak_uav_force_n: f64,
+    /// Fraction of samples at which an actuator limit acted, per agent.
+    pub saturated_fraction: BTreeMap<String, f64>,
     /// Largest |z − c_p| over the UAVs in the last 10 s (m); 0 without UAVs.
     pub altitude_error_last10s_m: f64,
     /// Number of encounter events logged.
@@ -94,6 +96,7 @@ struct AgentAcc {
     samples: usize,
     force_peak: f64,
     altitude_max: f64,
+    limited: usize,
 }
 
 /// The summary's metrics, accumulated sample by sample so that a run needs no stored time
@@ -278,6 +281,7 @@ impl Summary {
             rms_tau_u_n: rms(0),
             rms_tau_r_nm: rms(1),
             peak_uav_force_n: uavs().map(|i| m.agents[i].force_peak).fold(0.0, f64::max),
+            saturated_fraction: per_agent(&|a| a.limited as f64 / a.samples.max(1) as f64),
             altitude_error_last10s_m: uavs().map(|i| m.agents[i].altitude_max).fold(0.0, f64::max),
             encounter_events: rec.events.len(),
         }

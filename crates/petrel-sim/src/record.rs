@@ -36,6 +36,12 @@ pub struct AgentSample {
     pub velocity_error: Vec2,
     /// The controller's command and its terms.
     pub command: AgentCommand,
+    /// The x-y input actually applied, after the vehicle's limits.
+    pub applied: Vec2,
+    /// The vertical force actually applied (UAVs), after the limits (N).
+    pub applied_vertical: f64,
+    /// Whether a limit acted at this sample.
+    pub limited: bool,
     /// The true lumped F (m/s²).
     pub lumped: Vec2,
     /// Hull centre (m), USVs; x-y position for UAVs.
@@ -181,6 +187,7 @@ impl Recording {
         disturbances: &[DisturbanceModel],
         commands: &[AgentCommand],
         offsets: &[Vec2],
+        applied: &[(Vec2, f64, bool)],
     ) {
         let full = self.detail == Detail::Full;
         if full {
@@ -200,6 +207,9 @@ impl Recording {
                 error: b.position() - leader.position - offsets[i],
                 velocity_error: b.velocity() - leader.velocity,
                 command: commands[i],
+                applied: applied[i].0,
+                applied_vertical: applied[i].1,
+                limited: applied[i].2,
                 lumped: b.lumped(t, &disturbances[i]),
                 centre: b.centre(),
             };
@@ -350,11 +360,18 @@ impl Recording {
                 col(s);
             }
             if self.is_uav[i] {
-                for s in ["ux_n", "uy_n", "uz_n"] {
+                for s in [
+                    "ux_n",
+                    "uy_n",
+                    "uz_n",
+                    "ux_applied_n",
+                    "uy_applied_n",
+                    "uz_applied_n",
+                ] {
                     col(s);
                 }
             } else {
-                for s in ["tau_u_n", "tau_r_nm"] {
+                for s in ["tau_u_n", "tau_r_nm", "tau_u_applied_n", "tau_r_applied_nm"] {
                     col(s);
                 }
             }
@@ -422,6 +439,10 @@ impl Recording {
                 row.extend([c.input.x, c.input.y]);
                 if self.is_uav[i] {
                     row.push(c.vertical);
+                }
+                row.extend([a.applied.x, a.applied.y]);
+                if self.is_uav[i] {
+                    row.push(a.applied_vertical);
                 }
                 row.extend([
                     c.lumped_estimate.x,

@@ -35,6 +35,12 @@ pub enum SimError {
         /// Its value.
         value: f64,
     },
+    /// The run was asked to stop (an interrupt).
+    #[error("interrupted at t = {t:.3} s")]
+    Interrupted {
+        /// Simulated time (s).
+        t: f64,
+    },
     /// The controller failed (a singular input matrix).
     #[error("controller failed at t = {t:.3} s: {source}")]
     Controller {
@@ -55,6 +61,9 @@ pub struct Simulation {
     measurements: Vec<AgentMeasurement>,
     commands: Vec<AgentCommand>,
     inputs: Vec<BodyInput>,
+    /// The applied (x-y, vertical) input of each agent after its limits, and whether a limit
+    /// acted.
+    applied: Vec<(Vec2, f64, bool)>,
     step: usize,
 }
 
@@ -96,6 +105,7 @@ impl Simulation {
         let measurements: Vec<AgentMeasurement> = bodies.iter().map(measure).collect();
         controller.initialise(&measurements);
         let commands = vec![AgentCommand::default(); bodies.len()];
+        let n_agents = bodies.len();
         let inputs = bodies
             .iter()
             .map(|b| b.input(&Vec2::zeros(), 0.0))
@@ -107,6 +117,7 @@ impl Simulation {
             disturbances,
             measurements,
             commands,
+            applied: vec![(Vec2::zeros(), 0.0, false); n_agents],
             inputs,
             step: 0,
         }
@@ -174,8 +185,20 @@ impl Simulation {
                 return Err(self.diverged(t, i, quantity, value));
             }
         }
-        for ((input, b), c) in self.inputs.iter_mut().zip(&self.bodies).zip(&self.commands) {
-            *input = b.input(&c.input, c.vertical);
+        for (i, ((input, b), c)) in self
+            .inputs
+            .iter_mut()
+            .zip(&self.bodies)
+            .zip(&self.commands)
+            .enumerate()
+        {
+            let is_uav = !matches!(b, Body::Usv { .. });
+            let (xy, vertical, limited) = self.scenario.agents[i]
+                .file
+                .limits()
+                .apply(is_uav, c.input, c.vertical);
+            self.applied[i] = (xy, vertical, limited);
+            *input = b.input(&xy, vertical);
         }
         let (bodies, inputs) = (&self.bodies, &self.inputs);
         self.controller.observe(&self.measurements, |i| {
@@ -190,6 +213,7 @@ impl Simulation {
                 &self.disturbances,
                 &self.commands,
                 self.controller.offsets(),
+                &self.applied,
             );
         }
         let (dt, substeps) = (s.dt, s.file.simulation.substeps);
@@ -239,7 +263,21 @@ impl Simulation {
     pub fn run_recorded(
         &mut self,
         detail: Detail,
+        progress: impl FnMut(f64),
+    ) -> Result<Recording, SimError> {
+        self.run_recorded_until(detail, progress, &std::sync::atomic::AtomicBool::new(false))
+    }
+
+    /// [`Self::run_recorded`], stopping with [`SimError::Interrupted`] soon after `stop` is set
+    /// (it is read at every progress report).
+    ///
+    /// # Errors
+    /// As [`Self::step`], or the interruption.
+    pub fn run_recorded_until(
+        &mut self,
+        detail: Detail,
         mut progress: impl FnMut(f64),
+        stop: &std::sync::atomic::AtomicBool,
     ) -> Result<Recording, SimError> {
         let mut rec = Recording::new(&self.scenario, detail);
         let every = (self.scenario.steps / 100).max(1);
@@ -247,6 +285,9 @@ impl Simulation {
             self.step(Some(&mut rec))?;
             if self.step % every == 0 {
                 progress(self.step as f64 / self.scenario.steps as f64);
+                if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    return Err(SimError::Interrupted { t: self.time() });
+                }
             }
         }
         Ok(rec)

@@ -16,7 +16,7 @@ use petrel_vehicles::disturbance::{ConstantDisturbance, PaperDisturbance, Random
 use petrel_vehicles::quadrotor::{AttitudeGains, QuadrotorParams};
 use petrel_vehicles::usv::UsvParams;
 use serde::Deserialize;
-use std::fmt;
+use std::fmt::{self, Write as _};
 
 /// `[simulation]`.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -294,6 +294,9 @@ pub enum AgentFile {
         offset: [f64; 2],
         /// Formation gain k_i (1/s²). Default `controller.gain`.
         gain: Option<f64>,
+        /// Actuator limits (`thrust`, `tilt_deg`). Default none.
+        #[serde(default)]
+        limits: Limits,
         /// Physical parameters. Default Table 1.
         #[serde(default)]
         params: QuadrotorParams,
@@ -323,10 +326,58 @@ pub enum AgentFile {
         offset: [f64; 2],
         /// Formation gain k_i (1/s²). Default `controller.gain`.
         gain: Option<f64>,
+        /// Actuator limits (`tau_u`, `tau_r`). Default none.
+        #[serde(default)]
+        limits: Limits,
         /// Physical parameters. Default CyberShip II (Table 2).
         #[serde(default)]
         params: UsvParams,
     },
+}
+
+/// Actuator limits of one vehicle (`agents[i].limits`); an absent field is unlimited. The
+/// paper has none.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Limits {
+    /// USV: largest |τ_u| (N).
+    pub tau_u: Option<f64>,
+    /// USV: largest |τ_r| (N·m).
+    pub tau_r: Option<f64>,
+    /// UAV: largest collective thrust ‖u_a‖ (N).
+    pub thrust: Option<f64>,
+    /// UAV: largest tilt of the thrust from vertical (degrees, below 90).
+    pub tilt_deg: Option<f64>,
+}
+
+impl Limits {
+    /// The input a vehicle can actually produce for the commanded x-y input and vertical
+    /// force: a USV's [τ_u, τ_r] clamped per component; a UAV's force vector kept at or above
+    /// the horizon and within the tilt cone (its horizontal part scaled down), then scaled to
+    /// the thrust limit. Returns the applied (x-y, vertical) input and whether a limit acted.
+    pub fn apply(&self, is_uav: bool, xy: Vec2, vertical: f64) -> (Vec2, f64, bool) {
+        if !is_uav {
+            let clamp = |v: f64, max: Option<f64>| max.map_or(v, |m| v.clamp(-m, m));
+            let out = Vec2::new(clamp(xy.x, self.tau_u), clamp(xy.y, self.tau_r));
+            return (out, 0.0, out != xy);
+        }
+        let (mut h, mut z) = (xy, vertical);
+        if let Some(tilt) = self.tilt_deg {
+            z = z.max(0.0);
+            let most = z * tilt.to_radians().tan();
+            if h.norm() > most {
+                h *= most / h.norm();
+            }
+        }
+        if let Some(max) = self.thrust {
+            let norm = (h.norm_squared() + z * z).sqrt();
+            if norm > max {
+                h *= max / norm;
+                z *= max / norm;
+            }
+        }
+        (h, z, h != xy || z != vertical)
+    }
 }
 
 fn default_surge() -> f64 {
@@ -352,6 +403,13 @@ impl AgentFile {
     pub fn gain(&self) -> Option<f64> {
         match self {
             Self::Uav { gain, .. } | Self::Usv { gain, .. } => *gain,
+        }
+    }
+
+    /// The actuator limits.
+    pub fn limits(&self) -> Limits {
+        match self {
+            Self::Uav { limits, .. } | Self::Usv { limits, .. } => *limits,
         }
     }
 
@@ -393,15 +451,48 @@ pub struct ScenarioFile {
 /// One invalid field.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct FieldError {
-    /// The field's path, e.g. `agents[3].params.m_u`.
+    /// The field's path, e.g. `agents[3].params.m_u` (empty when it cannot be told).
     pub path: String,
     /// What is wrong, with the value.
     pub message: String,
+    /// 1-based line in the file: of the field, or of its closest written ancestor when the
+    /// field is absent (a default). `None` without file text.
+    pub line: Option<usize>,
+    /// 1-based column, with `line`.
+    pub column: Option<usize>,
+}
+
+impl FieldError {
+    fn new(path: &str, message: String) -> Self {
+        Self {
+            path: path.to_string(),
+            message,
+            line: None,
+            column: None,
+        }
+    }
+
+    fn at(mut self, text: &str, offset: Option<usize>) -> Self {
+        if let Some(o) = offset {
+            let (l, c) = crate::locate::line_column(text, o);
+            self.line = Some(l);
+            self.column = Some(c);
+        }
+        self
+    }
 }
 
 impl fmt::Display for FieldError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", self.path, self.message)
+        let path = if self.path.is_empty() {
+            "scenario"
+        } else {
+            &self.path
+        };
+        match (self.line, self.column) {
+            (Some(l), Some(c)) => write!(f, "{path} (line {l}, column {c}): {}", self.message),
+            _ => write!(f, "{path}: {}", self.message),
+        }
     }
 }
 
@@ -417,9 +508,10 @@ pub enum ScenarioError {
         message: String,
     },
     /// The text is not valid TOML, or does not fit the schema (unknown field, wrong type,
-    /// missing field). The message carries line and column.
+    /// missing field), with the field's path, line and column, and for a misspelt name the
+    /// nearest valid one.
     #[error("{0}")]
-    Parse(String),
+    Parse(FieldError),
     /// Values out of their domains: every error found.
     #[error("{}", .0.iter().map(ToString::to_string).collect::<Vec<_>>().join("\n"))]
     Invalid(Vec<FieldError>),
@@ -472,8 +564,18 @@ impl Scenario {
     /// Parse or validation errors.
     pub fn parse(text: &str) -> Result<Self, ScenarioError> {
         let file: ScenarioFile =
-            toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
-        Self::from_file(file)
+            toml::from_str(text).map_err(|e| ScenarioError::Parse(parse_error(text, &e)))?;
+        Self::from_file(file).map_err(|e| match e {
+            ScenarioError::Invalid(list) => ScenarioError::Invalid(
+                list.into_iter()
+                    .map(|f| {
+                        let offset = crate::locate::locate(text, &f.path);
+                        f.at(text, offset)
+                    })
+                    .collect(),
+            ),
+            other => other,
+        })
     }
 
     /// Validates a parsed file.
@@ -662,6 +764,38 @@ fn validate_agent(i: usize, a: &AgentFile, file: &ScenarioFile, errs: &mut Error
     if a.gain().is_some() {
         errs.positive(&at("gain"), gain);
     }
+    let limits = a.limits();
+    for (field, value, applies) in [
+        ("tau_u", limits.tau_u, !a.is_uav()),
+        ("tau_r", limits.tau_r, !a.is_uav()),
+        ("thrust", limits.thrust, a.is_uav()),
+        ("tilt_deg", limits.tilt_deg, a.is_uav()),
+    ] {
+        if let Some(v) = value {
+            let path = at(&format!("limits.{field}"));
+            if !applies {
+                errs.push(
+                    &path,
+                    format!(
+                        "applies to {} only",
+                        if a.is_uav() { "USVs" } else { "UAVs" }
+                    ),
+                );
+            } else if !(v.is_finite() && v > 0.0) || (field == "tilt_deg" && v >= 90.0) {
+                errs.push(
+                    &path,
+                    format!(
+                        "must be positive and finite{}, got {v}",
+                        if field == "tilt_deg" {
+                            " and below 90"
+                        } else {
+                            ""
+                        }
+                    ),
+                );
+            }
+        }
+    }
     match a {
         AgentFile::Uav {
             position,
@@ -707,6 +841,29 @@ fn validate_agent(i: usize, a: &AgentFile, file: &ScenarioFile, errs: &mut Error
         file: a.clone(),
         gain,
     }
+}
+
+/// A TOML or schema error as a field error: the path of the key at the error's position, the
+/// message without TOML's source snippet, and a suggestion for a misspelt name.
+fn parse_error(text: &str, e: &toml::de::Error) -> FieldError {
+    let mut offset = e.span().map(|s| s.start);
+    let mut path = offset
+        .and_then(|o| crate::locate::path_at(text, o))
+        .unwrap_or_default();
+    let mut message = e.message().trim().to_string();
+    // Inside internally tagged tables the reported position is the enclosing table: find the
+    // misspelt key itself below it.
+    if let Some(name) = crate::locate::unknown_field(&message) {
+        let top = path.split(['.', '[']).next().unwrap_or_default();
+        if let Some((p, o)) = crate::locate::find_key(text, name, top) {
+            path = p;
+            offset = Some(o);
+        }
+    }
+    if let Some(s) = crate::locate::suggestion(&message) {
+        let _ = write!(message, "; did you mean `{s}`?");
+    }
+    FieldError::new(&path, message).at(text, offset)
 }
 
 /// The communication graph from whichever form the file uses.
@@ -824,10 +981,7 @@ struct Errors(Vec<FieldError>);
 
 impl Errors {
     fn push(&mut self, path: &str, message: String) {
-        self.0.push(FieldError {
-            path: path.to_string(),
-            message,
-        });
+        self.0.push(FieldError::new(path, message));
     }
 
     fn positive(&mut self, path: &str, v: f64) {

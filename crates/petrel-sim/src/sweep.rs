@@ -10,6 +10,7 @@
 //! rows in run order.
 
 use crate::record::Detail;
+use crate::scenario::FieldError;
 use crate::{Scenario, ScenarioError, Simulation, Summary};
 use petrel_core::rng::SplitMix64;
 use rayon::prelude::*;
@@ -326,10 +327,21 @@ pub fn sweep(
     threads: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<RunRow>, ScenarioError> {
-    let base: toml::Value =
-        toml::from_str(base_text).map_err(|e| ScenarioError::Parse(e.to_string()))?;
+    let base: toml::Value = toml::from_str(base_text).map_err(|e| {
+        ScenarioError::Parse(FieldError {
+            path: String::new(),
+            message: e.to_string(),
+            line: None,
+            column: None,
+        })
+    })?;
     if let Err(RunError::Campaign(e)) = run_scenario(&base, spec, 0) {
-        return Err(ScenarioError::Parse(e));
+        return Err(ScenarioError::Parse(FieldError {
+            path: String::new(),
+            message: e,
+            line: None,
+            column: None,
+        }));
     }
     let shard = shard.unwrap_or(Shard { index: 0, count: 1 });
     let runs: Vec<usize> = (0..spec.runs)
@@ -338,7 +350,14 @@ pub fn sweep(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| ScenarioError::Parse(e.to_string()))?;
+        .map_err(|e| {
+            ScenarioError::Parse(FieldError {
+                path: String::new(),
+                message: e.to_string(),
+                line: None,
+                column: None,
+            })
+        })?;
     let done = AtomicUsize::new(0);
     let total = runs.len();
     Ok(pool.install(|| {

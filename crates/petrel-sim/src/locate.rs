@@ -1,0 +1,215 @@
+//! Where a field is in a scenario file: dotted paths ↔ line and column, and the nearest valid
+//! name for a misspelt one.
+
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
+
+/// 1-based line and column of byte `offset` in `text`.
+pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rfind('\n').map_or(before.chars().count(), |nl| {
+        before[nl + 1..].chars().count()
+    }) + 1;
+    (line, column)
+}
+
+/// The byte offset where `path` (e.g. `agents[3].params.m_u`) is written in `text`; when the
+/// field itself is absent (a default), where its closest written ancestor is.
+pub fn locate(text: &str, path: &str) -> Option<usize> {
+    let root = DeTable::parse(text).ok()?;
+    let mut best = None;
+    let mut table: &DeTable<'_> = root.get_ref();
+    for segment in path.split('.') {
+        let (key, index) = match segment.split_once('[') {
+            Some((k, i)) => (k, i.strip_suffix(']').and_then(|i| i.parse::<usize>().ok())),
+            None => (segment, None),
+        };
+        let Some((k, v)) = table.iter().find(|(k, _)| k.get_ref() == key) else {
+            break;
+        };
+        best = Some(k.span().start);
+        let value: &Spanned<DeValue<'_>> = match (v.get_ref(), index) {
+            (DeValue::Array(items), Some(i)) => match items.get(i) {
+                Some(item) => {
+                    best = Some(item.span().start);
+                    item
+                }
+                None => break,
+            },
+            _ => v,
+        };
+        match value.get_ref() {
+            DeValue::Table(t) => table = t,
+            _ => break,
+        }
+    }
+    best
+}
+
+/// The dotted path of the key written at byte `offset` of `text` (the deepest key or array
+/// element whose span contains it).
+pub fn path_at(text: &str, offset: usize) -> Option<String> {
+    // Containers' spans do not always cover their contents (arrays of tables), so every
+    // child is searched and the last (deepest) match wins.
+    fn walk_value(v: &Spanned<DeValue<'_>>, offset: usize, here: &str, out: &mut Option<String>) {
+        match v.get_ref() {
+            DeValue::Table(t) => walk(t, offset, here, out),
+            DeValue::Array(items) => {
+                for (i, item) in items.iter().enumerate() {
+                    let at = format!("{here}[{i}]");
+                    if item.span().contains(&offset) {
+                        *out = Some(at.clone());
+                    }
+                    walk_value(item, offset, &at, out);
+                }
+            }
+            _ => {
+                if v.span().contains(&offset) {
+                    *out = Some(here.to_string());
+                }
+            }
+        }
+    }
+    fn walk(table: &DeTable<'_>, offset: usize, prefix: &str, out: &mut Option<String>) {
+        for (k, v) in table {
+            let here = if prefix.is_empty() {
+                k.get_ref().to_string()
+            } else {
+                format!("{prefix}.{}", k.get_ref())
+            };
+            if k.span().contains(&offset) {
+                *out = Some(here.clone());
+            }
+            walk_value(v, offset, &here, out);
+        }
+    }
+    let root = DeTable::parse(text).ok()?;
+    let mut out = None;
+    walk(root.get_ref(), offset, "", &mut out);
+    out
+}
+
+/// The path and offset of the first key named `key` whose path starts with `prefix` — for
+/// errors whose position is imprecise (serde buffers internally tagged tables, so an unknown
+/// field inside `[[agents]]` is reported at the array, not at the field).
+pub fn find_key(text: &str, key: &str, prefix: &str) -> Option<(String, usize)> {
+    fn walk_value(
+        v: &Spanned<DeValue<'_>>,
+        key: &str,
+        prefix: &str,
+        here: &str,
+    ) -> Option<(String, usize)> {
+        match v.get_ref() {
+            DeValue::Table(t) => walk(t, key, prefix, here),
+            DeValue::Array(items) => items
+                .iter()
+                .enumerate()
+                .find_map(|(i, item)| walk_value(item, key, prefix, &format!("{here}[{i}]"))),
+            _ => None,
+        }
+    }
+    fn walk(table: &DeTable<'_>, key: &str, prefix: &str, path: &str) -> Option<(String, usize)> {
+        table.iter().find_map(|(k, v)| {
+            let here = if path.is_empty() {
+                k.get_ref().to_string()
+            } else {
+                format!("{path}.{}", k.get_ref())
+            };
+            if k.get_ref() == key && here.starts_with(prefix) {
+                Some((here, k.span().start))
+            } else {
+                walk_value(v, key, prefix, &here)
+            }
+        })
+    }
+    let root = DeTable::parse(text).ok()?;
+    walk(root.get_ref(), key, prefix, "")
+}
+
+/// The name in serde's "unknown field `x`, …" message.
+pub fn unknown_field(message: &str) -> Option<&str> {
+    message
+        .split_once("unknown field `")?
+        .1
+        .split_once('`')
+        .map(|(name, _)| name)
+}
+
+/// For serde's "unknown field `x`, expected one of `a`, `b`" (or "unknown variant"), the
+/// candidate nearest to `x` by edit distance, when it is close enough to be a typo.
+pub fn suggestion(message: &str) -> Option<String> {
+    let unknown = ["unknown field `", "unknown variant `"]
+        .iter()
+        .find_map(|p| message.split_once(p))?
+        .1;
+    let (name, rest) = unknown.split_once('`')?;
+    let candidates: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
+    let (best, distance) = candidates
+        .iter()
+        .map(|c| (*c, edit_distance(name, c)))
+        .min_by_key(|&(c, d)| (d, c.len()))?;
+    (distance <= name.len().max(3) / 2 + 1).then(|| best.to_string())
+}
+
+/// Levenshtein distance over characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TEXT: &str = "[simulation]\nduration = 80.0\n\n[[agents]]\nname = \"a\"\n\n[[agents]]\nname = \"b\"\nparams = { m_u = -1.0 }\n";
+
+    #[test]
+    fn paths_and_positions() {
+        let at = |p: &str| locate(TEXT, p).map(|o| line_column(TEXT, o));
+        assert_eq!(at("simulation.duration"), Some((2, 1)));
+        assert_eq!(at("agents[1].params.m_u"), Some((9, 12)));
+        // Absent field: its agent's table.
+        assert_eq!(
+            at("agents[0].gain").map(|p| p.0),
+            Some(4),
+            "the agent's [[agents]] header"
+        );
+        assert_eq!(
+            find_key(TEXT, "m_u", "agents").map(|(p, _)| p).as_deref(),
+            Some("agents[1].params.m_u")
+        );
+        assert_eq!(
+            unknown_field("unknown field `colour`, expected `name`"),
+            Some("colour")
+        );
+        let offset = TEXT.find("m_u").unwrap();
+        assert_eq!(
+            path_at(TEXT, offset).as_deref(),
+            Some("agents[1].params.m_u")
+        );
+    }
+
+    #[test]
+    fn suggestions() {
+        let m = "unknown field `substep`, expected one of `duration`, `control_rate`, `substeps`, `seed`";
+        assert_eq!(suggestion(m).as_deref(), Some("substeps"));
+        assert_eq!(
+            suggestion("unknown variant `imporved`, expected one of `improved`, `classic`, `none`")
+                .as_deref(),
+            Some("improved")
+        );
+        assert_eq!(suggestion("unknown field `zzzzzzzz`, expected `a`"), None);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+    }
+}

@@ -1,0 +1,285 @@
+//! A suite of invalid scenarios: each is refused, without a panic, with an error that names
+//! the right field and where it is in the file.
+
+use petrel_sim::{Scenario, ScenarioError};
+
+fn paper() -> String {
+    std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/paper.toml"
+    ))
+    .unwrap()
+}
+
+fn with(edits: &[(&str, &str)]) -> String {
+    let mut text = paper();
+    for (from, to) in edits {
+        assert!(text.contains(from), "fixture lacks {from:?}");
+        text = text.replacen(from, to, 1);
+    }
+    text
+}
+
+const USV4: &str = "name = \"USV4\"";
+const UAV: &str = "name = \"UAV\"";
+
+#[test]
+fn every_bad_input_names_its_field() {
+    let usv4 = |extra: &str| format!("{USV4}\n{extra}");
+    let uav = |extra: &str| format!("{UAV}\n{extra}");
+    let cases: Vec<(String, &str, &str)> = vec![
+        // (scenario text, expected path, a word the message must contain)
+        (
+            with(&[("duration = 80.0", "duration = nan")]),
+            "simulation.duration",
+            "finite",
+        ),
+        (
+            with(&[("duration = 80.0", "duration = -5.0")]),
+            "simulation.duration",
+            "positive",
+        ),
+        (
+            with(&[("control_rate = 100.0", "control_rate = 0.0")]),
+            "simulation.control_rate",
+            "positive",
+        ),
+        (
+            with(&[("substeps = 1 ", "substeps = 0 ")]),
+            "simulation.substeps",
+            "between",
+        ),
+        (
+            with(&[("substeps = 1 ", "substep = 1 ")]),
+            "simulation.substep",
+            "did you mean `substeps`",
+        ),
+        (
+            with(&[("uav_model = \"reduced\"", "uav_model = \"fully\"")]),
+            "simulation.uav_model",
+            "unknown variant",
+        ),
+        (
+            with(&[("velocity = [0.5, 0.0]", "velocity = [0.5, inf]")]),
+            "leader.velocity",
+            "finite",
+        ),
+        (
+            with(&[("kind = \"line\"", "kind = \"lines\"")]),
+            "leader.kind",
+            "did you mean `line`",
+        ),
+        (
+            with(&[("leader = [0, 0, 0, 0, 1]", "leader = [0, 0, 0, 0, 0]")]),
+            "graph.leader",
+            "no agent hears",
+        ),
+        (
+            with(&[("leader = [0, 0, 0, 0, 1]", "leader = [0, 0, 0, 1]")]),
+            "graph.leader",
+            "one entry per agent",
+        ),
+        (
+            with(&[("leader = [0, 0, 0, 0, 1]", "leader = [0, 0, 0, 0, -1]")]),
+            "graph.leader",
+            "non-negative",
+        ),
+        (
+            with(&[
+                ("  [0, 1, 1, 0, 1],", "  [0, 1, 1, 0, -1],"),
+                ("  [1, 0, 0, 0, 0],", "  [-1, 0, 0, 0, 0],"),
+            ]),
+            "graph.adjacency",
+            "non-negative",
+        ),
+        (
+            with(&[("  [0, 1, 1, 0, 1],", "  [0, 1, 1, 0, 2],")]),
+            "graph.adjacency",
+            "symmetric",
+        ),
+        (
+            with(&[("  [0, 1, 1, 0, 1],", "  [1, 1, 1, 0, 1],")]),
+            "graph.adjacency",
+            "self-loop",
+        ),
+        (
+            with(&[("  [0, 1, 1, 0, 1],", "  [0, 1, 1, 0],")]),
+            "graph.adjacency",
+            "square",
+        ),
+        (
+            with(&[
+                ("  [1, 0, 1, 1, 0],", "  [1, 0, 1, 0, 0],"),
+                ("  [0, 1, 0, 0, 0],", "  [0, 0, 0, 0, 0],"),
+            ]),
+            "graph.adjacency",
+            "3 (USV3)",
+        ),
+        (
+            with(&[("gain = 2.0 ", "gain = -2.0 ")]),
+            "controller.gain",
+            "positive",
+        ),
+        (
+            with(&[("omega_o = 40.0", "omega_o = 250.0")]),
+            "controller.observer.omega_o",
+            "unstable",
+        ),
+        (
+            with(&[("r1 = 0.5 ", "r1 = -0.5 ")]),
+            "avoidance.params.r1",
+            "positive",
+        ),
+        (
+            with(&[("r2 = 1.5 ", "r2 = 0.9 ")]),
+            "avoidance.params.r2",
+            "2*r1 < r2 < r3",
+        ),
+        (
+            with(&[("r3 = 2.0 ", "r3 = 1.4 ")]),
+            "avoidance.params.r2",
+            "2*r1 < r2 < r3",
+        ),
+        (
+            with(&[("emergency_gain = 0.3 ", "emergency_gain = -0.3 ")]),
+            "avoidance.params.emergency_gain",
+            "non-negative",
+        ),
+        (
+            with(&[("law = \"improved\"", "law = \"imporved\"")]),
+            "avoidance.law",
+            "did you mean `improved`",
+        ),
+        (
+            with(&[(
+                "gravity_feedforward = true",
+                "gravity_feedforward = true\nh_min = 2.0",
+            )]),
+            "altitude.adaptive.h_min",
+            "h_min",
+        ),
+        (
+            with(&[(
+                "gravity_feedforward = true",
+                "gravity_feedforward = true\nsigma = 0.0",
+            )]),
+            "altitude.adaptive.sigma",
+            "positive",
+        ),
+        (
+            with(&[("altitude = 10.0 }", "altitude = nan }")]),
+            "altitude.reference",
+            "finite",
+        ),
+        (
+            with(&[(USV4, &usv4("params = { m_u = -25.8 }"))]),
+            "agents[4].params.m_u",
+            "positive",
+        ),
+        (
+            with(&[(USV4, &usv4("params = { l = 0.0 }"))]),
+            "agents[4].params.l",
+            "invertible",
+        ),
+        (
+            with(&[(USV4, &usv4("params = { d_v1 = -36.47 }"))]),
+            "agents[4].params.d_v1",
+            "non-negative",
+        ),
+        (
+            with(&[(UAV, &uav("params = { m = 0.0 }"))]),
+            "agents[0].params.m",
+            "positive",
+        ),
+        (
+            with(&[(UAV, &uav("params = { j_x = nan }"))]),
+            "agents[0].params.j_x",
+            "finite",
+        ),
+        (
+            with(&[("position = [4.0, 4.0]", "position = [4.0, nan]")]),
+            "agents[3].position",
+            "finite",
+        ),
+        (
+            with(&[(USV4, &usv4("gain = 0.0"))]),
+            "agents[4].gain",
+            "positive",
+        ),
+        (
+            with(&[(USV4, &usv4("limits = { tau_u = -1.0 }"))]),
+            "agents[4].limits.tau_u",
+            "positive",
+        ),
+        (
+            with(&[(USV4, &usv4("limits = { thrust = 10.0 }"))]),
+            "agents[4].limits.thrust",
+            "UAVs only",
+        ),
+        (
+            with(&[(UAV, &uav("limits = { tilt_deg = 95.0 }"))]),
+            "agents[0].limits.tilt_deg",
+            "below 90",
+        ),
+        (
+            with(&[("name = \"USV3\"", "name = \"USV2\"")]),
+            "agents[3].name",
+            "duplicate",
+        ),
+        (
+            with(&[(USV4, &usv4("colour = \"red\""))]),
+            "agents[4].colour",
+            "unknown field",
+        ),
+        (
+            with(&[
+                (
+                    "kind = \"paper\"",
+                    "kind = \"gust\"\nusv_force_rms = -1.0\nuav_accel_rms = 0.1",
+                ),
+                ("usv_reading = \"earth_force\"", ""),
+            ]),
+            "disturbance.usv_force_rms",
+            "non-negative",
+        ),
+        (
+            with(&[(
+                "usv_reading = \"earth_force\"",
+                "usv_reading = \"earth_force\"\nstrength = 2.0",
+            )]),
+            "disturbance.strength",
+            "unknown field",
+        ),
+        (with(&[("[simulation]", "[simulation\n")]), "", "unclosed table"),
+    ];
+    assert!(cases.len() >= 25);
+    for (text, path, word) in &cases {
+        let result = std::panic::catch_unwind(|| Scenario::parse(text));
+        let err = result
+            .unwrap_or_else(|_| panic!("parsing panicked for {path}"))
+            .expect_err(path);
+        let (paths, message) = match &err {
+            ScenarioError::Invalid(list) => {
+                assert!(
+                    list.iter().all(|e| e.line.is_some()),
+                    "{path}: every error has a line: {err}"
+                );
+                (
+                    list.iter().map(|e| e.path.clone()).collect::<Vec<_>>(),
+                    err.to_string(),
+                )
+            }
+            ScenarioError::Parse(e) => (vec![e.path.clone()], err.to_string()),
+            ScenarioError::Io { .. } => unreachable!(),
+        };
+        assert!(
+            paths.iter().any(|p| p == path) || (path.is_empty() && message.contains("line")),
+            "expected {path:?}, got {paths:?}: {message}"
+        );
+        assert!(
+            message.contains(word) || message.to_lowercase().contains(&word.to_lowercase()),
+            "{path}: message lacks {word:?}: {message}"
+        );
+        assert!(message.contains("line"), "{path}: no line in {message}");
+    }
+}
