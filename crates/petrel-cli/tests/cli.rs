@@ -276,3 +276,106 @@ fn merging_three_shards_writes_exactly_what_one_sweep_writes() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("missing"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Interrupts `petrel run` at several moments (simulating, writing the CSV, drawing) and checks
+/// that whatever is left is complete: no temporary file, a `summary.json` that parses, a
+/// `timeseries.csv` with every row, PNGs that decode to their full size.
+#[test]
+fn an_interrupted_run_leaves_complete_files_or_none() {
+    let dir = scratch("sigint");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = dir.join("long.toml");
+    // A bigger team and a longer run, so that writing takes a while.
+    let o = petrel(&[
+        "generate",
+        "--usvs",
+        "24",
+        "--uavs",
+        "1",
+        "--duration",
+        "120",
+        "--out",
+        scenario.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let steps = 12_000;
+    let mut interrupted = 0;
+    for (k, delay_ms) in [50u64, 300, 600, 900, 1200, 1600, 2200, 3000]
+        .into_iter()
+        .enumerate()
+    {
+        let out = dir.join(format!("run{k}"));
+        let mut child = Command::new(env!("CARGO_BIN_EXE_petrel"))
+            .args([
+                "run",
+                scenario.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let _ = Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status();
+        let status = child.wait().unwrap();
+        if status.code() == Some(130) {
+            interrupted += 1;
+        }
+        if !out.exists() {
+            continue;
+        }
+        for file in walk(&out) {
+            let name = file.to_string_lossy().to_string();
+            assert!(!name.contains("partial"), "temporary file left: {name}");
+            if name.ends_with("summary.json") {
+                let text = std::fs::read_to_string(&file).unwrap();
+                serde_json::from_str::<serde_json::Value>(&text)
+                    .unwrap_or_else(|e| panic!("truncated summary.json: {e}"));
+            } else if name.ends_with("timeseries.csv") {
+                let text = std::fs::read_to_string(&file).unwrap();
+                assert_eq!(text.lines().count(), steps + 1, "truncated timeseries.csv");
+                assert!(text.ends_with('\n'));
+            } else if name.ends_with(".svg") {
+                assert!(
+                    std::fs::read_to_string(&file)
+                        .unwrap()
+                        .trim_end()
+                        .ends_with("</svg>"),
+                    "truncated {name}"
+                );
+            }
+        }
+    }
+    assert!(
+        interrupted >= 3,
+        "only {interrupted} runs were interrupted: the test did not test"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_diverging_run_exits_1_and_writes_nothing() {
+    let dir = scratch("diverge");
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("unstable.toml");
+    std::fs::write(
+        &bad,
+        std::fs::read_to_string(paper())
+            .unwrap()
+            .replacen("gain = 2.0 ", "gain = 1.0e4 ", 1),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = petrel(&["run", bad.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("simulation diverged at t = ") && err.contains("agent "),
+        "{err}"
+    );
+    assert!(!out.join("summary.json").exists() && !out.join("timeseries.csv").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -162,15 +162,17 @@ impl Accumulator {
             m.eso_max = m.eso_max.max((a.lumped - c.lumped_estimate).norm());
             m.lumped_max = m.lumped_max.max(a.lumped.norm());
         }
+        // Effort is what the actuators delivered, after the limits.
         for k in 0..2 {
-            m.input_peak[k] = m.input_peak[k].max(c.input[k].abs());
-            m.input_sumsq[k] += c.input[k] * c.input[k];
+            m.input_peak[k] = m.input_peak[k].max(a.applied[k].abs());
+            m.input_sumsq[k] += a.applied[k] * a.applied[k];
         }
         if is_uav {
             m.force_peak = m
                 .force_peak
-                .max((c.input.norm_squared() + c.vertical * c.vertical).sqrt());
+                .max((a.applied.norm_squared() + a.applied_vertical * a.applied_vertical).sqrt());
         }
+        m.limited += usize::from(a.limited);
     }
 
     /// USV pair (i < j) at hand-point distance `d` and hull-centre distance `dc` (m).

@@ -250,7 +250,11 @@ fn every_bad_input_names_its_field() {
             "disturbance.strength",
             "unknown field",
         ),
-        (with(&[("[simulation]", "[simulation\n")]), "", "unclosed table"),
+        (
+            with(&[("[simulation]", "[simulation\n")]),
+            "",
+            "unclosed table",
+        ),
     ];
     assert!(cases.len() >= 25);
     for (text, path, word) in &cases {
