@@ -56,6 +56,11 @@ impl EsoBound {
     /// Invalid gains, or a Q or P that is not symmetric positive definite.
     pub fn new(params: &EsoParams, q: &Matrix3<f64>) -> Result<Self, ObserverError> {
         params.validate()?;
+        if !q.iter().all(|x| x.is_finite()) {
+            return Err(ObserverError::Lyapunov {
+                reason: "Q must be finite".into(),
+            });
+        }
         let q_eigs = q.symmetric_eigenvalues();
         let q_min = q_eigs.min();
         if (q - q.transpose()).amax() > 1e-12 * q.amax() || q_min <= 0.0 {
@@ -70,6 +75,11 @@ impl EsoBound {
         let q_dyn = DMatrix::from_column_slice(3, 3, q.as_slice());
         let p_dyn = solve_lyapunov(&a_dyn, &q_dyn)?;
         let p = Matrix3::from_column_slice(p_dyn.as_slice());
+        if !p.iter().all(|x| x.is_finite()) {
+            return Err(ObserverError::Lyapunov {
+                reason: "P overflows: the gains are too extreme".into(),
+            });
+        }
         let p_eigs = p.symmetric_eigenvalues();
         let (p_min, p_max) = (p_eigs.min(), p_eigs.max());
         if p_min <= 0.0 {

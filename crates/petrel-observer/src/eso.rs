@@ -143,13 +143,18 @@ impl<const D: usize> Eso<D> {
                 value: dt,
             });
         }
-        let radius = params
-            .discrete_error_matrix(dt)
-            .complex_eigenvalues()
-            .iter()
-            .map(|z| z.norm())
-            .fold(0.0, f64::max);
-        if radius >= 1.0 {
+        let m = params.discrete_error_matrix(dt);
+        // An overflowing matrix (extreme gains or period) is unstable; eigenvalue iterations
+        // on non-finite entries would not terminate.
+        let radius = if m.iter().all(|x| x.is_finite()) {
+            m.complex_eigenvalues()
+                .iter()
+                .map(|z| z.norm())
+                .fold(0.0, f64::max)
+        } else {
+            f64::INFINITY
+        };
+        if radius.is_nan() || radius >= 1.0 {
             return Err(ObserverError::UnstableDiscretisation {
                 dt,
                 radius,

@@ -204,3 +204,18 @@ fn sampling_offset_is_half_dt_times_the_input_rate() {
         "{worst} vs {predicted}"
     );
 }
+
+#[test]
+fn extreme_periods_and_gains_are_refused_not_looped_on() {
+    assert!(matches!(
+        Eso::<2>::new(EsoParams::default(), 1e308),
+        Err(ObserverError::UnstableDiscretisation { .. })
+    ));
+    let huge = EsoParams {
+        alpha1: 1e300,
+        alpha2: 1e300,
+        alpha3: 1.0,
+        epsilon: 1e-300,
+    };
+    assert!(Eso::<2>::new(huge, 0.01).is_err());
+}
