@@ -338,7 +338,10 @@ fn an_interrupted_run_leaves_complete_files_or_none() {
                 let text = std::fs::read_to_string(&file).unwrap();
                 assert_eq!(text.lines().count(), steps + 1, "truncated timeseries.csv");
                 assert!(text.ends_with('\n'));
-            } else if name.ends_with(".svg") {
+            } else if file
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
+            {
                 assert!(
                     std::fs::read_to_string(&file)
                         .unwrap()

@@ -357,16 +357,27 @@ impl Limits {
     /// the thrust limit. Returns the applied (x-y, vertical) input and whether a limit acted.
     pub fn apply(&self, is_uav: bool, xy: Vec2, vertical: f64) -> (Vec2, f64, bool) {
         if !is_uav {
-            let clamp = |v: f64, max: Option<f64>| max.map_or(v, |m| v.clamp(-m, m));
+            let mut limited = false;
+            let mut clamp = |v: f64, max: Option<f64>| match max {
+                Some(m) if v.abs() > m => {
+                    limited = true;
+                    m.copysign(v)
+                }
+                _ => v,
+            };
             let out = Vec2::new(clamp(xy.x, self.tau_u), clamp(xy.y, self.tau_r));
-            return (out, 0.0, out != xy);
+            return (out, 0.0, limited);
         }
-        let (mut h, mut z) = (xy, vertical);
+        let (mut h, mut z, mut limited) = (xy, vertical, false);
         if let Some(tilt) = self.tilt_deg {
-            z = z.max(0.0);
+            if z < 0.0 {
+                z = 0.0;
+                limited = true;
+            }
             let most = z * tilt.to_radians().tan();
             if h.norm() > most {
                 h *= most / h.norm();
+                limited = true;
             }
         }
         if let Some(max) = self.thrust {
@@ -374,9 +385,10 @@ impl Limits {
             if norm > max {
                 h *= max / norm;
                 z *= max / norm;
+                limited = true;
             }
         }
-        (h, z, h != xy || z != vertical)
+        (h, z, limited)
     }
 }
 

@@ -24,6 +24,7 @@ const USV4: &str = "name = \"USV4\"";
 const UAV: &str = "name = \"UAV\"";
 
 #[test]
+#[allow(clippy::too_many_lines)] // one line per bad input
 fn every_bad_input_names_its_field() {
     let usv4 = |extra: &str| format!("{USV4}\n{extra}");
     let uav = |extra: &str| format!("{UAV}\n{extra}");

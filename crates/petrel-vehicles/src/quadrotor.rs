@@ -227,15 +227,30 @@ impl Quadrotor {
 
     /// The inner loop's torques `[τ_φ, τ_θ, τ_ψ]` (N·m) for set-point `cmd` at state `x`.
     pub fn attitude_torques(&self, x: &SVector<f64, 12>, cmd: &AttitudeCommand) -> Vec3 {
+        self.torques_given_drift(x, cmd, &self.attitude_drift(x))
+    }
+
+    fn torques_given_drift(
+        &self,
+        x: &SVector<f64, 12>,
+        cmd: &AttitudeCommand,
+        drift: &Vec3,
+    ) -> Vec3 {
         let (kp, kd) = (
             self.gains.omega_n.powi(2),
             2.0 * self.gains.zeta * self.gains.omega_n,
         );
-        let err = Vec3::new(x[6] - cmd.roll, x[7] - cmd.pitch, wrap_pi(x[8] - cmd.yaw));
+        let yaw_error = x[8] - cmd.yaw;
+        // Wrapping is needed only past ±π; skipping it otherwise saves a division.
+        let yaw_error = if yaw_error.abs() > std::f64::consts::PI {
+            wrap_pi(yaw_error)
+        } else {
+            yaw_error
+        };
+        let err = Vec3::new(x[6] - cmd.roll, x[7] - cmd.pitch, yaw_error);
         let rate = Vec3::new(x[9], x[10], x[11]);
-        let wanted = -err * kp - rate * kd - self.attitude_drift(x);
-        let j = Vec3::new(self.p.j_x, self.p.j_y, self.p.j_z);
-        wanted.component_mul(&j)
+        let wanted = -err * kp - rate * kd - drift;
+        wanted.component_mul(&Vec3::new(self.p.j_x, self.p.j_y, self.p.j_z))
     }
 
     /// Eqs. (1)–(2) for thrust `thrust` (N) and torques `torques` (N·m): the open-loop model.
@@ -247,13 +262,25 @@ impl Quadrotor {
         torques: &Vec3,
         disturbance: &(impl Disturbance + ?Sized),
     ) -> SVector<f64, 12> {
+        self.derivative_given_drift(t, x, thrust, torques, &self.attitude_drift(x), disturbance)
+    }
+
+    fn derivative_given_drift(
+        &self,
+        t: f64,
+        x: &SVector<f64, 12>,
+        thrust: f64,
+        torques: &Vec3,
+        drift: &Vec3,
+        disturbance: &(impl Disturbance + ?Sized),
+    ) -> SVector<f64, 12> {
         let p = &self.p;
         let vel = Vec3::new(x[3], x[4], x[5]);
         let acc = thrust_direction(x[6], x[7], x[8]) * (thrust / p.m)
             - vel * (p.drag / p.m)
             - Vec3::z() * p.g
             + disturbance.uav(t);
-        let ang = self.attitude_drift(x) + torques.component_div(&Vec3::new(p.j_x, p.j_y, p.j_z));
+        let ang = drift + torques.component_div(&Vec3::new(p.j_x, p.j_y, p.j_z));
         let mut dx = SVector::<f64, 12>::zeros();
         dx.fixed_rows_mut::<3>(0).copy_from(&vel);
         dx.fixed_rows_mut::<3>(3).copy_from(&acc);
@@ -274,8 +301,9 @@ impl Plant<12> for Quadrotor {
         cmd: &AttitudeCommand,
         disturbance: &D,
     ) -> SVector<f64, 12> {
-        let torques = self.attitude_torques(x, cmd);
-        self.open_loop_derivative(t, x, cmd.thrust, &torques, disturbance)
+        let drift = self.attitude_drift(x);
+        let torques = self.torques_given_drift(x, cmd, &drift);
+        self.derivative_given_drift(t, x, cmd.thrust, &torques, &drift, disturbance)
     }
 }
 
