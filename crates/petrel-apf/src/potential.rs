@@ -70,6 +70,18 @@ fn clamped_offset(g: &PairGeometry, d_c: f64, min_gap: f64) -> Vec2 {
     g.away * g.range.max(d_c + min_gap)
 }
 
+/// The geometry and classification of a pair, as a report with no force yet.
+fn survey(p: &ApfParams, own: &VesselState, other: &VesselState) -> PairReport {
+    let g = PairGeometry::new(own, other, p.r2);
+    let ring = Ring::of(g.range, p.collision_distance(), p.r2, p.r3);
+    PairReport::inactive(
+        g,
+        Zone::of(g.bearing),
+        ring,
+        classify(own.heading, other.heading, &g),
+    )
+}
+
 /// Caps the magnitude of `a` at `max` (m/s²).
 fn cap(a: Vec2, max: f64) -> Vec2 {
     let n = a.norm();
@@ -121,12 +133,11 @@ impl CollisionAvoidance for ImprovedApf {
     fn pair(&self, own: &VesselState, other: &VesselState) -> PairReport {
         let p = &self.p;
         let d_c = p.collision_distance();
-        let g = PairGeometry::new(own, other, p.r2);
-        let zone = Zone::of(g.bearing);
-        let ring = Ring::of(g.range, d_c, p.r2, p.r3);
-        let situation = classify(own.heading, other.heading, &g);
+        let report = survey(p, own, other);
+        let (g, zone, ring, situation) =
+            (report.geometry, report.zone, report.ring, report.situation);
         if ring == Ring::Safe {
-            return PairReport::inactive(g, zone, ring, situation);
+            return report;
         }
         let r = clamped_offset(&g, d_c, p.min_gap);
         let w = p.omega;
@@ -187,11 +198,8 @@ impl CollisionAvoidance for ClassicApf {
     fn pair(&self, own: &VesselState, other: &VesselState) -> PairReport {
         let p = &self.p;
         let d_c = p.collision_distance();
-        let g = PairGeometry::new(own, other, p.r2);
-        let zone = Zone::of(g.bearing);
-        let ring = Ring::of(g.range, d_c, p.r2, p.r3);
-        let situation = classify(own.heading, other.heading, &g);
-        let mut report = PairReport::inactive(g, zone, ring, situation);
+        let mut report = survey(p, own, other);
+        let (g, ring) = (report.geometry, report.ring);
         if ring != Ring::Safe {
             let r = clamped_offset(&g, d_c, p.min_gap);
             report.emergency = -barrier_gradient(&r, p.emergency_gain, d_c, p.r3) * p.omega;

@@ -71,6 +71,11 @@ impl Body {
         }
     }
 
+    /// What the vessel shares with its neighbours: x₁, x₂ and heading.
+    pub fn vessel(&self) -> petrel_apf::VesselState {
+        petrel_apf::VesselState::new(self.position(), self.velocity(), self.heading())
+    }
+
     /// G of (11).
     pub fn input_matrix(&self) -> Mat2 {
         match self {

@@ -8,7 +8,7 @@ use crate::metrics::Accumulator;
 use crate::scenario::Scenario;
 use petrel_altitude::AltitudeReference;
 use petrel_apf::{
-    CollisionAvoidance, ImprovedApf, NeighbourGrid, Ring, Role, Situation, VesselState, Zone,
+    CollisionAvoidance, ImprovedApf, NeighbourGrid, PairReport, Ring, Role, Situation, Zone,
 };
 use petrel_core::Vec2;
 use petrel_formation::AgentCommand;
@@ -81,6 +81,22 @@ pub enum Detail {
     Full,
     /// Only what the summary needs, accumulated on the fly (Monte Carlo sweeps).
     Metrics,
+}
+
+impl Event {
+    /// The event of `report`, for own vessel `own` and the other `other` at time `t`.
+    fn new(t: f64, own: usize, other: usize, report: &PairReport) -> Self {
+        Self {
+            t,
+            own,
+            other,
+            range: report.geometry.range,
+            zone: report.zone,
+            ring: report.ring,
+            role: report.role,
+            situation: report.situation,
+        }
+    }
 }
 
 /// Everything recorded along a run.
@@ -266,31 +282,14 @@ impl Recording {
                 let dc = (bodies[i].centre() - bodies[j].centre()).norm();
                 self.metrics.pair(t, i, j, d, dc);
             }
-            let own = VesselState::new(
-                bodies[i].position(),
-                bodies[i].velocity(),
-                bodies[i].heading(),
-            );
-            let other = VesselState::new(
-                bodies[j].position(),
-                bodies[j].velocity(),
-                bodies[j].heading(),
-            );
+            let own = bodies[i].vessel();
+            let other = bodies[j].vessel();
             let r = self.classifier.pair(&own, &other);
             let now = (r.ring, r.situation);
             let before = self.last.get(&(i, j)).copied();
             // Pairs that come into view already safe are not news.
             if before != Some(now) && !(before.is_none() && r.ring == Ring::Safe) {
-                self.events.push(Event {
-                    t,
-                    own: i,
-                    other: j,
-                    range: r.geometry.range,
-                    zone: r.zone,
-                    ring: r.ring,
-                    role: r.role,
-                    situation: r.situation,
-                });
+                self.events.push(Event::new(t, i, j, &r));
             }
             if r.ring == Ring::Safe {
                 self.last.remove(&(i, j));
@@ -309,27 +308,10 @@ impl Recording {
                 .collect();
             for (i, j) in gone {
                 self.last.remove(&(i, j));
-                let own = VesselState::new(
-                    bodies[i].position(),
-                    bodies[i].velocity(),
-                    bodies[i].heading(),
-                );
-                let other = VesselState::new(
-                    bodies[j].position(),
-                    bodies[j].velocity(),
-                    bodies[j].heading(),
-                );
+                let own = bodies[i].vessel();
+                let other = bodies[j].vessel();
                 let r = self.classifier.pair(&own, &other);
-                self.events.push(Event {
-                    t,
-                    own: i,
-                    other: j,
-                    range: r.geometry.range,
-                    zone: r.zone,
-                    ring: r.ring,
-                    role: r.role,
-                    situation: r.situation,
-                });
+                self.events.push(Event::new(t, i, j, &r));
             }
         }
         self.metrics.end_sample();
