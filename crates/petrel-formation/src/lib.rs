@@ -169,6 +169,7 @@ pub struct FormationController<O, A, H> {
     vessels: Vec<VesselState>,
     neighbours: Vec<VesselState>,
     neighbour_ids: Vec<usize>,
+    avoidance_acc: Vec<Vec2>,
     search: NeighbourSearch,
     grid: NeighbourGrid,
 }
@@ -240,6 +241,7 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
             vessels: Vec::with_capacity(n),
             neighbours: Vec::with_capacity(n),
             neighbour_ids: Vec::with_capacity(n),
+            avoidance_acc: Vec::with_capacity(n),
             search: NeighbourSearch::default(),
             grid: NeighbourGrid::new(avoidance.detection_radius()),
             avoidance,
@@ -350,15 +352,27 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
         if avoiding && self.search == NeighbourSearch::Grid {
             self.grid.rebuild(self.vessels.iter().map(|v| v.position));
         }
+        // Avoidance first, visiting the vessels cell by cell (grid order): consecutive
+        // queries then touch neighbouring cells, which keeps large fleets in cache.
+        self.avoidance_acc.clear();
+        self.avoidance_acc.resize(n, Vec2::zeros());
+        if avoiding {
+            for k in 0..n {
+                let i = match self.search {
+                    NeighbourSearch::Grid => self.grid.visit_order(k),
+                    NeighbourSearch::AllPairs => k,
+                };
+                if self.kinds[i] == AgentKind::Usv {
+                    self.usv_neighbours(i);
+                    self.avoidance_acc[i] = self
+                        .avoidance
+                        .acceleration(&self.vessels[i], &self.neighbours);
+                }
+            }
+        }
         for i in 0..n {
             let m = &measurements[i];
-            let avoidance = if avoiding && self.kinds[i] == AgentKind::Usv {
-                self.usv_neighbours(i);
-                self.avoidance
-                    .acceleration(&self.vessels[i], &self.neighbours)
-            } else {
-                Vec2::zeros()
-            };
+            let avoidance = self.avoidance_acc[i];
             let f_hat = self.observers[i].lumped();
             let wanted = -f_hat - (self.e1[i] + self.e2[i]) * self.gains[i] + avoidance;
             let det = m.input_matrix.determinant();
