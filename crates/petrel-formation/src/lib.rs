@@ -78,14 +78,17 @@ pub struct AgentCommand {
     pub avoidance: Vec2,
 }
 
+/// Teams of at most this many agents always test every pair: cheaper than a grid.
+pub const SMALL_TEAM: usize = 16;
+
 /// How a USV's avoidance neighbours are found.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum NeighbourSearch {
     /// Test every other USV: O(N) per agent, O(N²) per step. Fine for small teams.
     AllPairs,
-    /// A spatial hash with cells of the avoidance law's detection radius: O(1) per agent on
-    /// average. The neighbours are visited in index order either way, so both searches give
-    /// bit-identical forces.
+    /// A uniform grid with cells of the avoidance law's detection radius: O(1) per agent on
+    /// average (teams of up to [`SMALL_TEAM`] agents test all pairs, which is cheaper). The
+    /// neighbours are visited in index order either way, so both give bit-identical forces.
     #[default]
     Grid,
 }
@@ -349,7 +352,14 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
         );
         // A law with no range (no avoidance) needs no neighbours at all.
         let avoiding = self.avoidance.detection_radius() > 0.0;
-        if avoiding && self.search == NeighbourSearch::Grid {
+        // For small teams testing every pair is cheaper than building the grid; the forces
+        // are identical either way.
+        let search = if n <= SMALL_TEAM {
+            NeighbourSearch::AllPairs
+        } else {
+            self.search
+        };
+        if avoiding && search == NeighbourSearch::Grid {
             self.grid.rebuild(self.vessels.iter().map(|v| v.position));
         }
         // Avoidance first, visiting the vessels cell by cell (grid order): consecutive
@@ -358,12 +368,12 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
         self.avoidance_acc.resize(n, Vec2::zeros());
         if avoiding {
             for k in 0..n {
-                let i = match self.search {
+                let i = match search {
                     NeighbourSearch::Grid => self.grid.visit_order(k),
                     NeighbourSearch::AllPairs => k,
                 };
                 if self.kinds[i] == AgentKind::Usv {
-                    self.usv_neighbours(i);
+                    self.usv_neighbours(i, search);
                     self.avoidance_acc[i] = self
                         .avoidance
                         .acceleration(&self.vessels[i], &self.neighbours);
@@ -400,7 +410,7 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
 
     /// Fills the neighbour buffer with every other USV within the avoidance law's range, in
     /// index order.
-    fn usv_neighbours(&mut self, i: usize) {
+    fn usv_neighbours(&mut self, i: usize, search: NeighbourSearch) {
         let own = self.vessels[i].position;
         let r2 = self.avoidance.detection_radius().powi(2);
         let (vessels, kinds, ids) = (&self.vessels, &self.kinds, &mut self.neighbour_ids);
@@ -408,7 +418,7 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
             j != i && kinds[j] == AgentKind::Usv && (vessels[j].position - own).norm_squared() <= r2
         };
         ids.clear();
-        match self.search {
+        match search {
             NeighbourSearch::AllPairs => ids.extend((0..vessels.len()).filter(|&j| wanted(j))),
             NeighbourSearch::Grid => {
                 self.grid.for_each_candidate(&own, |j| {
