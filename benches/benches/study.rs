@@ -3,31 +3,18 @@
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use petrel_benches::{fleet, measurements, paper, paper_after};
-use petrel_formation::{AgentCommand, LeaderState};
+use petrel_benches::{FrozenStep, fleet, paper, paper_after};
 use petrel_sim::Simulation;
 use petrel_sim::sweep::{SweepSpec, sweep};
 use std::hint::black_box;
 
 fn controller_step(c: &mut Criterion) {
     // 0.8 s in: the USVs are inside each other's avoidance rings, the busiest moment.
-    let sim = paper_after(80);
-    let s = sim.scenario();
-    let mut ctl = sim.controller().clone();
-    let meas = measurements(&sim);
-    let t = sim.time();
-    let l = s.leader.at(t);
-    let leader = LeaderState {
-        position: l.position,
-        velocity: l.velocity,
-    };
-    let reference = s.file.altitude.reference.at(t);
-    let mut out = vec![AgentCommand::default(); meas.len()];
+    let mut frozen = FrozenStep::of(&paper_after(80));
     c.bench_function("controller_step/paper", |b| {
         b.iter(|| {
-            ctl.step(black_box(&meas), &leader, &reference, 0.01, &mut out)
-                .unwrap();
-            black_box(out[1].input)
+            frozen.step();
+            black_box(frozen.out[1].input)
         });
     });
 }
@@ -54,27 +41,16 @@ fn whole_run(c: &mut Criterion) {
 fn fleet_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("controller_step");
     for n in [10usize, 100, 1000, 4000, 10000] {
-        let s = fleet(n, 10.0);
-        let mut sim = Simulation::new(&s);
+        let mut sim = Simulation::new(&fleet(n, 10.0));
         sim.step(None).unwrap();
-        let mut ctl = sim.controller().clone();
-        let meas = measurements(&sim);
-        let t = sim.time();
-        let l = s.leader.at(t);
-        let leader = LeaderState {
-            position: l.position,
-            velocity: l.velocity,
-        };
-        let reference = s.file.altitude.reference.at(t);
-        let mut out = vec![AgentCommand::default(); n];
+        let mut frozen = FrozenStep::of(&sim);
         if n >= 4000 {
             group.sample_size(20);
         }
         group.bench_function(format!("usvs_{n}"), |b| {
             b.iter(|| {
-                ctl.step(black_box(&meas), &leader, &reference, 0.01, &mut out)
-                    .unwrap();
-                black_box(out[0].input)
+                frozen.step();
+                black_box(frozen.out[0].input)
             });
         });
     }

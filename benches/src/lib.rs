@@ -51,3 +51,57 @@ pub fn fleet(usvs: usize, duration: f64) -> Scenario {
     };
     Scenario::parse(&generate(&spec).expect("valid spec")).expect("generated scenarios are valid")
 }
+
+/// Everything one controller step of `sim` needs, frozen at its current time: a copy of the
+/// controller, the measurements, the leader, the altitude reference and the output buffer.
+pub struct FrozenStep {
+    /// The controller (a copy: stepping it does not move the simulation).
+    pub controller: petrel_formation::FormationController<
+        petrel_sim::laws::Observer,
+        petrel_sim::laws::Avoidance,
+        petrel_sim::laws::Altitude,
+    >,
+    /// The measurements at the current time.
+    pub measurements: Vec<petrel_formation::AgentMeasurement>,
+    /// The leader at the current time.
+    pub leader: petrel_formation::LeaderState,
+    /// The altitude reference at the current time.
+    pub reference: petrel_altitude::AltitudeReference,
+    /// One command per agent.
+    pub out: Vec<petrel_formation::AgentCommand>,
+}
+
+impl FrozenStep {
+    /// The step of `sim` at its current time.
+    pub fn of(sim: &Simulation) -> Self {
+        let s = sim.scenario();
+        let l = s.leader.at(sim.time());
+        let measurements = measurements(sim);
+        Self {
+            controller: sim.controller().clone(),
+            out: vec![petrel_formation::AgentCommand::default(); measurements.len()],
+            measurements,
+            leader: petrel_formation::LeaderState {
+                position: l.position,
+                velocity: l.velocity,
+            },
+            reference: s.file.altitude.reference.at(sim.time()),
+        }
+    }
+
+    /// One control step (ESO, consensus, avoidance, law, altitude) for every agent.
+    ///
+    /// # Panics
+    /// If the controller fails (it does not on these scenarios).
+    pub fn step(&mut self) {
+        self.controller
+            .step(
+                &self.measurements,
+                &self.leader,
+                &self.reference,
+                0.01,
+                &mut self.out,
+            )
+            .expect("controller step");
+    }
+}
