@@ -148,11 +148,11 @@ impl Recording {
                 }
             }
         }
-        let steps = scenario.steps;
-        let full = detail == Detail::Full;
+        // Only a full recording keeps time series.
+        let steps = if detail == Detail::Full { scenario.steps } else { 0 };
         let params = &scenario.file.avoidance.params;
         Self {
-            agents: Vec::with_capacity(if full { steps * names.len() } else { 0 }),
+            agents: Vec::with_capacity(steps * names.len()),
             distances: Vec::with_capacity(steps * pairs.len()),
             centre_distances: Vec::with_capacity(steps * pairs.len()),
             times: Vec::with_capacity(steps),
