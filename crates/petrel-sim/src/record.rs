@@ -149,7 +149,11 @@ impl Recording {
             }
         }
         // Only a full recording keeps time series.
-        let steps = if detail == Detail::Full { scenario.steps } else { 0 };
+        let steps = if detail == Detail::Full {
+            scenario.steps
+        } else {
+            0
+        };
         let params = &scenario.file.avoidance.params;
         Self {
             agents: Vec::with_capacity(steps * names.len()),
