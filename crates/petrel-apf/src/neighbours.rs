@@ -1,61 +1,79 @@
 //! Neighbour search for collision avoidance that costs O(vessels), not O(vessels²).
 //!
-//! [`NeighbourGrid`] is a uniform grid of square cells of side `cell` (the detection radius
-//! r₃): a counting sort lays the vessels out cell by cell. Every vessel within `cell` of a
-//! point lies in the 3 × 3 block of cells around it. When the occupied region has at most
-//! 4N + 64 cells the grid is dense — cells are numbered row by row, so each of the block's
-//! three rows is one contiguous run of vessels — otherwise cells are hashed into 2N buckets
-//! (Teschner et al.) and vessels of other cells sharing a bucket are skipped by their cell
+//! [`NeighbourGrid`] is a uniform grid of square cells a hair wider than the search range
+//! (the detection radius r₃): a counting sort lays the items out cell by cell, so every item
+//! within range of a point lies in the 3 × 3 block of cells around it. The grid keeps a copy
+//! of each item (say a vessel's state) in that order: a query then reads contiguous memory
+//! instead of gathering from a fleet-sized array. When the occupied region has at most
+//! 16N + 64 cells the grid is dense — cells are numbered row by row, so each of the block's
+//! three rows is one contiguous run of items — otherwise cells are hashed into 2N buckets
+//! (Teschner et al.) and items of other cells sharing a bucket are skipped by their cell
 //! coordinates. Rebuilding reuses the buffers: once they have grown to the fleet's size a
 //! rebuild and every query allocate nothing.
 
 use petrel_core::Vec2;
 
-/// A spatial hash of vessel positions, rebuilt every control step.
-#[derive(Debug, Clone, Default)]
-pub struct NeighbourGrid {
-    cell: f64,
+/// A spatial hash of items with positions, rebuilt every control step.
+#[derive(Debug, Clone)]
+pub struct NeighbourGrid<T> {
+    /// 1 / cell side (1/m): cells are found by a multiplication, not a division.
+    inv_cell: f64,
     mask: usize,
     /// Dense layout: (lowest cell x, lowest cell y, width, height) of the occupied region.
     dense: Option<(i64, i64, i64, i64)>,
-    /// Start of each bucket in `order` (length buckets + 1).
+    /// Bucket b holds `sorted[start[b]..start[b + 1]]` (length buckets + 2).
     start: Vec<usize>,
-    /// Fill cursor per bucket during a rebuild.
-    cursor: Vec<usize>,
-    /// (vessel index, cell), bucket by bucket: a query scans contiguous memory.
-    order: Vec<(usize, (i64, i64))>,
-    /// Cell coordinates of each vessel, in index order (used while rebuilding).
-    cells: Vec<(i64, i64)>,
+    /// The items with their cells, bucket by bucket.
+    sorted: Vec<(Cell, T)>,
+    /// The items' cells in the order given (used while rebuilding).
+    cells: Vec<Cell>,
 }
 
-impl NeighbourGrid {
-    /// An empty grid with cells of side `cell` (m); non-positive or non-finite sides are
-    /// replaced by 1 m.
-    pub fn new(cell: f64) -> Self {
+/// Cell coordinates. i32 keeps the entries compact; coordinates beyond its range saturate,
+/// which only merges far-away cells (the caller checks distances anyway).
+type Cell = (i32, i32);
+
+/// ⌊q⌋, saturating. `f64::floor` is a libm call on baseline x86-64 (no SSE4.1), and this is
+/// on the hot path of every rebuild and query.
+fn floor_i32(q: f64) -> i32 {
+    let t = q as i32; // truncates toward zero, saturates, NaN → 0
+    if f64::from(t) > q {
+        t.saturating_sub(1)
+    } else {
+        t
+    }
+}
+
+impl<T: Copy> NeighbourGrid<T> {
+    /// An empty grid for finding items within `range` (m) of a point; non-positive or
+    /// non-finite ranges are replaced by 1 m.
+    pub fn new(range: f64) -> Self {
+        let range = if range.is_finite() && range > 0.0 {
+            range
+        } else {
+            1.0
+        };
         Self {
-            cell: if cell.is_finite() && cell > 0.0 {
-                cell
-            } else {
-                1.0
-            },
-            ..Self::default()
+            // A hair wider than the range, so rounding in x / cell never puts an item at
+            // exactly `range` two cells away (exact for coordinates within 10⁶ cells).
+            inv_cell: 1.0 / (range * (1.0 + 1e-9)),
+            mask: 0,
+            dense: None,
+            start: Vec::new(),
+            sorted: Vec::new(),
+            cells: Vec::new(),
         }
     }
 
-    /// The cell side (m).
-    pub fn cell(&self) -> f64 {
-        self.cell
-    }
-
-    fn cell_of(&self, p: &Vec2) -> (i64, i64) {
-        // Positions are validated finite; far-away values saturate, which only merges cells.
+    fn cell_of(&self, p: &Vec2) -> Cell {
         (
-            (p.x / self.cell).floor() as i64,
-            (p.y / self.cell).floor() as i64,
+            floor_i32(p.x * self.inv_cell),
+            floor_i32(p.y * self.inv_cell),
         )
     }
 
-    fn bucket(&self, (cx, cy): (i64, i64)) -> usize {
+    fn bucket(&self, (cx, cy): Cell) -> usize {
+        let (cx, cy) = (i64::from(cx), i64::from(cy));
         if let Some((x0, y0, w, _)) = self.dense {
             ((cy - y0) * w + (cx - x0)) as usize
         } else {
@@ -65,20 +83,26 @@ impl NeighbourGrid {
         }
     }
 
-    /// Re-indexes the grid for `positions` (m). O(N + buckets).
-    pub fn rebuild(&mut self, positions: impl ExactSizeIterator<Item = Vec2>) {
-        let n = positions.len();
+    /// Re-indexes the grid for `items`, each at `position(item)` (m). O(N + buckets). The
+    /// items are iterated twice (cells, then placement), so nothing is staged in between.
+    pub fn rebuild<I>(&mut self, items: I, position: impl Fn(&T) -> Vec2)
+    where
+        I: Iterator<Item = T> + Clone,
+    {
         self.cells.clear();
-        let (mut lo, mut hi) = ((i64::MAX, i64::MAX), (i64::MIN, i64::MIN));
-        for p in positions {
-            let c = self.cell_of(&p);
+        let (mut lo, mut hi) = ((i32::MAX, i32::MAX), (i32::MIN, i32::MIN));
+        let mut first = None;
+        for item in items.clone() {
+            let c = self.cell_of(&position(&item));
             lo = (lo.0.min(c.0), lo.1.min(c.1));
             hi = (hi.0.max(c.0), hi.1.max(c.1));
             self.cells.push(c);
+            first.get_or_insert((c, item));
         }
+        let n = self.cells.len();
         let (w, h) = (
-            hi.0.saturating_sub(lo.0).saturating_add(1),
-            hi.1.saturating_sub(lo.1).saturating_add(1),
+            i64::from(hi.0) - i64::from(lo.0) + 1,
+            i64::from(hi.1) - i64::from(lo.1) + 1,
         );
         // Dense when the occupied region has at most 16N + 64 cells.
         let most = i64::try_from(n)
@@ -86,58 +110,94 @@ impl NeighbourGrid {
             .saturating_mul(16)
             .saturating_add(64);
         let dense_cells = w.checked_mul(h).filter(|&c| n > 0 && c <= most);
-        self.dense = dense_cells.map(|_| (lo.0, lo.1, w, h));
+        self.dense = dense_cells.map(|_| (i64::from(lo.0), i64::from(lo.1), w, h));
         let buckets =
             dense_cells.map_or_else(|| (2 * n).next_power_of_two().max(16), |c| c as usize);
         self.mask = buckets.next_power_of_two() - 1;
+        // Counting sort. Counts go two slots up and are summed (in a register: summing in
+        // place would chain every cell through a store and a load), so `start[b + 1]` is
+        // where bucket b begins; placing the items advances it to where b ends, which is
+        // where b + 1 begins. Each bucket keeps the order given.
         self.start.clear();
-        self.start.resize(buckets + 1, 0);
+        self.start.resize(buckets + 2, 0);
         for k in 0..n {
             let b = self.bucket(self.cells[k]);
+            self.start[b + 2] += 1;
+        }
+        let mut end = 0;
+        for s in &mut self.start {
+            end += *s;
+            *s = end;
+        }
+        // Every slot is overwritten below; only a change of size writes placeholders.
+        self.sorted.truncate(n);
+        if let Some(filler) = first {
+            self.sorted.resize(n, filler);
+        }
+        for (k, item) in items.enumerate() {
+            let c = self.cells[k];
+            let b = self.bucket(c);
+            self.sorted[self.start[b + 1]] = (c, item);
             self.start[b + 1] += 1;
         }
-        for b in 0..buckets {
-            self.start[b + 1] += self.start[b];
-        }
-        self.cursor.clear();
-        self.cursor.extend_from_slice(&self.start[..buckets]);
-        self.order.clear();
-        self.order.resize(n, (0, (0, 0)));
-        for i in 0..n {
-            let c = self.cells[i];
-            let b = self.bucket(c);
-            self.order[self.cursor[b]] = (i, c);
-            self.cursor[b] += 1;
-        }
     }
 
-    /// The `k`-th vessel index in grid order (cell by cell): visiting vessels in this order
-    /// makes consecutive queries touch neighbouring cells.
+    /// The indexed items in grid order (cell by cell): visiting them in this order makes
+    /// consecutive queries touch neighbouring cells.
+    pub fn items(&self) -> impl ExactSizeIterator<Item = &T> {
+        self.sorted.iter().map(|(_, item)| item)
+    }
+
+    /// The `k`-th item in grid order.
     ///
     /// # Panics
-    /// If `k` is not below the number of indexed vessels.
-    pub fn visit_order(&self, k: usize) -> usize {
-        self.order[k].0
+    /// If `k` is not below [`Self::len`].
+    pub fn item(&self, k: usize) -> &T {
+        &self.sorted[k].1
     }
 
-    /// Calls `visit` once for every indexed vessel whose cell is within one cell of `p`'s —
-    /// a superset of the vessels within `cell` of `p` (the caller checks the distance). The
-    /// order is unspecified.
-    pub fn for_each_candidate(&self, p: &Vec2, mut visit: impl FnMut(usize)) {
-        if self.order.is_empty() {
-            return;
+    /// The number of indexed items.
+    pub fn len(&self) -> usize {
+        self.sorted.len()
+    }
+
+    /// Whether no item is indexed.
+    pub fn is_empty(&self) -> bool {
+        self.sorted.is_empty()
+    }
+
+    /// Calls `visit` once for every indexed item whose cell is within one cell of `p`'s — a
+    /// superset of the items within the grid's range of `p` (the caller checks the
+    /// distance). The order is unspecified.
+    pub fn for_each_candidate(&self, p: &Vec2, visit: impl FnMut(&T)) {
+        if !self.sorted.is_empty() {
+            self.for_each_in_block(self.cell_of(p), visit);
         }
-        let (cx, cy) = self.cell_of(p);
+    }
+
+    /// [`Self::for_each_candidate`] around the `k`-th item in grid order (as [`Self::items`]
+    /// yields them), the item itself included; its cell is already known.
+    ///
+    /// # Panics
+    /// If `k` is not below [`Self::len`].
+    pub fn for_each_candidate_of(&self, k: usize, visit: impl FnMut(&T)) {
+        self.for_each_in_block(self.sorted[k].0, visit);
+    }
+
+    /// Visits the items of the 3 × 3 block of cells centred on `(cx, cy)`.
+    fn for_each_in_block(&self, (cx, cy): Cell, mut visit: impl FnMut(&T)) {
         if let Some((x0, y0, w, h)) = self.dense {
-            // Each row of the 3 × 3 block is one contiguous run of cells, hence of vessels.
+            let (cx, cy) = (i64::from(cx), i64::from(cy));
+            // Each row of the 3 × 3 block is one contiguous run of cells, hence of items.
             let (xa, xb) = ((cx - 1).max(x0), (cx + 1).min(x0 + w - 1));
             if xa > xb {
                 return;
             }
             for y in (cy - 1).max(y0)..=(cy + 1).min(y0 + h - 1) {
-                let (a, b) = (self.bucket((xa, y)), self.bucket((xb, y)));
-                for &(j, _) in &self.order[self.start[a]..self.start[b + 1]] {
-                    visit(j);
+                let row = (y - y0) * w - x0;
+                let (a, b) = ((row + xa) as usize, (row + xb) as usize);
+                for (_, item) in &self.sorted[self.start[a]..self.start[b + 1]] {
+                    visit(item);
                 }
             }
             return;
@@ -146,15 +206,16 @@ impl NeighbourGrid {
         let mut k = 0;
         for dx in -1..=1 {
             for dy in -1..=1 {
-                let b = self.bucket((cx + dx, cy + dy));
+                let b = self.bucket((cx.wrapping_add(dx), cy.wrapping_add(dy)));
                 if seen[..k].contains(&b) {
                     continue;
                 }
                 seen[k] = b;
                 k += 1;
-                for &(j, (jx, jy)) in &self.order[self.start[b]..self.start[b + 1]] {
-                    if (jx - cx).abs() <= 1 && (jy - cy).abs() <= 1 {
-                        visit(j);
+                for ((jx, jy), item) in &self.sorted[self.start[b]..self.start[b + 1]] {
+                    let near = |a: i32, b: i32| (i64::from(a) - i64::from(b)).abs() <= 1;
+                    if near(*jx, cx) && near(*jy, cy) {
+                        visit(item);
                     }
                 }
             }
@@ -168,6 +229,43 @@ mod tests {
     use petrel_core::rng::SplitMix64;
 
     #[test]
+    fn floor_matches_the_library_floor_and_saturates() {
+        for q in [
+            -2.5,
+            -2.0,
+            -1e-300,
+            -0.0,
+            0.0,
+            0.3,
+            1.0,
+            1.999_999_999,
+            7e8,
+            -7e8,
+        ] {
+            assert_eq!(i64::from(floor_i32(q)), q.floor() as i64, "q = {q}");
+        }
+        assert_eq!(floor_i32(1e30), i32::MAX);
+        assert_eq!(floor_i32(-1e30), i32::MIN);
+        assert_eq!(floor_i32(f64::NAN), 0);
+    }
+
+    #[test]
+    fn a_vessel_at_exactly_the_range_is_a_candidate() {
+        // A vessel just left of a cell edge is in cell −1, one exactly `range` to its right in
+        // cell 1 if the cell is exactly `range` wide: two cells apart, out of the 3 × 3 block.
+        for range in [0.1, 0.3, 1.7, 2.0, 3.0, 250.0] {
+            let a = Vec2::new(-1e-300, 0.0);
+            let b = Vec2::new(range, 0.0);
+            assert!((b - a).norm_squared() <= range * range);
+            let mut grid = NeighbourGrid::new(range);
+            grid.rebuild([(0, a), (1, b)].into_iter(), |&(_, p)| p);
+            let mut found = false;
+            grid.for_each_candidate(&a, |&(j, _)| found |= j == 1);
+            assert!(found, "range {range}");
+        }
+    }
+
+    #[test]
     fn finds_exactly_the_vessels_in_range_once_each() {
         let mut rng = SplitMix64::new(3);
         for n in [0usize, 1, 7, 200, 1500] {
@@ -175,10 +273,10 @@ mod tests {
                 .map(|_| Vec2::new(rng.uniform(-30.0, 30.0), rng.uniform(-30.0, 30.0)))
                 .collect();
             let mut grid = NeighbourGrid::new(2.0);
-            grid.rebuild(pts.iter().copied());
+            grid.rebuild(0..n, |&j| pts[j]);
             for (i, p) in pts.iter().enumerate().take(100) {
                 let mut found = Vec::new();
-                grid.for_each_candidate(p, |j| {
+                grid.for_each_candidate(p, |&j| {
                     if j != i && (pts[j] - p).norm() <= 2.0 {
                         found.push(j);
                     }
@@ -191,6 +289,17 @@ mod tests {
                     .filter(|&j| j != i && (pts[j] - p).norm() <= 2.0)
                     .collect();
                 assert_eq!(found, brute, "n = {n}, vessel {i}");
+            }
+            // Grid order is a permutation, and a query by grid position sees the same
+            // candidates as one by the item's own position.
+            let mut order: Vec<usize> = grid.items().copied().collect();
+            order.sort_unstable();
+            assert_eq!(order, (0..n).collect::<Vec<_>>());
+            for k in (0..n).step_by(7) {
+                let (mut by_rank, mut by_point) = (Vec::new(), Vec::new());
+                grid.for_each_candidate_of(k, |&j| by_rank.push(j));
+                grid.for_each_candidate(&pts[*grid.item(k)], |&j| by_point.push(j));
+                assert_eq!(by_rank, by_point, "n = {n}, rank {k}");
             }
         }
     }

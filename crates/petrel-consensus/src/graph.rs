@@ -364,21 +364,47 @@ impl CommGraph {
             .all(|&l| l == n),
             "consensus errors: every slice must have one entry per agent ({n})"
         );
-        let (x_l, v_l) = leader;
+        let relative = |j: usize| (positions[j] - offsets[j], velocities[j] - offset_rates[j]);
         for i in 0..n {
-            // Formation-relative states: x̄_i = x_i − δ_i (the common x_l cancels in differences).
-            let xi = positions[i] - offsets[i];
-            let vi = velocities[i] - offset_rates[i];
-            let mut a = Vec2::zeros();
-            let mut b = Vec2::zeros();
-            for (j, w) in self.neighbours(i) {
-                a += (xi - (positions[j] - offsets[j])) * w;
-                b += (vi - (velocities[j] - offset_rates[j])) * w;
-            }
-            let bi = self.leader[i];
-            e1[i] = a + (xi - x_l) * bi;
-            e2[i] = b + (vi - v_l) * bi;
+            (e1[i], e2[i]) = self.error_with(i, relative, leader);
         }
+    }
+
+    /// Agent `i`'s consensus errors (e1_i, e2_i) of (22)–(23) from every agent's
+    /// formation-relative state `relative[j]` = (x_j − δ_j, v_j − δ̇_j): the same sums as
+    /// [`Self::errors`], for a caller that keeps one array of relative states and wants one
+    /// agent at a time. O(degree of i).
+    ///
+    /// # Panics
+    /// If `relative` has fewer entries than the graph has agents.
+    pub fn error(
+        &self,
+        i: usize,
+        relative: &[(Vec2, Vec2)],
+        leader: (&Vec2, &Vec2),
+    ) -> (Vec2, Vec2) {
+        self.error_with(i, |j| relative[j], leader)
+    }
+
+    #[inline]
+    fn error_with(
+        &self,
+        i: usize,
+        relative: impl Fn(usize) -> (Vec2, Vec2),
+        (x_l, v_l): (&Vec2, &Vec2),
+    ) -> (Vec2, Vec2) {
+        // Formation-relative states x̄_i = x_i − δ_i: the common x_l cancels in differences.
+        let (xi, vi) = relative(i);
+        let mut a = Vec2::zeros();
+        let mut b = Vec2::zeros();
+        let range = self.row_start[i]..self.row_start[i + 1];
+        for (&j, &w) in self.cols[range.clone()].iter().zip(&self.weights[range]) {
+            let (xj, vj) = relative(j);
+            a += (xi - xj) * w;
+            b += (vi - vj) * w;
+        }
+        let bi = self.leader[i];
+        (a + (xi - x_l) * bi, b + (vi - v_l) * bi)
     }
 }
 

@@ -200,4 +200,9 @@ fn consensus_errors_match_the_dense_formula() {
         assert_relative_eq!(e1[i], a, epsilon = 1e-12);
         assert_relative_eq!(e2[i], b, epsilon = 1e-12);
     }
+    // One agent at a time from formation-relative states: the same sums, bit for bit.
+    let relative: Vec<(Vec2, Vec2)> = (0..n).map(|j| (x[j] - d[j], v[j] - dd[j])).collect();
+    for i in 0..n {
+        assert_eq!(g.error(i, &relative, (&xl, &vl)), (e1[i], e2[i]));
+    }
 }

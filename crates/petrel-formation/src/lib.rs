@@ -162,19 +162,20 @@ pub struct FormationController<O, A, H> {
     offsets: Vec<Vec2>,
     offset_rates: Vec<Vec2>,
     observers: Vec<O>,
-    altitude: Vec<Option<H>>,
+    /// (agent, law) for the UAVs only: USVs carry no altitude state through the step.
+    altitude: Vec<(usize, H)>,
     avoidance: A,
     // Step buffers, sized once.
-    positions: Vec<Vec2>,
-    velocities: Vec<Vec2>,
-    e1: Vec<Vec2>,
-    e2: Vec<Vec2>,
-    vessels: Vec<VesselState>,
+    /// Formation-relative states (x_i − δ_i, v_i − δ̇_i), the inputs of (22)–(23).
+    relative: Vec<(Vec2, Vec2)>,
+    /// (agent, state) of every USV, in index order (all-pairs search).
+    vessels: Vec<(usize, VesselState)>,
+    /// (agent, state) of one vessel's neighbours as found, before sorting by agent.
+    found: Vec<(usize, VesselState)>,
     neighbours: Vec<VesselState>,
-    neighbour_ids: Vec<usize>,
     avoidance_acc: Vec<Vec2>,
     search: NeighbourSearch,
-    grid: NeighbourGrid,
+    grid: NeighbourGrid<(usize, VesselState)>,
 }
 
 impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
@@ -219,31 +220,25 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
         let gains = agents.iter().map(|a| a.gain).collect();
         let offsets = agents.iter().map(|a| a.offset).collect();
         let mut observers = Vec::with_capacity(n);
-        let mut altitude = Vec::with_capacity(n);
-        for a in agents {
+        let mut altitude = Vec::new();
+        for (i, a) in agents.into_iter().enumerate() {
             observers.push(a.observer);
-            altitude.push(if a.kind == AgentKind::Uav {
-                a.altitude
-            } else {
-                None
-            });
+            if let (AgentKind::Uav, Some(law)) = (a.kind, a.altitude) {
+                altitude.push((i, law));
+            }
         }
-        let zero = vec![Vec2::zeros(); n];
         Ok(Self {
             graph,
             kinds,
             gains,
             offsets,
-            offset_rates: zero.clone(),
+            offset_rates: vec![Vec2::zeros(); n],
             observers,
             altitude,
-            positions: zero.clone(),
-            velocities: zero.clone(),
-            e1: zero.clone(),
-            e2: zero,
+            relative: vec![(Vec2::zeros(), Vec2::zeros()); n],
             vessels: Vec::with_capacity(n),
+            found: Vec::with_capacity(n),
             neighbours: Vec::with_capacity(n),
-            neighbour_ids: Vec::with_capacity(n),
             avoidance_acc: Vec::with_capacity(n),
             search: NeighbourSearch::default(),
             grid: NeighbourGrid::new(avoidance.detection_radius()),
@@ -332,105 +327,102 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
             "one measurement and command per agent"
         );
         for (i, m) in measurements.iter().enumerate() {
-            self.positions[i] = m.position;
-            self.velocities[i] = m.velocity;
+            self.relative[i] = (
+                m.position - self.offsets[i],
+                m.velocity - self.offset_rates[i],
+            );
         }
-        self.graph.errors(
-            &self.positions,
-            &self.velocities,
-            &self.offsets,
-            &self.offset_rates,
-            (&leader.position, &leader.velocity),
-            &mut self.e1,
-            &mut self.e2,
-        );
-        self.vessels.clear();
-        self.vessels.extend(
-            measurements
-                .iter()
-                .map(|m| VesselState::new(m.position, m.velocity, m.heading)),
-        );
-        // A law with no range (no avoidance) needs no neighbours at all.
-        let avoiding = self.avoidance.detection_radius() > 0.0;
-        // For small teams testing every pair is cheaper than building the grid; the forces
-        // are identical either way.
-        let search = if n <= SMALL_TEAM {
-            NeighbourSearch::AllPairs
-        } else {
-            self.search
-        };
-        if avoiding && search == NeighbourSearch::Grid {
-            self.grid.rebuild(self.vessels.iter().map(|v| v.position));
-        }
-        // Avoidance first, visiting the vessels cell by cell (grid order): consecutive
-        // queries then touch neighbouring cells, which keeps large fleets in cache.
-        self.avoidance_acc.clear();
-        self.avoidance_acc.resize(n, Vec2::zeros());
-        if avoiding {
-            for k in 0..n {
-                let i = match search {
-                    NeighbourSearch::Grid => self.grid.visit_order(k),
-                    NeighbourSearch::AllPairs => k,
-                };
-                if self.kinds[i] == AgentKind::Usv {
-                    self.usv_neighbours(i, search);
-                    self.avoidance_acc[i] = self
-                        .avoidance
-                        .acceleration(&self.vessels[i], &self.neighbours);
-                }
-            }
-        }
+        self.avoid(measurements);
+        let leader = (&leader.position, &leader.velocity);
         for i in 0..n {
             let m = &measurements[i];
+            let (e1, e2) = self.graph.error(i, &self.relative, leader);
             let avoidance = self.avoidance_acc[i];
             let f_hat = self.observers[i].lumped();
-            let wanted = -f_hat - (self.e1[i] + self.e2[i]) * self.gains[i] + avoidance;
+            let wanted = -f_hat - (e1 + e2) * self.gains[i] + avoidance;
             let det = m.input_matrix.determinant();
             let g_inv = m
                 .input_matrix
                 .try_inverse()
                 .filter(|_| det.abs() > f64::EPSILON)
                 .ok_or(FormationError::SingularInput { agent: i, det })?;
-            let vertical = match (&mut self.altitude[i], m.altitude) {
-                (Some(law), Some(state)) => law.control(&state, altitude_reference, dt),
-                (Some(_), None) => panic!("agent {i} is a UAV but its measurement has no altitude"),
-                _ => 0.0,
-            };
             out[i] = AgentCommand {
                 input: g_inv * wanted,
-                vertical,
-                e1: self.e1[i],
-                e2: self.e2[i],
+                vertical: 0.0,
+                e1,
+                e2,
                 lumped_estimate: f_hat,
                 avoidance,
             };
         }
+        for (i, law) in &mut self.altitude {
+            let state = measurements[*i].altitude.unwrap_or_else(|| {
+                panic!("agent {i} is a UAV but its measurement has no altitude")
+            });
+            out[*i].vertical = law.control(&state, altitude_reference, dt);
+        }
         Ok(())
     }
 
-    /// Fills the neighbour buffer with every other USV within the avoidance law's range, in
-    /// index order.
-    fn usv_neighbours(&mut self, i: usize, search: NeighbourSearch) {
-        let own = self.vessels[i].position;
-        let r2 = self.avoidance.detection_radius().powi(2);
-        let (vessels, kinds, ids) = (&self.vessels, &self.kinds, &mut self.neighbour_ids);
-        let wanted = |j: usize| {
-            j != i && kinds[j] == AgentKind::Usv && (vessels[j].position - own).norm_squared() <= r2
-        };
-        ids.clear();
-        match search {
-            NeighbourSearch::AllPairs => ids.extend((0..vessels.len()).filter(|&j| wanted(j))),
-            NeighbourSearch::Grid => {
-                self.grid.for_each_candidate(&own, |j| {
-                    if wanted(j) {
-                        ids.push(j);
-                    }
-                });
-                ids.sort_unstable();
-            }
+    /// Every USV's avoidance acceleration into `avoidance_acc`. Each vessel's neighbours are
+    /// the other USVs within the law's range, in index order whatever the search, so the grid
+    /// and all pairs give bit-identical forces.
+    fn avoid(&mut self, measurements: &[AgentMeasurement]) {
+        let n = measurements.len();
+        let Self {
+            kinds,
+            avoidance,
+            vessels,
+            found,
+            neighbours,
+            avoidance_acc,
+            grid,
+            ..
+        } = self;
+        avoidance_acc.clear();
+        avoidance_acc.resize(n, Vec2::zeros());
+        // A law with no range (no avoidance) needs no neighbours at all.
+        let range = avoidance.detection_radius();
+        if range <= 0.0 {
+            return;
         }
-        self.neighbours.clear();
-        self.neighbours.extend(ids.iter().map(|&j| vessels[j]));
+        let usvs = measurements
+            .iter()
+            .zip(kinds.iter())
+            .enumerate()
+            .filter(|(_, (_, kind))| **kind == AgentKind::Usv)
+            .map(|(i, (m, _))| (i, VesselState::new(m.position, m.velocity, m.heading)));
+        let near = |i: usize, own: &VesselState, j: usize, other: &VesselState| {
+            j != i && (other.position - own.position).norm_squared() <= range * range
+        };
+        // For small teams testing every pair is cheaper than building the grid.
+        if n <= SMALL_TEAM || self.search == NeighbourSearch::AllPairs {
+            vessels.clear();
+            vessels.extend(usvs);
+            for &(i, own) in vessels.iter() {
+                neighbours.clear();
+                let others = vessels.iter().filter(|(j, v)| near(i, &own, *j, v));
+                neighbours.extend(others.map(|(_, v)| *v));
+                avoidance_acc[i] = avoidance.acceleration(&own, neighbours);
+            }
+            return;
+        }
+        grid.rebuild(usvs, |(_, v)| v.position);
+        // Vessels in grid order: consecutive queries touch neighbouring cells, and the
+        // grid's own copies of the states, which keeps large fleets in cache.
+        for k in 0..grid.len() {
+            let (i, own) = *grid.item(k);
+            found.clear();
+            grid.for_each_candidate_of(k, |&(j, v)| {
+                if near(i, &own, j, &v) {
+                    found.push((j, v));
+                }
+            });
+            found.sort_unstable_by_key(|&(j, _)| j);
+            neighbours.clear();
+            neighbours.extend(found.iter().map(|(_, v)| *v));
+            avoidance_acc[i] = avoidance.acceleration(&own, neighbours);
+        }
     }
 
     /// Advances every observer with the measured positions and the accelerations G·u that

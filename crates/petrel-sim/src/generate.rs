@@ -151,17 +151,25 @@ fn starts(spec: &GenerateSpec, offsets: &[Vec2], leader: Vec2) -> Vec<Vec2> {
             // One vessel per (2 spacing)² on average: rejection sampling finishes quickly.
             let side = spec.spacing * (n as f64).sqrt() * 2.0;
             let mut placed: Vec<Vec2> = Vec::with_capacity(n);
-            let mut grid = NeighbourGrid::new(spec.spacing);
+            // Placed points by cell, a hair wider than the spacing: a point closer than the
+            // spacing lies in the 3 × 3 block around. Inserting one point costs O(1), so the
+            // layout costs O(N) (rebuilding a `NeighbourGrid` per point would be O(N²)).
+            let cell = spec.spacing * (1.0 + 1e-9);
+            let key = |p: &Vec2| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
+            let mut cells: std::collections::HashMap<(i64, i64), Vec<usize>> =
+                std::collections::HashMap::with_capacity(n);
             while placed.len() < n {
                 let p =
                     leader + Vec2::new(rng.uniform(-side, side), rng.uniform(-side, side)) * 0.5;
-                let mut clear = true;
-                grid.for_each_candidate(&p, |j| {
-                    clear &= (placed[j] - p).norm() >= spec.spacing;
-                });
+                let (cx, cy) = key(&p);
+                let clear = (-1..=1)
+                    .flat_map(|dx| (-1..=1).map(move |dy| (cx + dx, cy + dy)))
+                    .filter_map(|c| cells.get(&c))
+                    .flatten()
+                    .all(|&j| (placed[j] - p).norm() >= spec.spacing);
                 if clear {
+                    cells.entry((cx, cy)).or_default().push(placed.len());
                     placed.push(p);
-                    grid.rebuild(placed.iter().copied());
                 }
             }
             // A random assignment of slots (Fisher–Yates) makes paths cross.
@@ -199,11 +207,11 @@ fn links(shape: GraphShape, points: &[Vec2], spacing: f64) -> Vec<(usize, usize)
         GraphShape::Knn(k) => {
             // On a lattice of this spacing the k nearest lie within one cell of this size.
             let mut grid = NeighbourGrid::new(spacing * ((k as f64).sqrt() + 1.0));
-            grid.rebuild(points.iter().copied());
+            grid.rebuild(0..n, |&i| points[i]);
             let mut near: Vec<(f64, usize)> = Vec::new();
             for i in 0..n {
                 near.clear();
-                grid.for_each_candidate(&points[i], |j| {
+                grid.for_each_candidate(&points[i], |&j| {
                     if j != i {
                         near.push(((points[j] - points[i]).norm(), j));
                     }
@@ -222,9 +230,9 @@ fn links(shape: GraphShape, points: &[Vec2], spacing: f64) -> Vec<(usize, usize)
         }
         GraphShape::Geometric(r) => {
             let mut grid = NeighbourGrid::new(r);
-            grid.rebuild(points.iter().copied());
+            grid.rebuild(0..n, |&i| points[i]);
             for i in 0..n {
-                grid.for_each_candidate(&points[i], |j| {
+                grid.for_each_candidate(&points[i], |&j| {
                     if (points[j] - points[i]).norm() <= r {
                         add(i, j);
                     }

@@ -129,7 +129,8 @@ pub struct Recording {
     pub metrics: Accumulator,
     detail: Detail,
     classifier: ImprovedApf,
-    grid: NeighbourGrid,
+    /// USV agent indices by position.
+    grid: NeighbourGrid<usize>,
     last: BTreeMap<(usize, usize), (Ring, Situation)>,
     seen: Vec<(usize, usize)>,
 }
@@ -266,13 +267,12 @@ impl Recording {
             }
         } else {
             self.grid
-                .rebuild(self.usvs.iter().map(|&i| bodies[i].position()));
-            for (a, &i) in self.usvs.iter().enumerate() {
+                .rebuild(self.usvs.iter().copied(), |&i| bodies[i].position());
+            for &i in &self.usvs {
                 let p = bodies[i].position();
-                let (usvs, seen) = (&self.usvs, &mut self.seen);
-                self.grid.for_each_candidate(&p, |b| {
-                    let j = usvs[b];
-                    if b != a && (bodies[j].position() - p).norm() <= r3 {
+                let seen = &mut self.seen;
+                self.grid.for_each_candidate(&p, |&j| {
+                    if j != i && (bodies[j].position() - p).norm() <= r3 {
                         seen.push((i, j));
                     }
                 });
