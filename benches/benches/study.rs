@@ -82,5 +82,26 @@ fn campaign(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, controller_step, whole_run, fleet_step, campaign);
+/// `petrel generate`'s work for a random layout and a kNN graph: the scenario text of N USVs.
+fn generate_fleet(c: &mut Criterion) {
+    use petrel_sim::generate::{GenerateSpec, GraphShape, Layout, generate};
+    let mut group = c.benchmark_group("generate");
+    group.sample_size(10);
+    for n in [1000usize, 10000] {
+        let spec = GenerateSpec::new(n, 0, Layout::Random, GraphShape::Knn(4), 7);
+        group.bench_function(format!("random_knn4_{n}"), |b| {
+            b.iter(|| generate(black_box(&spec)).unwrap().len());
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    controller_step,
+    whole_run,
+    fleet_step,
+    campaign,
+    generate_fleet
+);
 criterion_main!(benches);

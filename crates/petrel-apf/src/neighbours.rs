@@ -266,6 +266,28 @@ mod tests {
     }
 
     #[test]
+    fn work_per_query_does_not_grow_with_the_fleet() {
+        // One vessel per 36 m² (the generator's random layout) and a 2 m range: a query
+        // visits the 3 × 3 block of 2 m cells, 36 m², so itself and one other on average —
+        // for any fleet size. An all-pairs search would visit N.
+        let mut rng = SplitMix64::new(5);
+        for n in [1000usize, 4000, 16000] {
+            let side = 6.0 * (n as f64).sqrt();
+            let pts: Vec<Vec2> = (0..n)
+                .map(|_| Vec2::new(rng.uniform(0.0, side), rng.uniform(0.0, side)))
+                .collect();
+            let mut grid = NeighbourGrid::new(2.0);
+            grid.rebuild(0..n, |&j| pts[j]);
+            let mut visited = 0usize;
+            for k in 0..n {
+                grid.for_each_candidate_of(k, |_| visited += 1);
+            }
+            let per_query = visited as f64 / n as f64;
+            assert!((per_query - 2.0).abs() < 0.2, "n = {n}: {per_query} per query");
+        }
+    }
+
+    #[test]
     fn finds_exactly_the_vessels_in_range_once_each() {
         let mut rng = SplitMix64::new(3);
         for n in [0usize, 1, 7, 200, 1500] {
