@@ -283,7 +283,10 @@ mod tests {
                 grid.for_each_candidate_of(k, |_| visited += 1);
             }
             let per_query = visited as f64 / n as f64;
-            assert!((per_query - 2.0).abs() < 0.2, "n = {n}: {per_query} per query");
+            assert!(
+                (per_query - 2.0).abs() < 0.2,
+                "n = {n}: {per_query} per query"
+            );
         }
     }
 
