@@ -89,6 +89,12 @@ enum Command {
         /// Simulated time (s).
         #[arg(long, default_value_t = 60.0)]
         duration: f64,
+        /// Every USV's surge force limit |τ_u| (N).
+        #[arg(long, default_value_t = 20.0)]
+        tau_u: f64,
+        /// Every USV's yaw moment limit |τ_r| (N·m).
+        #[arg(long, default_value_t = 10.0)]
+        tau_r: f64,
         /// Output scenario file.
         #[arg(long)]
         out: PathBuf,
@@ -178,10 +184,13 @@ fn main() -> ExitCode {
             graph,
             seed,
             duration,
+            tau_u,
+            tau_r,
             out,
         } => {
             let mut spec = GenerateSpec::new(usvs, uavs, layout, graph, seed);
             spec.duration = duration;
+            spec.usv_limits = (tau_u, tau_r);
             generate(&spec)
                 .map_err(|message| Failure { status: 2, message })
                 .and_then(|text| {

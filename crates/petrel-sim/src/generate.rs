@@ -3,7 +3,9 @@
 //! The generated team keeps a lattice formation (spacing above r₃, so the formation itself
 //! is free of avoidance forces) around a leader moving along +x, and starts the vessels where
 //! they must cross each other to reach their slots. The graph is built on the formation
-//! offsets, made connected, and agent 0 hears the leader.
+//! offsets, made connected, and agent 0 hears the leader. Every vehicle gets actuator limits
+//! (see [`GenerateSpec::usv_limits`]): without them a large team's first commands are too
+//! big for the plants to integrate.
 
 use petrel_apf::NeighbourGrid;
 use petrel_core::Vec2;
@@ -90,7 +92,17 @@ pub struct GenerateSpec {
     pub spacing: f64,
     /// Simulated time (s). Default 60.
     pub duration: f64,
+    /// Every USV's actuator limits (|τ_u| in N, |τ_r| in N·m). Default (20, 10): a top surge
+    /// speed of about 1.4 m/s. Unlimited, the paper's linear law answers formation errors of
+    /// hundreds of metres with surge forces beyond about 5·10⁴ N, where the hull's cubic surge
+    /// damping makes the plant too stiff for RK4 at 100 Hz (surge above about 20 m/s) and the
+    /// run diverges within a second.
+    pub usv_limits: (f64, f64),
 }
+
+/// Every UAV's limits: collective thrust 2 m_a g = 39.2 N (N) and tilt 35°, for the default
+/// 2 kg quadrotor.
+const UAV_LIMITS: (f64, f64) = (39.2, 35.0);
 
 impl GenerateSpec {
     /// A spec with the default spacing and duration.
@@ -103,6 +115,7 @@ impl GenerateSpec {
             seed,
             spacing: 3.0,
             duration: 60.0,
+            usv_limits: (20.0, 10.0),
         }
     }
 }
@@ -280,6 +293,11 @@ pub fn generate(spec: &GenerateSpec) -> Result<String, String> {
     if !(spec.duration.is_finite() && spec.duration > 0.0) {
         return Err(format!("duration must be positive, got {}", spec.duration));
     }
+    for (name, v) in [("tau-u", spec.usv_limits.0), ("tau-r", spec.usv_limits.1)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(format!("--{name} must be positive and finite, got {v}"));
+        }
+    }
     let leader = Vec2::zeros();
     let usv_offsets = lattice(spec.usvs, spec.spacing);
     let usv_starts = starts(spec, &usv_offsets, leader);
@@ -332,12 +350,14 @@ pub fn generate(spec: &GenerateSpec) -> Result<String, String> {
         let p = leader + d;
         let _ = writeln!(
             w,
-            "[[agents]]\nkind = \"uav\"\nname = \"UAV{}\"\nposition = [{:?}, {:?}, 10.0]\noffset = [{:?}, {:?}]\n",
+            "[[agents]]\nkind = \"uav\"\nname = \"UAV{}\"\nposition = [{:?}, {:?}, 10.0]\noffset = [{:?}, {:?}]\nlimits = {{ thrust = {:?}, tilt_deg = {:?} }}\n",
             m + 1,
             p.x,
             p.y,
             d.x,
-            d.y
+            d.y,
+            UAV_LIMITS.0,
+            UAV_LIMITS.1
         );
     }
     for (k, (d, s)) in usv_offsets.iter().zip(&usv_starts).enumerate() {
@@ -345,13 +365,15 @@ pub fn generate(spec: &GenerateSpec) -> Result<String, String> {
         let heading = (target - s).y.atan2((target - s).x).to_degrees();
         let _ = writeln!(
             w,
-            "[[agents]]\nkind = \"usv\"\nname = \"USV{}\"\nposition = [{:?}, {:?}]\nheading_deg = {:?}\noffset = [{:?}, {:?}]\n",
+            "[[agents]]\nkind = \"usv\"\nname = \"USV{}\"\nposition = [{:?}, {:?}]\nheading_deg = {:?}\noffset = [{:?}, {:?}]\nlimits = {{ tau_u = {:?}, tau_r = {:?} }}\n",
             k + 1,
             s.x,
             s.y,
             heading,
             d.x,
-            d.y
+            d.y,
+            spec.usv_limits.0,
+            spec.usv_limits.1
         );
     }
     Ok(t)
@@ -377,6 +399,28 @@ mod tests {
                 assert!(s.graph.theorem4().unwrap().positive_definite);
             }
         }
+    }
+
+    #[test]
+    fn the_actuator_limits_keep_a_large_crossing_team_integrable() {
+        use crate::record::Detail;
+        use crate::{SimError, Simulation};
+        let spec = GenerateSpec {
+            duration: 2.0,
+            ..GenerateSpec::new(300, 2, Layout::Ring, GraphShape::Knn(4), 3)
+        };
+        let text = generate(&spec).unwrap();
+        let run = |text: &str| {
+            Simulation::new(&Scenario::parse(text).unwrap()).run_recorded(Detail::Metrics, |_| {})
+        };
+        assert!(run(&text).is_ok(), "the generated scenario runs");
+        // The same team without limits: the first commands blow the hulls up.
+        let unlimited: String = text
+            .lines()
+            .filter(|l| !l.starts_with("limits = "))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert!(matches!(run(&unlimited), Err(SimError::Diverged { .. })));
     }
 
     #[test]
