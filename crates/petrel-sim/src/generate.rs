@@ -415,11 +415,11 @@ mod tests {
         };
         assert!(run(&text).is_ok(), "the generated scenario runs");
         // The same team without limits: the first commands blow the hulls up.
-        let unlimited: String = text
+        let unlimited = text
             .lines()
             .filter(|l| !l.starts_with("limits = "))
-            .map(|l| format!("{l}\n"))
-            .collect();
+            .collect::<Vec<_>>()
+            .join("\n");
         assert!(matches!(run(&unlimited), Err(SimError::Diverged { .. })));
     }
 
