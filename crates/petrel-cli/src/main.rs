@@ -63,6 +63,10 @@ enum Command {
         /// Skip the figures.
         #[arg(long)]
         no_figures: bool,
+        /// Keep no time series (memory O(agents), for large teams): write summary.json and
+        /// events.csv only, no timeseries.csv and no figures.
+        #[arg(long)]
+        metrics_only: bool,
     },
     /// Validate a scenario and print its graph, observer and gain analysis.
     Check {
@@ -175,7 +179,8 @@ fn main() -> ExitCode {
             out,
             no_avoidance,
             no_figures,
-        } => run(&scenario, &out, no_avoidance, no_figures),
+            metrics_only,
+        } => run(&scenario, &out, no_avoidance, no_figures, metrics_only),
         Command::Check { scenario } => check(&scenario),
         Command::Generate {
             usvs,
@@ -254,7 +259,13 @@ fn check_interrupt(flag: &AtomicBool, out: &Path) -> Result<(), Failure> {
     }
 }
 
-fn run(path: &Path, out: &Path, no_avoidance: bool, no_figures: bool) -> Result<(), Failure> {
+fn run(
+    path: &Path,
+    out: &Path,
+    no_avoidance: bool,
+    no_figures: bool,
+    metrics_only: bool,
+) -> Result<(), Failure> {
     let stop = interrupt_flag()?;
     let mut scenario = Scenario::load(path)?;
     if no_avoidance {
@@ -272,7 +283,11 @@ fn run(path: &Path, out: &Path, no_avoidance: bool, no_figures: bool) -> Result<
     let started = std::time::Instant::now();
     let rec = Simulation::new(&scenario)
         .run_recorded_until(
-            Detail::Full,
+            if metrics_only {
+                Detail::Metrics
+            } else {
+                Detail::Full
+            },
             |f| {
                 // Short runs finish before a bar would help; draw it only after a moment.
                 if started.elapsed().as_millis() > 300 {
@@ -299,8 +314,10 @@ fn run(path: &Path, out: &Path, no_avoidance: bool, no_figures: bool) -> Result<
     std::fs::create_dir_all(out)
         .map_err(|e| failure(format!("cannot create {}: {e}", out.display())))?;
     check_interrupt(&stop, out)?;
-    write_atomic(&out.join("timeseries.csv"), |w| rec.write_csv(w))?;
-    check_interrupt(&stop, out)?;
+    if !metrics_only {
+        write_atomic(&out.join("timeseries.csv"), |w| rec.write_csv(w))?;
+        check_interrupt(&stop, out)?;
+    }
     write_atomic(&out.join("events.csv"), |w| rec.write_events_csv(w))?;
     check_interrupt(&stop, out)?;
     let json = serde_json::to_string_pretty(&summary).map_err(|e| failure(e.to_string()))?;
@@ -311,7 +328,7 @@ fn run(path: &Path, out: &Path, no_avoidance: bool, no_figures: bool) -> Result<
     } else {
         format!("with {law} collision avoidance")
     };
-    if !no_figures {
+    if !(no_figures || metrics_only) {
         figures::write_all(&rec, &out.join("figures"), &label, &stop).map_err(failure)?;
         check_interrupt(&stop, out)?;
     }

@@ -199,6 +199,19 @@ fn generate_then_run_a_large_team() {
         "--no-figures",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Metrics only: the same summary, no time series.
+    let o = petrel(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        dir.join("metrics").to_str().unwrap(),
+        "--metrics-only",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = |d: &str| std::fs::read_to_string(dir.join(d).join("summary.json")).unwrap();
+    assert_eq!(summary("run"), summary("metrics"));
+    assert!(!dir.join("metrics/timeseries.csv").exists());
+    assert!(!dir.join("metrics/figures").exists());
     let bad = petrel(&["generate", "--usvs", "0", "--out", file.to_str().unwrap()]);
     assert_eq!(bad.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
