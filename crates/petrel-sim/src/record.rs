@@ -8,7 +8,8 @@ use crate::metrics::Accumulator;
 use crate::scenario::Scenario;
 use petrel_altitude::AltitudeReference;
 use petrel_apf::{
-    CollisionAvoidance, ImprovedApf, NeighbourGrid, PairReport, Ring, Role, Situation, Zone,
+    CollisionAvoidance, ImprovedApf, NeighbourGrid, PairReport, Ring, Role, Situation, VesselState,
+    Zone,
 };
 use petrel_core::Vec2;
 use petrel_formation::AgentCommand;
@@ -133,6 +134,9 @@ pub struct Recording {
     grid: NeighbourGrid<usize>,
     last: BTreeMap<(usize, usize), (Ring, Situation)>,
     seen: Vec<(usize, usize)>,
+    /// Every body's x₁, x₂, ψ at the current sample: the hand point costs a sine and a
+    /// cosine, and a crowded sample would otherwise recompute it for every pair.
+    states: Vec<VesselState>,
 }
 
 impl Recording {
@@ -170,6 +174,7 @@ impl Recording {
             grid: NeighbourGrid::new(params.r3),
             last: BTreeMap::new(),
             seen: Vec::new(),
+            states: Vec::with_capacity(scenario.agents.len()),
             names,
             is_uav,
             usvs,
@@ -216,17 +221,24 @@ impl Recording {
             self.leader.push(*leader);
         }
         self.metrics.begin_sample(t);
+        self.states.clear();
+        self.states.extend(bodies.iter().map(Body::vessel));
         for (i, b) in bodies.iter().enumerate() {
             let (z, vz) = b.altitude().map_or((0.0, 0.0), |a| (a.z, a.vz));
+            let VesselState {
+                position,
+                velocity,
+                heading,
+            } = self.states[i];
             let sample = AgentSample {
-                position: b.position(),
-                velocity: b.velocity(),
-                heading: b.heading(),
+                position,
+                velocity,
+                heading,
                 z,
                 vz,
                 z_ref: if self.is_uav[i] { altitude.c_p } else { 0.0 },
-                error: b.position() - leader.position - offsets[i],
-                velocity_error: b.velocity() - leader.velocity,
+                error: position - leader.position - offsets[i],
+                velocity_error: velocity - leader.velocity,
                 command: commands[i],
                 applied: applied[i].0,
                 applied_vertical: applied[i].1,
@@ -242,7 +254,7 @@ impl Recording {
         if full {
             for &(i, j) in &self.pairs {
                 self.distances
-                    .push((bodies[i].position() - bodies[j].position()).norm());
+                    .push((self.states[i].position - self.states[j].position).norm());
                 self.centre_distances
                     .push((bodies[i].centre() - bodies[j].centre()).norm());
             }
@@ -256,6 +268,7 @@ impl Recording {
     fn examine_pairs(&mut self, t: f64, bodies: &[Body]) {
         let r3 = self.classifier.params().r3;
         let small = self.usvs.len() <= ALL_PAIRS_MAX;
+        let states = &self.states;
         self.seen.clear();
         if small {
             for &i in &self.usvs {
@@ -267,12 +280,12 @@ impl Recording {
             }
         } else {
             self.grid
-                .rebuild(self.usvs.iter().copied(), |&i| bodies[i].position());
+                .rebuild(self.usvs.iter().copied(), |&i| states[i].position);
             for &i in &self.usvs {
-                let p = bodies[i].position();
+                let p = states[i].position;
                 let seen = &mut self.seen;
                 self.grid.for_each_candidate(&p, |&j| {
-                    if j != i && (bodies[j].position() - p).norm() <= r3 {
+                    if j != i && (states[j].position - p).norm() <= r3 {
                         seen.push((i, j));
                     }
                 });
@@ -281,14 +294,13 @@ impl Recording {
         }
         for k in 0..self.seen.len() {
             let (i, j) = self.seen[k];
+            let (own, other) = (&states[i], &states[j]);
             if i < j {
-                let d = (bodies[i].position() - bodies[j].position()).norm();
+                let d = (own.position - other.position).norm();
                 let dc = (bodies[i].centre() - bodies[j].centre()).norm();
                 self.metrics.pair(t, i, j, d, dc);
             }
-            let own = bodies[i].vessel();
-            let other = bodies[j].vessel();
-            let r = self.classifier.pair(&own, &other);
+            let r = self.classifier.pair(own, other);
             let now = (r.ring, r.situation);
             let before = self.last.get(&(i, j)).copied();
             // Pairs that come into view already safe are not news.
@@ -312,9 +324,7 @@ impl Recording {
                 .collect();
             for (i, j) in gone {
                 self.last.remove(&(i, j));
-                let own = bodies[i].vessel();
-                let other = bodies[j].vessel();
-                let r = self.classifier.pair(&own, &other);
+                let r = self.classifier.pair(&states[i], &states[j]);
                 self.events.push(Event::new(t, i, j, &r));
             }
         }
