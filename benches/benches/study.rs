@@ -5,6 +5,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use petrel_benches::{FrozenStep, fleet, paper, paper_after};
 use petrel_sim::Simulation;
+use petrel_sim::record::Detail;
 use petrel_sim::sweep::{SweepSpec, sweep};
 use std::hint::black_box;
 
@@ -28,6 +29,16 @@ fn whole_run(c: &mut Criterion) {
             let mut sim = Simulation::new(black_box(&s));
             sim.run().unwrap();
             black_box(sim.time())
+        });
+    });
+    // A large team end to end (plants, controller, metrics): 200 steps of 1000 USVs.
+    let fleet = fleet(1000, 2.0);
+    group.sample_size(10);
+    group.bench_function("usvs_1000_2s_metrics", |b| {
+        b.iter(|| {
+            let mut sim = Simulation::new(black_box(&fleet));
+            let rec = sim.run_recorded(Detail::Metrics, |_| {}).unwrap();
+            black_box(rec.events.len())
         });
     });
     group.finish();
