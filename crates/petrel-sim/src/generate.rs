@@ -94,14 +94,14 @@ pub struct GenerateSpec {
     pub duration: f64,
     /// Every USV's actuator limits (|τ_u| in N, |τ_r| in N·m). Default (20, 10): a top surge
     /// speed of about 1.4 m/s. Unlimited, the paper's linear law answers formation errors of
-    /// hundreds of metres with surge forces beyond about 5·10⁴ N, where the hull's cubic surge
-    /// damping makes the plant too stiff for RK4 at 100 Hz (surge above about 20 m/s) and the
-    /// run diverges within a second.
+    /// hundreds of metres with surge forces of order 10⁵ N (3.2·10⁵ N in the first 0.3 s for
+    /// 1000 USVs on a ring); above about 20 m/s of surge the hull's cubic damping makes the
+    /// plant too stiff for RK4 at 100 Hz and the run diverges within a second.
     pub usv_limits: (f64, f64),
 }
 
-/// Every UAV's limits: collective thrust 2 m_a g = 39.2 N (N) and tilt 35°, for the default
-/// 2 kg quadrotor.
+/// Every UAV's limits: collective thrust (N), twice the default 2 kg quadrotor's weight, and
+/// tilt from vertical (degrees).
 const UAV_LIMITS: (f64, f64) = (39.2, 35.0);
 
 impl GenerateSpec {
