@@ -403,16 +403,34 @@ fn print_table(s: &Summary, rec: &Recording, out: &Path) {
         "track err 10 s (m)",
         "ESO err >10 s (m/s²)"
     );
-    for name in &rec.names {
+    // A large team lists its worst trackers; summary.json has every agent.
+    let mut names: Vec<&String> = rec.names.iter().collect();
+    if names.len() > LISTED_AGENTS {
+        names.sort_by(|a, b| {
+            s.tracking_error_last10s_m[*b].total_cmp(&s.tracking_error_last10s_m[*a])
+        });
+        names.truncate(LISTED_AGENTS);
+    }
+    for name in &names {
         say!(
             "  {:<8} {:>18.4} {:>20.4}",
             name,
-            s.tracking_error_last10s_m[name],
-            s.eso_error_max_m_s2[name]
+            s.tracking_error_last10s_m[*name],
+            s.eso_error_max_m_s2[*name]
+        );
+    }
+    if rec.names.len() > names.len() {
+        say!(
+            "  … the {} worst trackers of {}; every agent is in summary.json",
+            names.len(),
+            rec.names.len()
         );
     }
     say!("  wrote {}", out.display());
 }
+
+/// Agents listed by `run`; larger teams list their worst trackers.
+const LISTED_AGENTS: usize = 20;
 
 fn check(path: &Path) -> Result<(), Failure> {
     let s = Scenario::load(path)?;

@@ -208,6 +208,8 @@ fn generate_then_run_a_large_team() {
         "--metrics-only",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("the 20 worst trackers of 42"), "{stdout}");
     let summary = |d: &str| std::fs::read_to_string(dir.join(d).join("summary.json")).unwrap();
     assert_eq!(summary("run"), summary("metrics"));
     assert!(!dir.join("metrics/timeseries.csv").exists());
