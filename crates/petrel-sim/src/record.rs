@@ -12,7 +12,7 @@ use petrel_apf::{
     Zone,
 };
 use petrel_core::Vec2;
-use petrel_formation::AgentCommand;
+use petrel_formation::{AgentCommand, AgentMeasurement};
 use std::collections::BTreeMap;
 use std::io::{self, Write};
 
@@ -134,8 +134,9 @@ pub struct Recording {
     grid: NeighbourGrid<usize>,
     last: BTreeMap<(usize, usize), (Ring, Situation)>,
     seen: Vec<(usize, usize)>,
-    /// Every body's x₁, x₂, ψ at the current sample: the hand point costs a sine and a
-    /// cosine, and a crowded sample would otherwise recompute it for every pair.
+    /// Every body's x₁, x₂, ψ at the current sample, as measured for the controller: the
+    /// hand point costs a sine and a cosine, and a crowded sample would otherwise recompute it
+    /// for every pair.
     states: Vec<VesselState>,
 }
 
@@ -210,6 +211,7 @@ impl Recording {
         leader: &LeaderSample,
         altitude: &AltitudeReference,
         bodies: &[Body],
+        measurements: &[AgentMeasurement],
         disturbances: &[DisturbanceModel],
         commands: &[AgentCommand],
         offsets: &[Vec2],
@@ -222,7 +224,11 @@ impl Recording {
         }
         self.metrics.begin_sample(t);
         self.states.clear();
-        self.states.extend(bodies.iter().map(Body::vessel));
+        self.states.extend(
+            measurements
+                .iter()
+                .map(|m| VesselState::new(m.position, m.velocity, m.heading)),
+        );
         for (i, b) in bodies.iter().enumerate() {
             let (z, vz) = b.altitude().map_or((0.0, 0.0), |a| (a.z, a.vz));
             let VesselState {

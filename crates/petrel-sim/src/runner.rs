@@ -210,6 +210,7 @@ impl Simulation {
                 &leader,
                 &altitude_reference,
                 &self.bodies,
+                &self.measurements,
                 &self.disturbances,
                 &self.commands,
                 self.controller.offsets(),
