@@ -5,9 +5,10 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
-/// Where the figure font is read from: DejaVu Sans of Debian's fonts-dejavu-core, unless
-/// `PETREL_FONT` names another TTF file.
-pub const DEFAULT_FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+/// The figure font, DejaVu Sans (Bitstream Vera licence, `assets/LICENSE-DejaVu.txt`),
+/// compiled into the binary so figures need no system font on any OS. `PETREL_FONT` names
+/// another TTF file to use instead.
+pub const EMBEDDED_FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
 /// Colour of the UAV's lines.
 const UAV_COLOUR: RGBColor = RGBColor(20, 20, 20);
@@ -25,19 +26,32 @@ const PALETTE: [RGBColor; 8] = [
 /// At most this many points per plotted series (the CSV keeps every sample).
 const MAX_POINTS: usize = 2000;
 
-/// Registers the figure font once. Plotters draws text only with a registered font here.
+/// Registers the figure font once: the file `PETREL_FONT` names, else [`EMBEDDED_FONT`].
+/// Plotters draws text only with a registered font here.
 ///
 /// # Errors
-/// When the font file cannot be read or parsed; the message names the file.
+/// When `PETREL_FONT` names a file that cannot be read or parsed; the message names the file.
 pub fn register_font() -> Result<(), String> {
     static DONE: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
     DONE.get_or_init(|| {
-        let path = std::env::var("PETREL_FONT").unwrap_or_else(|_| DEFAULT_FONT.to_string());
-        let bytes = std::fs::read(&path).map_err(|e| {
-            format!("cannot read the figure font {path}: {e} (install fonts-dejavu-core or set PETREL_FONT)")
-        })?;
-        let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-        plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).map_err(|_| format!("{path} is not a usable TTF font"))
+        let (bytes, origin): (&'static [u8], String) = match std::env::var_os("PETREL_FONT") {
+            Some(path) => {
+                let path = PathBuf::from(path);
+                let bytes = std::fs::read(&path).map_err(|e| {
+                    format!(
+                        "cannot read the figure font PETREL_FONT={}: {e}",
+                        path.display()
+                    )
+                })?;
+                (
+                    Box::leak(bytes.into_boxed_slice()),
+                    format!("PETREL_FONT={}", path.display()),
+                )
+            }
+            None => (EMBEDDED_FONT, "the embedded DejaVu Sans".into()),
+        };
+        plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
+            .map_err(|_| format!("{origin} is not a usable TTF font"))
     })
     .clone()
 }

@@ -20,15 +20,33 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// Runs `petrel` with no figure font configured: `PETREL_FONT` unset and every font lookup
+/// a library might try (`HOME`, `XDG_DATA_HOME`, `XDG_DATA_DIRS`) pointed at an empty directory.
+fn petrel_without_fonts(args: &[&str], empty: &Path) -> Output {
+    std::fs::create_dir_all(empty).unwrap();
+    Command::new(env!("CARGO_BIN_EXE_petrel"))
+        .args(args)
+        .env_remove("PETREL_FONT")
+        .env("HOME", empty)
+        .env("XDG_DATA_HOME", empty)
+        .env("XDG_DATA_DIRS", empty)
+        .output()
+        .expect("run petrel")
+}
+
 #[test]
 fn run_writes_data_summary_and_figures() {
     let out = scratch("run");
-    let o = petrel(&[
-        "run",
-        paper().to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let empty = scratch("no-fonts");
+    let o = petrel_without_fonts(
+        &[
+            "run",
+            paper().to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &empty,
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let table = String::from_utf8_lossy(&o.stdout);
     assert!(
@@ -68,6 +86,17 @@ fn run_writes_data_summary_and_figures() {
                 "{} missing or empty",
                 f.display()
             );
+            // The README's figures are these, byte for byte: the embedded font draws exactly
+            // what the system's DejaVu Sans drew, and no refactor moves a pixel unnoticed.
+            let golden = Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../../docs/figures/with_avoidance")
+                .join(format!("{fig}.{ext}"));
+            assert!(
+                std::fs::read(&f).unwrap() == std::fs::read(&golden).unwrap(),
+                "{} differs from {}",
+                f.display(),
+                golden.display()
+            );
         }
     }
     let leftovers: Vec<_> = walk(&out)
@@ -76,6 +105,29 @@ fn run_writes_data_summary_and_figures() {
         .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
     let _ = std::fs::remove_dir_all(&out);
+    let _ = std::fs::remove_dir_all(&empty);
+}
+
+#[test]
+fn a_missing_petrel_font_is_an_error_naming_the_file() {
+    let out = scratch("bad-font");
+    let missing = scratch("font-dir").join("NoSuchFont.ttf");
+    let o = Command::new(env!("CARGO_BIN_EXE_petrel"))
+        .args([
+            "run",
+            paper().to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .env("PETREL_FONT", &missing)
+        .output()
+        .expect("run petrel");
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("PETREL_FONT") && err.contains("NoSuchFont.ttf"),
+        "{err}"
+    );
 }
 
 fn walk(dir: &Path) -> Vec<PathBuf> {
