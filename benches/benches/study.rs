@@ -107,8 +107,41 @@ fn generate_fleet(c: &mut Criterion) {
     group.finish();
 }
 
+/// What `petrel check` computes of a generated fleet's graph and gains (Theorem 4, the
+/// extremes of L + B, the gain condition): `check/usvs_N` the default path, and
+/// `check_paths/{dense,sparse}_N` both paths, which set `DENSE_UP_TO`.
+fn check_graph(c: &mut Criterion) {
+    use petrel_consensus::spectral::Strategy;
+    let analyse = |s: &petrel_sim::Scenario, strategy| {
+        let k: Vec<f64> = s.agents.iter().map(|a| a.gain).collect();
+        let zeta: Vec<f64> = k.iter().map(|k| k / 4.0).collect();
+        s.graph.analyse(strategy, Some((&k, &zeta))).unwrap()
+    };
+    let mut group = c.benchmark_group("check");
+    group.sample_size(10);
+    for n in [1000usize, 10000] {
+        let s = petrel_benches::fleet(n, 1.0);
+        group.bench_function(format!("usvs_{n}"), |b| {
+            b.iter(|| analyse(black_box(&s), Strategy::Auto));
+        });
+    }
+    group.finish();
+    let mut group = c.benchmark_group("check_paths");
+    group.sample_size(10);
+    for n in [8usize, 16, 32, 64, 128, 256] {
+        let s = petrel_benches::fleet(n, 1.0);
+        for (name, strategy) in [("dense", Strategy::Exact), ("sparse", Strategy::Sparse)] {
+            group.bench_function(format!("{name}_{n}"), |b| {
+                b.iter(|| analyse(black_box(&s), strategy));
+            });
+        }
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
+    check_graph,
     controller_step,
     whole_run,
     fleet_step,

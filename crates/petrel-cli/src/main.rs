@@ -2,7 +2,7 @@
 //!
 //! * `petrel run SCENARIO --out DIR [--no-avoidance]` writes `timeseries.csv`, `events.csv`,
 //!   `summary.json` and `figures/*.png|svg` into DIR and prints a summary table.
-//! * `petrel check SCENARIO` validates a scenario and prints the graph summary (L + B
+//! * `petrel check SCENARIO [--exact]` validates a scenario and prints the graph summary (L + B
 //!   eigenvalues, Theorem 4), the ESO bound and the formation gain check.
 //!
 //! * `petrel generate --usvs N …` writes a scenario for a large team.
@@ -26,6 +26,8 @@ mod campaign;
 mod figures;
 
 use clap::{Parser, Subcommand};
+use petrel_consensus::GraphKind;
+use petrel_consensus::spectral::{GainBounds, Interval, Method, Strategy, TOLERANCE, Verdict};
 use petrel_sim::generate::{GenerateSpec, GraphShape, Layout, generate};
 use petrel_sim::record::Detail;
 use petrel_sim::scenario::AvoidanceLaw;
@@ -72,6 +74,10 @@ enum Command {
     Check {
         /// The scenario file (TOML).
         scenario: PathBuf,
+        /// Compute the whole spectrum and the gain matrix densely, at any team size (O(N³));
+        /// by default teams above 32 agents get certified bounds from the sparse structure.
+        #[arg(long)]
+        exact: bool,
     },
     /// Write a scenario for a large team: lattice formation, crossing starts, a connected graph.
     Generate {
@@ -181,7 +187,7 @@ fn main() -> ExitCode {
             no_figures,
             metrics_only,
         } => run(&scenario, &out, no_avoidance, no_figures, metrics_only),
-        Command::Check { scenario } => check(&scenario),
+        Command::Check { scenario, exact } => check(&scenario, exact),
         Command::Generate {
             usvs,
             uavs,
@@ -432,7 +438,30 @@ fn print_table(s: &Summary, rec: &Recording, out: &Path) {
 /// Agents listed by `run`; larger teams list their worst trackers.
 const LISTED_AGENTS: usize = 20;
 
-fn check(path: &Path) -> Result<(), Failure> {
+/// Eigenvalues `check` lists one by one when it has them all; otherwise it gives the count
+/// and the extremes.
+const LISTED_EIGENVALUES: usize = 50;
+
+/// How an eigenvalue figure was obtained, for `check`'s output.
+fn method_note(m: Method) -> String {
+    match m {
+        Method::Dense => "dense".into(),
+        Method::Sparse => format!(
+            "sparse Cholesky + Lanczos or Collatz-Wielandt bounds, certified to relative width {TOLERANCE:.0e}"
+        ),
+    }
+}
+
+/// An interval as one number when it is exact, else its midpoint and both ends.
+fn interval(i: Interval) -> String {
+    if i.upper <= i.lower {
+        format!("{:.4}", i.lower)
+    } else {
+        format!("{:.6e} in [{:.6e}, {:.6e}]", i.mid(), i.lower, i.upper)
+    }
+}
+
+fn check(path: &Path, exact: bool) -> Result<(), Failure> {
     let s = Scenario::load(path)?;
     let f = &s.file;
     say!(
@@ -454,26 +483,49 @@ fn check(path: &Path) -> Result<(), Failure> {
         f.simulation.substeps
     );
     let g = &s.graph;
-    let spectrum = g.spectrum().map_err(|e| failure(e.to_string()))?;
-    let t4 = g.theorem4().map_err(|e| failure(e.to_string()))?;
+    let k: Vec<f64> = s.agents.iter().map(|a| a.gain).collect();
+    let zeta: Vec<f64> = k.iter().map(|k| k / 4.0).collect();
+    let strategy = if exact {
+        Strategy::Exact
+    } else {
+        Strategy::Auto
+    };
+    let analysis = g
+        .analyse(strategy, Some((&k, &zeta)))
+        .map_err(|e| failure(e.to_string()))?;
+    let e = &analysis.extremes;
     say!("graph: {:?}, {} links", g.kind(), g.link_count());
+    let part = if g.kind() == GraphKind::Directed {
+        "real parts of "
+    } else {
+        ""
+    };
+    match (&e.all, e.method) {
+        (Some(all), _) if all.len() <= LISTED_EIGENVALUES => say!(
+            "  {part}eigenvalues of L + B (dense): [{}]",
+            all.iter()
+                .map(|l| format!("{l:.4}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        _ => say!(
+            "  {} {part}eigenvalues of L + B ({}): smallest {}, largest {}",
+            e.count,
+            method_note(e.method),
+            interval(e.min),
+            interval(e.max)
+        ),
+    }
     say!(
-        "  eigenvalues of L + B: [{}]",
-        spectrum
-            .real
-            .iter()
-            .map(|l| format!("{l:.4}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    say!(
-        "  Theorem 4: L + B {} (smallest eigenvalue {:.4})",
-        if t4.positive_definite {
-            "is positive definite"
-        } else {
-            "is NOT positive definite"
+        "  Theorem 4: L + B {} (smallest eigenvalue {})",
+        match analysis.theorem4 {
+            Verdict::Holds if g.kind() == GraphKind::Directed =>
+                "has every eigenvalue in the right half-plane",
+            Verdict::Holds => "is positive definite",
+            Verdict::Fails => "is NOT positive definite",
+            Verdict::Undecided => "is undecided at this tolerance (try --exact)",
         },
-        t4.min_eigenvalue
+        interval(e.min)
     );
     if let Some(p) = f.controller.observer.eso_params() {
         let b = petrel_observer::EsoBound::new(&p, &nalgebra::Matrix3::identity())
@@ -498,27 +550,8 @@ fn check(path: &Path) -> Result<(), Failure> {
     } else {
         say!("observer: none (F^ = 0)");
     }
-    if g.kind() == petrel_consensus::GraphKind::Undirected {
-        let k: Vec<f64> = s.agents.iter().map(|a| a.gain).collect();
-        let zeta: Vec<f64> = k.iter().map(|k| k / 4.0).collect();
-        let c = petrel_consensus::gains::check_gains(g, &k, &zeta, 0.0)
-            .map_err(|e| failure(e.to_string()))?;
-        say!(
-            "formation gains k = [{}], Young constants zeta = k/4",
-            k.iter()
-                .map(|k| format!("{k}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
-        say!(
-            "  condition of (43)-(46): lambda_min(Theta_rho - Xi) = {:.4} -> {}",
-            c.lambda_min,
-            if c.satisfied {
-                format!("satisfied, V1 decays at rate >= {:.4} 1/s", c.decay_rate)
-            } else {
-                "not satisfied: (47) gives no guarantee (the loop may still converge)".into()
-            }
-        );
+    if let Some(c) = &analysis.gains {
+        print_gain_condition(&k, c, e.method);
     }
     let a = &f.avoidance.params;
     say!(
@@ -529,4 +562,37 @@ fn check(path: &Path) -> Result<(), Failure> {
         a.r3
     );
     Ok(())
+}
+
+/// `check`'s lines on the gain condition of (43)–(46).
+fn print_gain_condition(k: &[f64], c: &GainBounds, method: Method) {
+    let (lo, hi) = (
+        k.iter().copied().fold(f64::INFINITY, f64::min),
+        k.iter().copied().fold(0.0, f64::max),
+    );
+    if hi <= lo {
+        say!("formation gain k = {lo} for every agent, Young constants zeta = k/4");
+    } else {
+        say!(
+            "formation gains k in [{lo}, {hi}] over {} agents, Young constants zeta = k/4",
+            k.len()
+        );
+    }
+    say!(
+        "  condition of (43)-(46): lambda_min(Theta_rho - Xi) = {} -> {}",
+        interval(c.lambda_min),
+        match c.verdict {
+            Verdict::Holds => format!("satisfied, V1 decays at rate >= {:.4} 1/s", c.decay_rate),
+            Verdict::Fails =>
+                "not satisfied: (47) gives no guarantee (the loop may still converge)".into(),
+            Verdict::Undecided => "undecided at this tolerance (try --exact)".into(),
+        }
+    );
+    if method == Method::Sparse {
+        say!(
+            "  (bounds from the extremes of L + B and rho = k - zeta in [{:.4}, {:.4}]; as tight as lambda_min(L + B) when rho is uniform and the condition holds)",
+            c.rho.0,
+            c.rho.1
+        );
+    }
 }

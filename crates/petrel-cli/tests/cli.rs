@@ -449,3 +449,96 @@ fn a_diverging_run_exits_1_and_writes_nothing() {
     assert!(!out.join("summary.json").exists() && !out.join("timeseries.csv").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn check_of_a_10000_agent_team_reports_extremes_and_verdicts() {
+    let dir = scratch("check-10k");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("g10k.toml");
+    let o = petrel(&[
+        "generate",
+        "--usvs",
+        "10000",
+        "--layout",
+        "random",
+        "--seed",
+        "1",
+        "--duration",
+        "2",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = petrel(&["check", file.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    for needle in [
+        "10000 agents",
+        "10000 eigenvalues of L + B (sparse",
+        "certified to relative width 1e-6",
+        "Theorem 4: L + B is positive definite",
+        "condition of (43)-(46)",
+        "not satisfied",
+    ] {
+        assert!(text.contains(needle), "missing {needle:?} in\n{text}");
+    }
+    // Readable: a dozen lines, no list of ten thousand numbers.
+    assert!(text.lines().count() < 20 && text.len() < 3000, "{text}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn check_exact_lists_the_dense_spectrum_within_the_sparse_bounds() {
+    let dir = scratch("check-exact");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("g40.toml");
+    let o = petrel(&[
+        "generate",
+        "--usvs",
+        "40",
+        "--layout",
+        "ring",
+        "--seed",
+        "3",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let eigen_line = |args: &[&str]| {
+        let o = petrel(args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let text = String::from_utf8_lossy(&o.stdout).into_owned();
+        text.lines()
+            .find(|l| l.contains("eigenvalues of L + B"))
+            .unwrap_or_else(|| panic!("no eigenvalue line in\n{text}"))
+            .to_string()
+    };
+    let sparse = eigen_line(&["check", file.to_str().unwrap()]);
+    let exact = eigen_line(&["check", file.to_str().unwrap(), "--exact"]);
+    assert!(
+        sparse.contains("40 eigenvalues of L + B (sparse"),
+        "{sparse}"
+    );
+    assert!(exact.contains("(dense)"), "{exact}");
+    // The dense list's extremes lie inside the sparse intervals.
+    let list: Vec<f64> = exact[exact.find('[').unwrap() + 1..exact.rfind(']').unwrap()]
+        .split(", ")
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert_eq!(list.len(), 40);
+    let bounds: Vec<f64> = sparse
+        .split(['[', ']', ','])
+        .filter_map(|x| x.trim().parse().ok())
+        .collect();
+    assert_eq!(bounds.len(), 4, "{sparse}");
+    let tol = 5e-5; // the dense list is printed to 4 decimals
+    assert!(
+        bounds[0] - tol <= list[0] && list[0] <= bounds[1] + tol,
+        "{sparse} vs {exact}"
+    );
+    assert!(
+        bounds[2] - tol <= list[39] && list[39] <= bounds[3] + tol,
+        "{sparse} vs {exact}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

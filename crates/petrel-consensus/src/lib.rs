@@ -9,6 +9,8 @@
 //! * [`CommGraph::errors`]: the consensus errors (22)–(23), with formation offsets δ_i that
 //!   may vary in time.
 //! * [`gains`]: P of (40), the gain condition of (43)–(46) and the bound (47).
+//! * [`spectral`]: what `check` reports for large teams — λ_min and λ_max of L̃ and the gain
+//!   condition as certified intervals from the sparse structure, with the dense path as oracle.
 //! * [`reference`](mod@reference): a double-integrator team, the analytic reference case.
 //!
 //! ```
@@ -22,6 +24,7 @@
 pub mod gains;
 mod graph;
 pub mod reference;
+pub mod spectral;
 
 pub use graph::{CommGraph, GraphKind, Spectrum, Theorem4};
 
