@@ -53,7 +53,7 @@ fn fleet_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("controller_step");
     for n in [10usize, 100, 1000, 4000, 10000] {
         let mut sim = Simulation::new(&fleet(n, 10.0));
-        sim.step(None).unwrap();
+        sim.step(&mut ()).unwrap();
         let mut frozen = FrozenStep::of(&sim);
         if n >= 4000 {
             group.sample_size(20);

@@ -20,7 +20,7 @@ pub fn paper() -> Scenario {
 pub fn paper_after(steps: usize) -> Simulation {
     let mut sim = Simulation::new(&paper());
     for _ in 0..steps {
-        sim.step(None).expect("the paper's study runs");
+        sim.step(&mut ()).expect("the paper's study runs");
     }
     sim
 }
@@ -55,6 +55,8 @@ pub fn fleet(usvs: usize, duration: f64) -> Scenario {
 /// Everything one controller step of `sim` needs, frozen at its current time: a copy of the
 /// controller, the measurements, the leader, the altitude reference and the output buffer.
 pub struct FrozenStep {
+    /// The time of the step (s).
+    pub t: f64,
     /// The controller (a copy: stepping it does not move the simulation).
     pub controller: petrel_formation::FormationController<
         petrel_sim::laws::Observer,
@@ -78,6 +80,7 @@ impl FrozenStep {
         let l = s.leader.at(sim.time());
         let measurements = measurements(sim);
         Self {
+            t: sim.time(),
             controller: sim.controller().clone(),
             out: vec![petrel_formation::AgentCommand::default(); measurements.len()],
             measurements,
@@ -96,6 +99,7 @@ impl FrozenStep {
     pub fn step(&mut self) {
         self.controller
             .step(
+                self.t,
                 &self.measurements,
                 &self.leader,
                 &self.reference,

@@ -51,7 +51,7 @@ fn a_control_step_of_the_paper_study_does_not_allocate() {
     let mut sim = petrel_benches::paper_after(50);
     let before = allocations();
     for _ in 0..100 {
-        sim.step(None).unwrap();
+        sim.step(&mut ()).unwrap();
     }
     let during = allocations() - before;
     assert_eq!(during, 0, "{during} heap allocations in 100 control steps");
@@ -73,11 +73,11 @@ fn a_control_step_of_a_100_agent_fleet_does_not_allocate() {
     let mut sim = petrel_sim::Simulation::new(&scenario);
     // Warm-up: the neighbour buffers grow to their largest size in the first encounters.
     for _ in 0..50 {
-        sim.step(None).unwrap();
+        sim.step(&mut ()).unwrap();
     }
     let before = allocations();
     for _ in 0..100 {
-        sim.step(None).unwrap();
+        sim.step(&mut ()).unwrap();
     }
     let during = allocations() - before;
     assert_eq!(

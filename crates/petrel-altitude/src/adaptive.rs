@@ -84,7 +84,7 @@ impl FuzzyBasis {
 }
 
 /// Parameters of [`AdaptiveFuzzyAltitude`]. The paper gives none of their values; `Default`
-/// is the working set of `shared/paper/NOTES.md`.
+/// is the working set recorded in `docs/paper-deviations.md`.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(
     feature = "serde",

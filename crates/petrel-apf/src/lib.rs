@@ -4,8 +4,8 @@
 //!   sight and relative velocity, the collision-cone half-angle θ_m, closing speed, DCPA, TCPA.
 //! * [`encounter`]: the zones A–D by relative bearing (give-way or stand-on), the rings
 //!   (safe, negotiation, emergency, prohibited) and the named COLREGs situation (Rules 13–17).
-//! * [`CollisionAvoidance`]: own vessel + neighbours → avoidance acceleration, with a per-pair
-//!   [`PairReport`] for diagnostics. Implementations: [`ImprovedApf`] (eqs. 14–17 as resolved
+//! * [`CollisionAvoidance`]: own vessel + neighbours → avoidance acceleration; the APFs here
+//!   also give a per-pair [`PairReport`] for diagnostics (`pair`). Implementations: [`ImprovedApf`] (eqs. 14–17 as resolved
 //!   in `docs/paper-deviations.md`), [`ClassicApf`] (radial repulsion, no COLREGs) and
 //!   [`NoAvoidance`] (also implemented by `()`).
 //! * [`NeighbourGrid`]: a spatial hash with cells of side r₃, so finding every vessel's
@@ -111,35 +111,32 @@ impl PairReport {
 }
 
 /// A collision-avoidance law: own vessel and its neighbours → an acceleration of own hand
-/// point (m/s²).
+/// point (m/s²). This is all every law has; a law built pair by pair, like the APFs here,
+/// offers its per-pair diagnostics ([`PairReport`]) through its own API.
 pub trait CollisionAvoidance {
     /// Beyond this range (m) a neighbour exerts no force, so a neighbour search may drop it.
     fn detection_radius(&self) -> f64;
 
-    /// The contribution of `other` to `own`'s avoidance, with diagnostics.
-    fn pair(&self, own: &VesselState, other: &VesselState) -> PairReport;
-
-    /// The total avoidance acceleration of `own` (m/s²). No allocation.
-    fn acceleration(&self, own: &VesselState, neighbours: &[VesselState]) -> Vec2 {
-        neighbours
-            .iter()
-            .map(|o| self.pair(own, o).total())
-            .fold(Vec2::zeros(), |a, b| a + b)
-    }
+    /// The total avoidance acceleration of `own` (m/s²) from the neighbours within
+    /// [`Self::detection_radius`]. Never NaN or infinite; no allocation.
+    fn acceleration(&self, own: &VesselState, neighbours: &[VesselState]) -> Vec2;
 }
 
 /// No avoidance at all (the ablation of the paper's Fig. 5).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct NoAvoidance;
 
+impl NoAvoidance {
+    /// A pair that exerts no force, with its geometry.
+    pub fn pair(&self, own: &VesselState, other: &VesselState) -> PairReport {
+        let g = PairGeometry::new(own, other, 0.0);
+        PairReport::inactive(g, Zone::of(g.bearing), Ring::Safe, Situation::None)
+    }
+}
+
 impl CollisionAvoidance for NoAvoidance {
     fn detection_radius(&self) -> f64 {
         0.0
-    }
-
-    fn pair(&self, own: &VesselState, other: &VesselState) -> PairReport {
-        let g = PairGeometry::new(own, other, 0.0);
-        PairReport::inactive(g, Zone::of(g.bearing), Ring::Safe, Situation::None)
     }
 
     fn acceleration(&self, _own: &VesselState, _neighbours: &[VesselState]) -> Vec2 {
@@ -150,10 +147,6 @@ impl CollisionAvoidance for NoAvoidance {
 impl CollisionAvoidance for () {
     fn detection_radius(&self) -> f64 {
         0.0
-    }
-
-    fn pair(&self, own: &VesselState, other: &VesselState) -> PairReport {
-        NoAvoidance.pair(own, other)
     }
 
     fn acceleration(&self, _own: &VesselState, _neighbours: &[VesselState]) -> Vec2 {

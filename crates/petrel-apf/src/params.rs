@@ -1,7 +1,7 @@
 //! Parameters of the potential fields, validated.
 
 /// Parameters of [`crate::ImprovedApf`] (and, where they apply, [`crate::ClassicApf`]).
-/// `Default` gives the paper's Section 4 values completed by `shared/paper/NOTES.md`.
+/// `Default` gives the paper's Section 4 values completed as recorded in `docs/paper-deviations.md`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(
     feature = "serde",

@@ -125,12 +125,10 @@ impl ImprovedApf {
     }
 }
 
-impl CollisionAvoidance for ImprovedApf {
-    fn detection_radius(&self) -> f64 {
-        self.p.r3
-    }
-
-    fn pair(&self, own: &VesselState, other: &VesselState) -> PairReport {
+impl ImprovedApf {
+    /// The contribution of `other` to `own`'s avoidance (before the overall cap), with its
+    /// encounter geometry, zone, ring and COLREGs situation: the APF's diagnostics.
+    pub fn pair(&self, own: &VesselState, other: &VesselState) -> PairReport {
         let p = &self.p;
         let d_c = p.collision_distance();
         let report = survey(p, own, other);
@@ -164,9 +162,15 @@ impl CollisionAvoidance for ImprovedApf {
             violation: ring == Ring::Prohibited,
         }
     }
+}
+
+impl CollisionAvoidance for ImprovedApf {
+    fn detection_radius(&self) -> f64 {
+        self.p.r3
+    }
 
     fn acceleration(&self, own: &VesselState, neighbours: &[VesselState]) -> Vec2 {
-        let sum = sum_in_range(self, own, neighbours, self.p.r3);
+        let sum = sum_in_range(|o| self.pair(own, o), own, neighbours, self.p.r3);
         cap(sum, self.p.max_accel)
     }
 }
@@ -190,12 +194,10 @@ impl ClassicApf {
     }
 }
 
-impl CollisionAvoidance for ClassicApf {
-    fn detection_radius(&self) -> f64 {
-        self.p.r3
-    }
-
-    fn pair(&self, own: &VesselState, other: &VesselState) -> PairReport {
+impl ClassicApf {
+    /// The contribution of `other` to `own`'s avoidance (before the overall cap), with its
+    /// encounter geometry, zone, ring and COLREGs situation: the APF's diagnostics.
+    pub fn pair(&self, own: &VesselState, other: &VesselState) -> PairReport {
         let p = &self.p;
         let d_c = p.collision_distance();
         let mut report = survey(p, own, other);
@@ -206,9 +208,15 @@ impl CollisionAvoidance for ClassicApf {
         }
         report
     }
+}
+
+impl CollisionAvoidance for ClassicApf {
+    fn detection_radius(&self) -> f64 {
+        self.p.r3
+    }
 
     fn acceleration(&self, own: &VesselState, neighbours: &[VesselState]) -> Vec2 {
-        let sum = sum_in_range(self, own, neighbours, self.p.r3);
+        let sum = sum_in_range(|o| self.pair(own, o), own, neighbours, self.p.r3);
         cap(sum, self.p.max_accel)
     }
 }
@@ -216,7 +224,7 @@ impl CollisionAvoidance for ClassicApf {
 /// Σ of pair totals over the neighbours within `r3`; the range test comes first because
 /// classification (bearings, cone angles) is the expensive part and most pairs are out of range.
 fn sum_in_range(
-    law: &impl CollisionAvoidance,
+    pair: impl Fn(&VesselState) -> PairReport,
     own: &VesselState,
     neighbours: &[VesselState],
     r3: f64,
@@ -224,6 +232,6 @@ fn sum_in_range(
     neighbours
         .iter()
         .filter(|o| (o.position - own.position).norm_squared() <= r3 * r3)
-        .map(|o| law.pair(own, o).total())
+        .map(|o| pair(o).total())
         .fold(Vec2::zeros(), |a, b| a + b)
 }

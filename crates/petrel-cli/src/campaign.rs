@@ -52,14 +52,14 @@ pub(crate) fn sweep(
     spec: &SweepSpec,
     shard: Option<Shard>,
     threads: usize,
-    no_avoidance: bool,
+    law: Option<AvoidanceLaw>,
     out: &Path,
 ) -> Result<(), Failure> {
     // Validate the base scenario first: a bad file is the user's error (status 2).
     let scenario = Scenario::load(path)?;
     let mut text = std::fs::read_to_string(path)
         .map_err(|e| failure(format!("cannot read {}: {e}", path.display())))?;
-    if no_avoidance {
+    if let Some(law) = law {
         // Override the law in the text so every run's scenario carries it.
         let mut v: toml::Value = toml::from_str(&text).map_err(|e| failure(e.to_string()))?;
         if let Some(t) = v.as_table_mut() {
@@ -67,16 +67,12 @@ pub(crate) fn sweep(
                 .entry("avoidance")
                 .or_insert_with(|| toml::Value::Table(toml::Table::new()));
             if let Some(a) = avoidance.as_table_mut() {
-                a.insert("law".into(), toml::Value::String("none".into()));
+                a.insert("law".into(), toml::Value::String(law.name().into()));
             }
         }
         text = toml::to_string(&v).map_err(|e| failure(e.to_string()))?;
     }
-    let law = if no_avoidance {
-        AvoidanceLaw::None
-    } else {
-        scenario.file.avoidance.law
-    };
+    let law = law.unwrap_or(scenario.file.avoidance.law);
     let bar = indicatif::ProgressBar::new(spec.runs as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template(

@@ -1,6 +1,6 @@
 //! `petrel`: run and check formation-control scenarios.
 //!
-//! * `petrel run SCENARIO --out DIR [--no-avoidance]` writes `timeseries.csv`, `events.csv`,
+//! * `petrel run SCENARIO --out DIR [--avoidance improved|classic|none]` writes `timeseries.csv`, `events.csv`,
 //!   `summary.json` and `figures/*.png|svg` into DIR and prints a summary table.
 //! * `petrel check SCENARIO [--exact]` validates a scenario and prints the graph summary (L + B
 //!   eigenvalues, Theorem 4), the ESO bound and the formation gain check.
@@ -59,8 +59,11 @@ enum Command {
         /// Output directory (created if missing).
         #[arg(long)]
         out: PathBuf,
-        /// Disable collision avoidance (the paper's Fig. 5 case).
-        #[arg(long)]
+        /// The USVs' avoidance law, overriding the scenario's: improved, classic or none.
+        #[arg(long, value_name = "LAW")]
+        avoidance: Option<AvoidanceLaw>,
+        /// Short for `--avoidance none` (the paper's Fig. 5 case).
+        #[arg(long, conflicts_with = "avoidance")]
         no_avoidance: bool,
         /// Skip the figures.
         #[arg(long)]
@@ -123,10 +126,11 @@ enum Command {
         /// agents.usv.params.m_u=20..30). Repeatable.
         #[arg(long)]
         vary: Vec<Vary>,
-        /// Start-position jitter (m, uniform per axis).
+        /// Start-position jitter J (m): each start coordinate moves by a uniform draw in
+        /// [−J, +J].
         #[arg(long, default_value_t = 0.3)]
         jitter: f64,
-        /// USV heading jitter (degrees).
+        /// USV heading jitter (degrees): each start heading turns by a uniform draw in ±this.
         #[arg(long, default_value_t = 10.0)]
         heading_jitter: f64,
         /// Run only shard I of N (runs r with r mod N = I).
@@ -135,8 +139,12 @@ enum Command {
         /// Worker threads (0: every core).
         #[arg(long, default_value_t = 0)]
         threads: usize,
-        /// Disable collision avoidance.
-        #[arg(long)]
+        /// The USVs' avoidance law in every run, overriding the scenario's: improved, classic
+        /// or none.
+        #[arg(long, value_name = "LAW")]
+        avoidance: Option<AvoidanceLaw>,
+        /// Short for `--avoidance none`.
+        #[arg(long, conflicts_with = "avoidance")]
         no_avoidance: bool,
         /// Output directory.
         #[arg(long)]
@@ -163,8 +171,9 @@ impl From<ScenarioError> for Failure {
     fn from(e: ScenarioError) -> Self {
         let message = match &e {
             ScenarioError::Invalid(list) => format!(
-                "invalid scenario ({} errors):\n  {}",
+                "invalid scenario ({} error{}):\n  {}",
                 list.len(),
+                if list.len() == 1 { "" } else { "s" },
                 e.to_string().replace('\n', "\n  ")
             ),
             _ => format!("invalid scenario: {e}"),
@@ -183,10 +192,17 @@ fn main() -> ExitCode {
         Command::Run {
             scenario,
             out,
+            avoidance,
             no_avoidance,
             no_figures,
             metrics_only,
-        } => run(&scenario, &out, no_avoidance, no_figures, metrics_only),
+        } => run(
+            &scenario,
+            &out,
+            law_override(avoidance, no_avoidance),
+            no_figures,
+            metrics_only,
+        ),
         Command::Check { scenario, exact } => check(&scenario, exact),
         Command::Generate {
             usvs,
@@ -219,6 +235,7 @@ fn main() -> ExitCode {
             heading_jitter,
             shard,
             threads,
+            avoidance,
             no_avoidance,
             out,
         } => {
@@ -229,7 +246,8 @@ fn main() -> ExitCode {
                 jitter,
                 heading_jitter_deg: heading_jitter,
             };
-            campaign::sweep(&scenario, &spec, shard, threads, no_avoidance, &out)
+            let law = law_override(avoidance, no_avoidance);
+            campaign::sweep(&scenario, &spec, shard, threads, law, &out)
         }
         Command::Merge { dirs, out } => campaign::merge(&dirs, &out),
     };
@@ -265,19 +283,24 @@ fn check_interrupt(flag: &AtomicBool, out: &Path) -> Result<(), Failure> {
     }
 }
 
+/// The avoidance law asked for on the command line, if any (`--no-avoidance` is `none`).
+fn law_override(law: Option<AvoidanceLaw>, none: bool) -> Option<AvoidanceLaw> {
+    if none { Some(AvoidanceLaw::None) } else { law }
+}
+
 fn run(
     path: &Path,
     out: &Path,
-    no_avoidance: bool,
+    law: Option<AvoidanceLaw>,
     no_figures: bool,
     metrics_only: bool,
 ) -> Result<(), Failure> {
     let stop = interrupt_flag()?;
     let mut scenario = Scenario::load(path)?;
-    if no_avoidance {
-        scenario = scenario.with_avoidance(AvoidanceLaw::None);
+    if let Some(law) = law {
+        scenario = scenario.with_avoidance(law);
     }
-    let law = format!("{:?}", scenario.file.avoidance.law).to_lowercase();
+    let law = scenario.file.avoidance.law.name();
     let bar = indicatif::ProgressBar::new(100);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
@@ -316,7 +339,7 @@ fn run(
     } else {
         scenario.file.name.clone()
     };
-    let summary = Summary::of(&rec, &name, &law, scenario.file.simulation.duration);
+    let summary = Summary::of(&rec, &name, law, scenario.file.simulation.duration);
     std::fs::create_dir_all(out)
         .map_err(|e| failure(format!("cannot create {}: {e}", out.display())))?;
     check_interrupt(&stop, out)?;

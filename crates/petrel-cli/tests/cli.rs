@@ -542,3 +542,93 @@ fn check_exact_lists_the_dense_spectrum_within_the_sparse_bounds() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn avoidance_is_chosen_by_name_and_no_avoidance_is_its_shorthand() {
+    let run = |name: &str, law: &[&str]| {
+        let dir = scratch(name);
+        let mut args = vec![
+            "run",
+            paper().to_str().unwrap().to_owned().leak(),
+            "--out",
+            dir.to_str().unwrap().to_owned().leak(),
+            "--no-figures",
+        ];
+        args.extend_from_slice(law);
+        let o = petrel(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        summary
+    };
+    let none = run("law-none", &["--avoidance", "none"]);
+    assert_eq!(none, run("law-short", &["--no-avoidance"]));
+    let classic = run("law-classic", &["--avoidance", "classic"]);
+    let classic: serde_json::Value = serde_json::from_str(&classic).unwrap();
+    let none: serde_json::Value = serde_json::from_str(&none).unwrap();
+    assert_eq!(classic["avoidance"], "classic");
+    assert_eq!(none["avoidance"], "none");
+    // Without avoidance one pair collides, in one episode.
+    assert_eq!(none["collision_pairs"], 1);
+    assert_eq!(none["collisions"].as_array().unwrap().len(), 1);
+    let bad = petrel(&[
+        "run",
+        paper().to_str().unwrap(),
+        "--out",
+        "/tmp",
+        "--avoidance",
+        "apf",
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("expected improved, classic or none"), "{err}");
+}
+
+#[test]
+fn one_error_is_one_error() {
+    let dir = scratch("one-error");
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.toml");
+    let text = std::fs::read_to_string(paper()).unwrap();
+    std::fs::write(&bad, text.replacen("duration = 80.0", "duration = -3.0", 1)).unwrap();
+    let o = petrel(&["check", bad.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("invalid scenario (1 error):"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_time_series_has_each_hulls_surge_sway_and_yaw_rate() {
+    let dir = scratch("body-rates");
+    let o = petrel(&[
+        "run",
+        paper().to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+        "--no-figures",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let first: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    for usv in ["USV1", "USV2", "USV3", "USV4"] {
+        for col in ["surge_m_s", "sway_m_s", "yaw_rate_rad_s"] {
+            let name = format!("{usv}_{col}");
+            let k = header
+                .iter()
+                .position(|h| *h == name)
+                .unwrap_or_else(|| panic!("no {name}"));
+            // The scenario starts every hull at surge 0.1 m/s, no sway, no yaw rate.
+            let expected = if col == "surge_m_s" { 0.1 } else { 0.0 };
+            assert!((first[k] - expected).abs() < 1e-12, "{name} = {}", first[k]);
+        }
+    }
+    assert!(!header.iter().any(|h| h.starts_with("UAV_surge")));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -386,8 +386,11 @@ impl CommGraph {
         self.error_with(i, |j| relative[j], leader)
     }
 
+    /// Agent `i`'s consensus errors of (22)–(23) with the formation-relative state of each
+    /// agent j given by `relative(j)` — what agent i knows of it, for a channel that delays or
+    /// drops states. [`Self::error`] is this with an array.
     #[inline]
-    fn error_with(
+    pub fn error_with(
         &self,
         i: usize,
         relative: impl Fn(usize) -> (Vec2, Vec2),

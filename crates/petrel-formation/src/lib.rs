@@ -15,13 +15,22 @@
 //!
 //! The controller is generic over the three laws, so the paper's set (ESO, improved APF,
 //! adaptive altitude), the baselines (no observer, classic APF, PD) and a user's own law are
-//! all drop-in. A control step allocates nothing: every buffer is sized at construction.
+//! all drop-in, and over the two [`stages`] around them: a [`NeighbourChannel`] (what each
+//! agent knows of the others) and a [`SafetyFilter`] (which corrects a vessel's nominal G·u
+//! inside what its actuators deliver), both `()` by default. A control step allocates
+//! nothing: every buffer is sized at construction.
 
 use petrel_altitude::{AltitudeController, AltitudeReference, AltitudeState};
 use petrel_apf::{CollisionAvoidance, NeighbourGrid, VesselState};
 use petrel_consensus::CommGraph;
 use petrel_core::{Mat2, Vec2};
 use petrel_observer::DisturbanceObserver;
+
+pub mod stages;
+
+pub use stages::{
+    InputSet, NeighbourChannel, NeighbourView, SafetyFilter, SafetyInput, SafetyReport,
+};
 
 pub use petrel_altitude;
 pub use petrel_apf;
@@ -76,6 +85,11 @@ pub struct AgentCommand {
     pub lumped_estimate: Vec2,
     /// Collision-avoidance acceleration a_ca (m/s²).
     pub avoidance: Vec2,
+    /// The nominal law's G·u (m/s²), before the safety filter; `input` = G⁻¹ times the
+    /// filtered G·u.
+    pub nominal: Vec2,
+    /// What the safety filter did.
+    pub safety: SafetyReport,
 }
 
 /// Teams of at most this many agents always test every pair: cheaper than a grid.
@@ -106,6 +120,9 @@ pub struct AgentSpec<O, H> {
     pub observer: O,
     /// The altitude law (UAVs; ignored for USVs).
     pub altitude: Option<H>,
+    /// Largest |u_k| per x-y input component, for the safety filter's [`InputSet`]
+    /// ([τ_u (N), τ_r (N·m)] for a USV); infinite when unlimited.
+    pub input_bound: Vec2,
 }
 
 /// Errors of the formation controller.
@@ -153,9 +170,20 @@ pub enum FormationError {
     },
 }
 
-/// The team controller: graph, per-agent laws, and the buffers of a step.
+/// The swappable parts of a controller, as [`FormationController`]'s `with_*` methods
+/// exchange them.
+struct Laws<O, A, H, C, S> {
+    observers: Vec<O>,
+    altitude: Vec<(usize, H)>,
+    avoidance: A,
+    channel: C,
+    filter: S,
+}
+
+/// The team controller: graph, per-agent laws, the stages around them, and the buffers of a
+/// step.
 #[derive(Debug, Clone)]
-pub struct FormationController<O, A, H> {
+pub struct FormationController<O, A, H, C = (), S = ()> {
     graph: CommGraph,
     kinds: Vec<AgentKind>,
     gains: Vec<f64>,
@@ -165,6 +193,9 @@ pub struct FormationController<O, A, H> {
     /// (agent, law) for the UAVs only: USVs carry no altitude state through the step.
     altitude: Vec<(usize, H)>,
     avoidance: A,
+    channel: C,
+    filter: S,
+    input_bounds: Vec<Vec2>,
     // Step buffers, sized once.
     /// Formation-relative states (x_i − δ_i, v_i − δ̇_i), the inputs of (22)–(23).
     relative: Vec<(Vec2, Vec2)>,
@@ -174,6 +205,10 @@ pub struct FormationController<O, A, H> {
     found: Vec<(usize, VesselState)>,
     neighbours: Vec<VesselState>,
     avoidance_acc: Vec<Vec2>,
+    /// Every USV's neighbours for the safety filter, agent by agent: agent i's are
+    /// `views[view_ranges[i].0..view_ranges[i].1]`.
+    views: Vec<NeighbourView>,
+    view_ranges: Vec<(usize, usize)>,
     search: NeighbourSearch,
     grid: NeighbourGrid<(usize, VesselState)>,
 }
@@ -182,7 +217,7 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
     FormationController<O, A, H>
 {
     /// A controller for the agents `agents` (in graph order) on `graph` with avoidance law
-    /// `avoidance` shared by the USVs.
+    /// `avoidance` shared by the USVs, the ideal channel and no safety filter.
     ///
     /// # Errors
     /// A count mismatch, a bad gain or offset, or a UAV without altitude law.
@@ -217,6 +252,7 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
             }
         }
         let kinds = agents.iter().map(|a| a.kind).collect();
+        let input_bounds = agents.iter().map(|a| a.input_bound).collect();
         let gains = agents.iter().map(|a| a.gain).collect();
         let offsets = agents.iter().map(|a| a.offset).collect();
         let mut observers = Vec::with_capacity(n);
@@ -240,10 +276,144 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
             found: Vec::with_capacity(n),
             neighbours: Vec::with_capacity(n),
             avoidance_acc: Vec::with_capacity(n),
+            views: Vec::new(),
+            view_ranges: vec![(0, 0); n],
             search: NeighbourSearch::default(),
             grid: NeighbourGrid::new(avoidance.detection_radius()),
             avoidance,
+            channel: (),
+            filter: (),
+            input_bounds,
         })
+    }
+}
+
+impl<O, A, H, C, S> FormationController<O, A, H, C, S>
+where
+    O: DisturbanceObserver,
+    A: CollisionAvoidance,
+    H: AltitudeController,
+    C: NeighbourChannel,
+    S: SafetyFilter,
+{
+    /// The same controller reading neighbours through `channel` (stage 1).
+    pub fn with_channel<C2: NeighbourChannel>(
+        self,
+        channel: C2,
+    ) -> FormationController<O, A, H, C2, S> {
+        self.map_laws(|l| Laws {
+            observers: l.observers,
+            altitude: l.altitude,
+            avoidance: l.avoidance,
+            channel,
+            filter: l.filter,
+        })
+    }
+
+    /// The same controller with `filter` between the nominal law and G⁻¹ (stage 3).
+    pub fn with_safety_filter<S2: SafetyFilter>(
+        self,
+        filter: S2,
+    ) -> FormationController<O, A, H, C, S2> {
+        self.map_laws(|l| Laws {
+            observers: l.observers,
+            altitude: l.altitude,
+            avoidance: l.avoidance,
+            channel: l.channel,
+            filter,
+        })
+    }
+
+    /// The same controller with avoidance law `avoidance` (stage 2).
+    pub fn with_avoidance<A2: CollisionAvoidance>(
+        self,
+        avoidance: A2,
+    ) -> FormationController<O, A2, H, C, S> {
+        self.map_laws(|l| Laws {
+            observers: l.observers,
+            altitude: l.altitude,
+            avoidance,
+            channel: l.channel,
+            filter: l.filter,
+        })
+    }
+
+    /// The same controller with agent i's observer replaced by `observer(i)`. Call
+    /// [`Self::initialise`] before the next step.
+    pub fn with_observers<O2: DisturbanceObserver>(
+        self,
+        observer: impl FnMut(usize) -> O2,
+    ) -> FormationController<O2, A, H, C, S> {
+        let n = self.len();
+        self.map_laws(|l| Laws {
+            observers: (0..n).map(observer).collect(),
+            altitude: l.altitude,
+            avoidance: l.avoidance,
+            channel: l.channel,
+            filter: l.filter,
+        })
+    }
+
+    /// The same controller with UAV i's altitude law replaced by `law(i)`.
+    pub fn with_altitude<H2: AltitudeController>(
+        self,
+        mut law: impl FnMut(usize) -> H2,
+    ) -> FormationController<O, A, H2, C, S> {
+        self.map_laws(|l| Laws {
+            altitude: l.altitude.into_iter().map(|(i, _)| (i, law(i))).collect(),
+            observers: l.observers,
+            avoidance: l.avoidance,
+            channel: l.channel,
+            filter: l.filter,
+        })
+    }
+
+    /// Rebuilds the controller around new laws and stages, keeping the graph, the gains and
+    /// offsets; the neighbour grid is sized for the new ranges.
+    fn map_laws<O2, A2: CollisionAvoidance, H2, C2, S2: SafetyFilter>(
+        self,
+        f: impl FnOnce(Laws<O, A, H, C, S>) -> Laws<O2, A2, H2, C2, S2>,
+    ) -> FormationController<O2, A2, H2, C2, S2> {
+        let laws = f(Laws {
+            observers: self.observers,
+            altitude: self.altitude,
+            avoidance: self.avoidance,
+            channel: self.channel,
+            filter: self.filter,
+        });
+        let radius = laws.avoidance.detection_radius().max(laws.filter.range());
+        FormationController {
+            graph: self.graph,
+            kinds: self.kinds,
+            gains: self.gains,
+            offsets: self.offsets,
+            offset_rates: self.offset_rates,
+            observers: laws.observers,
+            altitude: laws.altitude,
+            avoidance: laws.avoidance,
+            channel: laws.channel,
+            filter: laws.filter,
+            input_bounds: self.input_bounds,
+            relative: self.relative,
+            vessels: self.vessels,
+            found: self.found,
+            neighbours: self.neighbours,
+            avoidance_acc: self.avoidance_acc,
+            views: self.views,
+            view_ranges: self.view_ranges,
+            search: self.search,
+            grid: NeighbourGrid::new(radius),
+        }
+    }
+
+    /// The neighbour channel.
+    pub fn channel(&self) -> &C {
+        &self.channel
+    }
+
+    /// The safety filter.
+    pub fn safety_filter(&self) -> &S {
+        &self.filter
     }
 
     /// Chooses how avoidance neighbours are found (default [`NeighbourSearch::Grid`]).
@@ -304,8 +474,9 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
         }
     }
 
-    /// Computes every agent's command for this sample into `out` (the law (26)), without
-    /// updating the observers: call [`Self::observe`] with the input actually applied.
+    /// Computes every agent's command for the sample at time `t` (s) into `out` (the law
+    /// (26), then the safety filter for the USVs), without updating the observers: call
+    /// [`Self::observe`] with the input actually applied.
     ///
     /// # Errors
     /// A singular input matrix.
@@ -315,6 +486,7 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
     /// no altitude.
     pub fn compute(
         &mut self,
+        t: f64,
         measurements: &[AgentMeasurement],
         leader: &LeaderState,
         altitude_reference: &AltitudeReference,
@@ -326,6 +498,7 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
             measurements.len() == n && out.len() == n,
             "one measurement and command per agent"
         );
+        self.channel.broadcast(t, measurements);
         for (i, m) in measurements.iter().enumerate() {
             self.relative[i] = (
                 m.position - self.offsets[i],
@@ -336,10 +509,43 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
         let leader = (&leader.position, &leader.velocity);
         for i in 0..n {
             let m = &measurements[i];
-            let (e1, e2) = self.graph.error(i, &self.relative, leader);
+            let (e1, e2) = if C::IDEAL {
+                self.graph.error(i, &self.relative, leader)
+            } else {
+                let (channel, offsets, rates) = (&self.channel, &self.offsets, &self.offset_rates);
+                let relative = &self.relative;
+                self.graph.error_with(
+                    i,
+                    |j| {
+                        if j == i {
+                            return relative[i];
+                        }
+                        let v = channel.view(i, j, &measurements[j]);
+                        (v.position - offsets[j], v.velocity - rates[j])
+                    },
+                    leader,
+                )
+            };
             let avoidance = self.avoidance_acc[i];
             let f_hat = self.observers[i].lumped();
-            let wanted = -f_hat - (e1 + e2) * self.gains[i] + avoidance;
+            let nominal = -f_hat - (e1 + e2) * self.gains[i] + avoidance;
+            let (wanted, safety) = if self.kinds[i] == AgentKind::Usv {
+                let (start, end) = self.view_ranges[i];
+                self.filter.filter(&SafetyInput {
+                    agent: i,
+                    own: m,
+                    lumped_estimate: f_hat,
+                    nominal,
+                    inputs: InputSet {
+                        input_matrix: m.input_matrix,
+                        bound: self.input_bounds[i],
+                    },
+                    neighbours: &self.views[start..end],
+                    dt,
+                })
+            } else {
+                (nominal, SafetyReport::default())
+            };
             let det = m.input_matrix.determinant();
             let g_inv = m
                 .input_matrix
@@ -353,6 +559,8 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
                 e2,
                 lumped_estimate: f_hat,
                 avoidance,
+                nominal,
+                safety,
             };
         }
         for (i, law) in &mut self.altitude {
@@ -364,25 +572,33 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
         Ok(())
     }
 
-    /// Every USV's avoidance acceleration into `avoidance_acc`. Each vessel's neighbours are
-    /// the other USVs within the law's range, in index order whatever the search, so the grid
-    /// and all pairs give bit-identical forces.
+    /// Every USV's avoidance acceleration into `avoidance_acc`, and its neighbours for the
+    /// safety filter into `views`. Each vessel's neighbours are the other USVs within range,
+    /// seen through the channel, in index order whatever the search, so the grid and all
+    /// pairs give bit-identical forces.
     fn avoid(&mut self, measurements: &[AgentMeasurement]) {
         let n = measurements.len();
         let Self {
             kinds,
             avoidance,
+            channel,
+            filter,
             vessels,
             found,
             neighbours,
             avoidance_acc,
+            views,
+            view_ranges,
             grid,
             ..
         } = self;
         avoidance_acc.clear();
         avoidance_acc.resize(n, Vec2::zeros());
-        // A law with no range (no avoidance) needs no neighbours at all.
-        let range = avoidance.detection_radius();
+        views.clear();
+        view_ranges.fill((0, 0));
+        let (avoid_range, filter_range) = (avoidance.detection_radius(), filter.range());
+        let range = avoid_range.max(filter_range);
+        // No range (no avoidance, no filter) needs no neighbours at all.
         if range <= 0.0 {
             return;
         }
@@ -392,18 +608,46 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
             .enumerate()
             .filter(|(_, (_, kind))| **kind == AgentKind::Usv)
             .map(|(i, (m, _))| (i, VesselState::new(m.position, m.velocity, m.heading)));
-        let near = |i: usize, own: &VesselState, j: usize, other: &VesselState| {
-            j != i && (other.position - own.position).norm_squared() <= range * range
+        let within = |r: f64, own: &VesselState, other: &VesselState| {
+            (other.position - own.position).norm_squared() <= r * r
+        };
+        // One vessel: `found` holds its candidates (j, true state) in agent order.
+        let mut serve = |i: usize, own: &VesselState, found: &[(usize, VesselState)]| {
+            neighbours.clear();
+            let start = views.len();
+            for &(j, truth) in found {
+                let seen = if C::IDEAL {
+                    truth
+                } else {
+                    channel.view(i, j, &measurements[j]).vessel()
+                };
+                if within(avoid_range, own, &truth) {
+                    neighbours.push(seen);
+                }
+                if filter_range > 0.0 && within(filter_range, own, &truth) {
+                    views.push(if C::IDEAL {
+                        NeighbourView::current(j, &measurements[j])
+                    } else {
+                        channel.view(i, j, &measurements[j])
+                    });
+                }
+            }
+            view_ranges[i] = (start, views.len());
+            if avoid_range > 0.0 {
+                avoidance_acc[i] = avoidance.acceleration(own, neighbours);
+            }
         };
         // For small teams testing every pair is cheaper than building the grid.
         if n <= SMALL_TEAM || self.search == NeighbourSearch::AllPairs {
             vessels.clear();
             vessels.extend(usvs);
             for &(i, own) in vessels.iter() {
-                neighbours.clear();
-                let others = vessels.iter().filter(|(j, v)| near(i, &own, *j, v));
-                neighbours.extend(others.map(|(_, v)| *v));
-                avoidance_acc[i] = avoidance.acceleration(&own, neighbours);
+                found.clear();
+                let others = vessels
+                    .iter()
+                    .filter(|(j, v)| *j != i && within(range, &own, v));
+                found.extend(others);
+                serve(i, &own, found);
             }
             return;
         }
@@ -414,14 +658,12 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
             let (i, own) = *grid.item(k);
             found.clear();
             grid.for_each_candidate_of(k, |&(j, v)| {
-                if near(i, &own, j, &v) {
+                if j != i && within(range, &own, &v) {
                     found.push((j, v));
                 }
             });
             found.sort_unstable_by_key(|&(j, _)| j);
-            neighbours.clear();
-            neighbours.extend(found.iter().map(|(_, v)| *v));
-            avoidance_acc[i] = avoidance.acceleration(&own, neighbours);
+            serve(i, &own, found);
         }
     }
 
@@ -439,13 +681,14 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
     /// A singular input matrix.
     pub fn step(
         &mut self,
+        t: f64,
         measurements: &[AgentMeasurement],
         leader: &LeaderState,
         altitude_reference: &AltitudeReference,
         dt: f64,
         out: &mut [AgentCommand],
     ) -> Result<(), FormationError> {
-        self.compute(measurements, leader, altitude_reference, dt, out)?;
+        self.compute(t, measurements, leader, altitude_reference, dt, out)?;
         self.observe(measurements, |i| {
             measurements[i].input_matrix * out[i].input
         });

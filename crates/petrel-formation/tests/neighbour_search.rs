@@ -26,6 +26,7 @@ fn controller(
             offset: Vec2::zeros(),
             observer: NoObserver::new(0.01),
             altitude: None,
+            input_bound: Vec2::repeat(f64::INFINITY),
         })
         .collect();
     FormationController::new(
@@ -63,7 +64,7 @@ proptest! {
         for (k, search) in [NeighbourSearch::Grid, NeighbourSearch::AllPairs].into_iter().enumerate() {
             let mut c = controller(n, search);
             c.initialise(&meas);
-            c.compute(&meas, &leader, &reference, 0.01, &mut out[k]).unwrap();
+            c.compute(0.0, &meas, &leader, &reference, 0.01, &mut out[k]).unwrap();
         }
         for (i, (g, a)) in out[0].iter().zip(&out[1]).enumerate() {
             prop_assert!((g.avoidance - a.avoidance).norm() <= 1e-12, "agent {i}");

@@ -33,6 +33,7 @@ fn eso_team_on_the_paper_graph_converges_despite_unknown_dynamics() {
             offset: offsets[i],
             observer: Eso::<2>::new(EsoParams::default(), dt).unwrap(),
             altitude: None::<PdAltitude>,
+            input_bound: Vec2::repeat(f64::INFINITY),
         })
         .collect();
     let mut ctl = FormationController::new(graph, specs, NoAvoidance).unwrap();
@@ -61,7 +62,7 @@ fn eso_team_on_the_paper_graph_converges_despite_unknown_dynamics() {
             velocity: Vec2::new(0.5, 0.0),
         };
         let m = meas(&x, &v);
-        ctl.step(&m, &leader, &reference, dt, &mut out).unwrap();
+        ctl.step(t, &m, &leader, &reference, dt, &mut out).unwrap();
         for i in 0..n {
             let a = f[i] + g[i] * out[i].input;
             x[i] += v[i] * dt + a * (0.5 * dt * dt);
@@ -93,6 +94,7 @@ fn construction_is_validated() {
         offset: Vec2::zeros(),
         observer: Eso::<2>::new(EsoParams::default(), 0.01).unwrap(),
         altitude,
+        input_bound: Vec2::repeat(f64::INFINITY),
     };
     let pd = PdAltitude::new(PdParams::default()).unwrap();
     let mk = |specs| {

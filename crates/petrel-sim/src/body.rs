@@ -109,6 +109,14 @@ impl Body {
         }
     }
 
+    /// A USV's body-frame velocities: surge u (m/s), sway v (m/s), yaw rate r (rad/s).
+    pub fn body_velocity(&self) -> Option<Vec3> {
+        match self {
+            Self::Usv { state, .. } => Some(Vec3::new(state[3], state[4], state[5])),
+            _ => None,
+        }
+    }
+
     /// The hull centre of a USV (m); the x-y position of a UAV.
     pub fn centre(&self) -> Vec2 {
         match self {

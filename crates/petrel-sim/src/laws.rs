@@ -4,9 +4,7 @@
 use petrel_altitude::{
     AdaptiveFuzzyAltitude, AltitudeController, AltitudeReference, AltitudeState, PdAltitude,
 };
-use petrel_apf::{
-    ClassicApf, CollisionAvoidance, ImprovedApf, NoAvoidance, PairReport, VesselState,
-};
+use petrel_apf::{ClassicApf, CollisionAvoidance, ImprovedApf, VesselState};
 use petrel_core::{Vec2, Vec3};
 use petrel_observer::{DisturbanceObserver, Eso, NoObserver};
 use petrel_vehicles::Disturbance;
@@ -76,14 +74,6 @@ impl CollisionAvoidance for Avoidance {
             Self::Improved(a) => a.detection_radius(),
             Self::Classic(a) => a.detection_radius(),
             Self::None => 0.0,
-        }
-    }
-
-    fn pair(&self, own: &VesselState, other: &VesselState) -> PairReport {
-        match self {
-            Self::Improved(a) => a.pair(own, other),
-            Self::Classic(a) => a.pair(own, other),
-            Self::None => NoAvoidance.pair(own, other),
         }
     }
 

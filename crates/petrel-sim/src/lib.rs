@@ -5,15 +5,17 @@
 //!   field ([`Scenario`]).
 //! * [`Simulation`]: zero-order-hold control at the control rate, RK4 plants (the 3-DOF hull
 //!   for USVs; the reduced UAV model by default, the full model with its inner loop
-//!   selectable), stopping with [`SimError`] on divergence.
+//!   selectable), stopping with [`SimError`] on divergence. Generic over the controller's
+//!   laws and stages ([`Simulation::map_controller`]).
+//! * [`StepObserver`]: sees every control sample ([`StepContext`]); [`Recording`] is one.
+//! * [`actuators`]: the plant side of a step, each vehicle's actuator [`actuators::Limits`].
 //! * [`Recording`]: per-agent samples, pairwise distances and encounter events, written as CSV.
 //! * [`Summary`]: minimum distances, collisions, tracking, observer, effort and altitude
 //!   metrics, written as JSON.
 //!
 //! ```
 //! use petrel_sim::{Scenario, Simulation, Summary, record::Detail};
-//! let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/paper.toml")).unwrap();
-//! let mut scenario = Scenario::parse(&text).unwrap();
+//! let mut scenario = Scenario::paper();
 //! scenario.steps = 100; // one second is enough for an example
 //! let rec = Simulation::new(&scenario).run_recorded(Detail::Full, |_| {}).unwrap();
 //! assert_eq!(rec.len(), 100);
@@ -21,18 +23,21 @@
 //! assert!(summary.min_distance_m.unwrap() > 0.0);
 //! ```
 
+pub mod actuators;
 pub mod body;
 pub mod generate;
 pub mod laws;
 pub mod leader;
 pub mod locate;
 pub mod metrics;
+pub mod observe;
 pub mod record;
 pub mod runner;
 pub mod scenario;
 pub mod sweep;
 
 pub use metrics::Summary;
+pub use observe::{StepContext, StepObserver};
 pub use record::Recording;
 pub use runner::{SimError, Simulation};
 pub use scenario::{Scenario, ScenarioError};

@@ -52,8 +52,11 @@ pub struct Summary {
     pub min_hull_distance_pair: Option<[String; 2]>,
     /// Start of the first collision (s), null when none.
     pub first_collision_s: Option<f64>,
-    /// Every collision event.
+    /// Every collision episode, in order of start: a pair that touches, parts and touches
+    /// again has two.
     pub collisions: Vec<Collision>,
+    /// How many distinct pairs collided at least once.
+    pub collision_pairs: usize,
     /// Largest ‖x₁ − x_l − δ‖ over the last 10 s, per agent (m).
     pub tracking_error_last10s_m: BTreeMap<String, f64>,
     /// Mean ‖x₁ − x_l − δ‖ over the last 10 s, per agent (m).
@@ -270,6 +273,11 @@ impl Summary {
             min_hull_distance_m: m.closest_hull.map(|c| c.0),
             min_hull_distance_pair: m.closest_hull.map(|c| names(c.1, c.2)),
             first_collision_s: collisions.first().map(|c| c.start_s),
+            collision_pairs: collisions
+                .iter()
+                .map(|c| &c.pair)
+                .collect::<std::collections::BTreeSet<_>>()
+                .len(),
             collisions,
             tracking_error_last10s_m: per_agent(&|a| a.track_max),
             tracking_error_last10s_mean_m: per_agent(&|a| {

@@ -2,17 +2,15 @@
 //! and the CSV time series.
 
 use crate::body::Body;
-use crate::laws::DisturbanceModel;
 use crate::leader::LeaderSample;
 use crate::metrics::Accumulator;
+use crate::observe::{StepContext, StepObserver};
 use crate::scenario::Scenario;
-use petrel_altitude::AltitudeReference;
 use petrel_apf::{
-    CollisionAvoidance, ImprovedApf, NeighbourGrid, PairReport, Ring, Role, Situation, VesselState,
-    Zone,
+    ImprovedApf, NeighbourGrid, PairReport, Ring, Role, Situation, VesselState, Zone,
 };
-use petrel_core::Vec2;
-use petrel_formation::{AgentCommand, AgentMeasurement};
+use petrel_core::{Vec2, Vec3};
+use petrel_formation::AgentCommand;
 use std::collections::BTreeMap;
 use std::io::{self, Write};
 
@@ -25,6 +23,8 @@ pub struct AgentSample {
     pub velocity: Vec2,
     /// Heading ψ (rad).
     pub heading: f64,
+    /// Surge u (m/s), sway v (m/s) and yaw rate r (rad/s), USVs; zero for UAVs.
+    pub body_velocity: Vec3,
     /// Altitude (m), UAVs.
     pub z: f64,
     /// Vertical speed (m/s), UAVs.
@@ -202,21 +202,23 @@ impl Recording {
     pub fn distance(&self, k: usize, p: usize) -> f64 {
         self.distances[k * self.pairs.len() + p]
     }
+}
 
+impl StepObserver for Recording {
     /// Takes one sample.
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn sample(
-        &mut self,
-        t: f64,
-        leader: &LeaderSample,
-        altitude: &AltitudeReference,
-        bodies: &[Body],
-        measurements: &[AgentMeasurement],
-        disturbances: &[DisturbanceModel],
-        commands: &[AgentCommand],
-        offsets: &[Vec2],
-        applied: &[(Vec2, f64, bool)],
-    ) {
+    fn observe(&mut self, step: &StepContext<'_>) {
+        let StepContext {
+            t,
+            leader,
+            altitude_reference: altitude,
+            bodies,
+            measurements,
+            disturbances,
+            commands,
+            offsets,
+            applied,
+            ..
+        } = *step;
         let full = self.detail == Detail::Full;
         if full {
             self.times.push(t);
@@ -240,15 +242,16 @@ impl Recording {
                 position,
                 velocity,
                 heading,
+                body_velocity: b.body_velocity().unwrap_or_else(Vec3::zeros),
                 z,
                 vz,
                 z_ref: if self.is_uav[i] { altitude.c_p } else { 0.0 },
                 error: position - leader.position - offsets[i],
                 velocity_error: velocity - leader.velocity,
                 command: commands[i],
-                applied: applied[i].0,
-                applied_vertical: applied[i].1,
-                limited: applied[i].2,
+                applied: applied[i].xy,
+                applied_vertical: applied[i].vertical,
+                limited: applied[i].limited,
                 lumped: b.lumped(t, &disturbances[i]),
                 centre: b.centre(),
             };
@@ -267,7 +270,9 @@ impl Recording {
         }
         self.examine_pairs(t, bodies);
     }
+}
 
+impl Recording {
     /// Every ordered USV pair within r₃ (all pairs for small fleets): distances for the
     /// metrics, and ring or situation changes for the event log. A pair that leaves r₃ is
     /// logged once as safe.
@@ -355,6 +360,10 @@ impl Recording {
                 for s in ["z_m", "vz_m_s", "z_ref_m"] {
                     col(s);
                 }
+            } else {
+                for s in ["surge_m_s", "sway_m_s", "yaw_rate_rad_s"] {
+                    col(s);
+                }
             }
             for s in [
                 "ex_m", "ey_m", "evx_m_s", "evy_m_s", "e1x_m", "e1y_m", "e2x_m_s", "e2y_m_s",
@@ -427,6 +436,8 @@ impl Recording {
                 ]);
                 if self.is_uav[i] {
                     row.extend([a.z, a.vz, a.z_ref]);
+                } else {
+                    row.extend(a.body_velocity.iter().copied());
                 }
                 row.extend([
                     a.error.x,

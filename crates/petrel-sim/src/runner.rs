@@ -1,21 +1,31 @@
 //! The runner: zero-order-hold control at the control rate, RK4 plants in between.
 //!
 //! Each control step at t_k: measure every agent; the formation controller computes the
-//! inputs from the observers' F̂_k, the consensus errors and the avoidance law; the observers
-//! advance with the G·u the plant actually receives ([`Body::applied_acceleration`]); the
-//! recorder (if any) takes the sample; the plants advance to
-//! t_{k+1} with the inputs held. After every step the states are checked: a non-finite or
-//! runaway value stops the run with the time, the agent and the quantity.
+//! inputs (neighbour channel, nominal law with the observers' F̂_k, the consensus errors and
+//! the avoidance law, safety filter); the plant side applies each vehicle's actuator limits;
+//! the observers advance with the G·u the plant actually receives
+//! ([`Body::applied_acceleration`]); the step observer (recording, metrics, exporters) sees the
+//! sample; the plants advance to t_{k+1} with the inputs held. After every step the states
+//! are checked: a non-finite or runaway value stops the run with the time, the agent and the
+//! quantity.
+//!
+//! [`Simulation`] is generic over the controller's laws and stages, with the scenario's
+//! enums and `()` stages as defaults; [`Simulation::map_controller`] swaps any of them.
 
+use crate::actuators::{AppliedInput, Limits};
 use crate::body::{Body, BodyInput};
 use crate::laws::{Altitude, Avoidance, DisturbanceModel, Observer};
+use crate::observe::{StepContext, StepObserver};
 use crate::record::{Detail, Recording};
 use crate::scenario::{AgentFile, NeighbourSearchSpec, Scenario, UavModel};
 use petrel_core::Vec2;
 use petrel_core::frames::deg;
+use petrel_formation::petrel_altitude::AltitudeController;
+use petrel_formation::petrel_apf::CollisionAvoidance;
+use petrel_formation::petrel_observer::DisturbanceObserver;
 use petrel_formation::{
     AgentCommand, AgentKind, AgentMeasurement, AgentSpec, FormationController, FormationError,
-    LeaderState, NeighbourSearch,
+    LeaderState, NeighbourChannel, NeighbourSearch, SafetyFilter,
 };
 use petrel_vehicles::quadrotor::{Quadrotor, ReducedQuadrotor};
 use petrel_vehicles::usv::Usv;
@@ -51,24 +61,25 @@ pub enum SimError {
     },
 }
 
-/// A scenario being simulated.
+/// A scenario being simulated, with the controller's laws `O`, `A`, `H` and stages `C`, `S`.
 #[derive(Debug, Clone)]
-pub struct Simulation {
+pub struct Simulation<O = Observer, A = Avoidance, H = Altitude, C = (), S = ()> {
     scenario: Scenario,
-    controller: FormationController<Observer, Avoidance, Altitude>,
+    controller: FormationController<O, A, H, C, S>,
     bodies: Vec<Body>,
+    /// Each vehicle's actuator limits (the plant side of the step).
+    actuators: Vec<Limits>,
     disturbances: Vec<DisturbanceModel>,
     measurements: Vec<AgentMeasurement>,
     commands: Vec<AgentCommand>,
     inputs: Vec<BodyInput>,
-    /// The applied (x-y, vertical) input of each agent after its limits, and whether a limit
-    /// acted.
-    applied: Vec<(Vec2, f64, bool)>,
+    /// The input of each agent after its limits.
+    applied: Vec<AppliedInput>,
     step: usize,
 }
 
 impl Simulation {
-    /// Builds the plants and laws of `scenario` at t = 0.
+    /// Builds the plants and the scenario's laws at t = 0.
     ///
     /// # Panics
     /// Never for a validated scenario.
@@ -91,6 +102,11 @@ impl Simulation {
                 offset: a.file.offset(),
                 observer: scenario.observer(),
                 altitude: a.file.is_uav().then(|| scenario.altitude_law()),
+                input_bound: if a.file.is_uav() {
+                    Vec2::repeat(f64::INFINITY)
+                } else {
+                    a.file.limits().usv_input_bound()
+                },
             })
             .collect();
         let search = match scenario.file.simulation.neighbour_search {
@@ -106,6 +122,7 @@ impl Simulation {
         controller.initialise(&measurements);
         let commands = vec![AgentCommand::default(); bodies.len()];
         let n_agents = bodies.len();
+        let actuators = scenario.agents.iter().map(|a| a.file.limits()).collect();
         let inputs = bodies
             .iter()
             .map(|b| b.input(&Vec2::zeros(), 0.0))
@@ -114,12 +131,59 @@ impl Simulation {
             scenario: scenario.clone(),
             controller,
             bodies,
+            actuators,
             disturbances,
             measurements,
             commands,
-            applied: vec![(Vec2::zeros(), 0.0, false); n_agents],
+            applied: vec![AppliedInput::default(); n_agents],
             inputs,
             step: 0,
+        }
+    }
+}
+
+impl<O, A, H, C, S> Simulation<O, A, H, C, S>
+where
+    O: DisturbanceObserver,
+    A: CollisionAvoidance,
+    H: AltitudeController,
+    C: NeighbourChannel,
+    S: SafetyFilter,
+{
+    /// The same simulation with its controller rebuilt by `f` — another avoidance law,
+    /// observer, altitude law, neighbour channel or safety filter — and its observers
+    /// initialised again from the current measurements. Use it before the first step.
+    ///
+    /// ```
+    /// # use petrel_sim::{Scenario, Simulation};
+    /// let sim = Simulation::new(&Scenario::paper())
+    ///     .map_controller(|c| c.with_avoidance(petrel_formation::petrel_apf::NoAvoidance));
+    /// assert_eq!(sim.controller().avoidance(), &petrel_formation::petrel_apf::NoAvoidance);
+    /// ```
+    pub fn map_controller<O2, A2, H2, C2, S2>(
+        self,
+        f: impl FnOnce(FormationController<O, A, H, C, S>) -> FormationController<O2, A2, H2, C2, S2>,
+    ) -> Simulation<O2, A2, H2, C2, S2>
+    where
+        O2: DisturbanceObserver,
+        A2: CollisionAvoidance,
+        H2: AltitudeController,
+        C2: NeighbourChannel,
+        S2: SafetyFilter,
+    {
+        let mut controller = f(self.controller);
+        controller.initialise(&self.measurements);
+        Simulation {
+            scenario: self.scenario,
+            controller,
+            bodies: self.bodies,
+            actuators: self.actuators,
+            disturbances: self.disturbances,
+            measurements: self.measurements,
+            commands: self.commands,
+            inputs: self.inputs,
+            applied: self.applied,
+            step: self.step,
         }
     }
 
@@ -144,15 +208,15 @@ impl Simulation {
     }
 
     /// The controller.
-    pub fn controller(&self) -> &FormationController<Observer, Avoidance, Altitude> {
+    pub fn controller(&self) -> &FormationController<O, A, H, C, S> {
         &self.controller
     }
 
-    /// One control step; the recorder, if given, takes the sample at its start.
+    /// One control step; `observer` sees its sample (pass `&mut ()` for none).
     ///
     /// # Errors
     /// Divergence or a controller failure, with the time and agent.
-    pub fn step(&mut self, recording: Option<&mut Recording>) -> Result<(), SimError> {
+    pub fn step(&mut self, observer: &mut impl StepObserver) -> Result<(), SimError> {
         let t = self.time();
         let s = &self.scenario;
         let leader = s.leader.at(t);
@@ -166,6 +230,7 @@ impl Simulation {
         }
         self.controller
             .compute(
+                t,
                 &self.measurements,
                 &leader_state,
                 &altitude_reference,
@@ -185,38 +250,34 @@ impl Simulation {
                 return Err(self.diverged(t, i, quantity, value));
             }
         }
-        for (i, ((input, b), c)) in self
+        for (((input, applied), b), (c, limits)) in self
             .inputs
             .iter_mut()
+            .zip(&mut self.applied)
             .zip(&self.bodies)
-            .zip(&self.commands)
-            .enumerate()
+            .zip(self.commands.iter().zip(&self.actuators))
         {
             let is_uav = !matches!(b, Body::Usv { .. });
-            let (xy, vertical, limited) = self.scenario.agents[i]
-                .file
-                .limits()
-                .apply(is_uav, c.input, c.vertical);
-            self.applied[i] = (xy, vertical, limited);
-            *input = b.input(&xy, vertical);
+            *applied = limits.apply(is_uav, c.input, c.vertical);
+            *input = b.input(&applied.xy, applied.vertical);
         }
         let (bodies, inputs) = (&self.bodies, &self.inputs);
         self.controller.observe(&self.measurements, |i| {
             bodies[i].applied_acceleration(&inputs[i])
         });
-        if let Some(rec) = recording {
-            rec.sample(
-                t,
-                &leader,
-                &altitude_reference,
-                &self.bodies,
-                &self.measurements,
-                &self.disturbances,
-                &self.commands,
-                self.controller.offsets(),
-                &self.applied,
-            );
-        }
+        observer.observe(&StepContext {
+            t,
+            step: self.step,
+            scenario: &self.scenario,
+            leader: &leader,
+            altitude_reference: &altitude_reference,
+            bodies: &self.bodies,
+            measurements: &self.measurements,
+            disturbances: &self.disturbances,
+            commands: &self.commands,
+            offsets: self.controller.offsets(),
+            applied: &self.applied,
+        });
         let (dt, substeps) = (s.dt, s.file.simulation.substeps);
         for ((b, input), d) in self
             .bodies
@@ -251,7 +312,7 @@ impl Simulation {
     /// As [`Self::step`].
     pub fn run(&mut self) -> Result<(), SimError> {
         while !self.finished() {
-            self.step(None)?;
+            self.step(&mut ())?;
         }
         Ok(())
     }
@@ -283,7 +344,7 @@ impl Simulation {
         let mut rec = Recording::new(&self.scenario, detail);
         let every = (self.scenario.steps / 100).max(1);
         while !self.finished() {
-            self.step(Some(&mut rec))?;
+            self.step(&mut rec)?;
             if self.step % every == 0 {
                 progress(self.step as f64 / self.scenario.steps as f64);
                 if stop.load(std::sync::atomic::Ordering::Relaxed) {

@@ -165,6 +165,33 @@ pub enum AvoidanceLaw {
     None,
 }
 
+impl AvoidanceLaw {
+    /// Every law, in the order of the scenario file's comment.
+    pub const ALL: [Self; 3] = [Self::Improved, Self::Classic, Self::None];
+
+    /// The name used in scenario files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Improved => "improved",
+            Self::Classic => "classic",
+            Self::None => "none",
+        }
+    }
+}
+
+impl std::str::FromStr for AvoidanceLaw {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|l| l.name() == s)
+            .ok_or_else(|| {
+                format!("unknown avoidance law {s:?}: expected improved, classic or none")
+            })
+    }
+}
+
 /// `[avoidance]`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -335,62 +362,7 @@ pub enum AgentFile {
     },
 }
 
-/// Actuator limits of one vehicle (`agents[i].limits`); an absent field is unlimited. The
-/// paper has none.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Limits {
-    /// USV: largest |τ_u| (N).
-    pub tau_u: Option<f64>,
-    /// USV: largest |τ_r| (N·m).
-    pub tau_r: Option<f64>,
-    /// UAV: largest collective thrust ‖u_a‖ (N).
-    pub thrust: Option<f64>,
-    /// UAV: largest tilt of the thrust from vertical (degrees, below 90).
-    pub tilt_deg: Option<f64>,
-}
-
-impl Limits {
-    /// The input a vehicle can actually produce for the commanded x-y input and vertical
-    /// force: a USV's [τ_u, τ_r] clamped per component; a UAV's force vector kept at or above
-    /// the horizon and within the tilt cone (its horizontal part scaled down), then scaled to
-    /// the thrust limit. Returns the applied (x-y, vertical) input and whether a limit acted.
-    pub fn apply(&self, is_uav: bool, xy: Vec2, vertical: f64) -> (Vec2, f64, bool) {
-        if !is_uav {
-            let mut limited = false;
-            let mut clamp = |v: f64, max: Option<f64>| match max {
-                Some(m) if v.abs() > m => {
-                    limited = true;
-                    m.copysign(v)
-                }
-                _ => v,
-            };
-            let out = Vec2::new(clamp(xy.x, self.tau_u), clamp(xy.y, self.tau_r));
-            return (out, 0.0, limited);
-        }
-        let (mut h, mut z, mut limited) = (xy, vertical, false);
-        if let Some(tilt) = self.tilt_deg {
-            if z < 0.0 {
-                z = 0.0;
-                limited = true;
-            }
-            let most = z * tilt.to_radians().tan();
-            if h.norm() > most {
-                h *= most / h.norm();
-                limited = true;
-            }
-        }
-        if let Some(max) = self.thrust {
-            let norm = (h.norm_squared() + z * z).sqrt();
-            if norm > max {
-                h *= max / norm;
-                z *= max / norm;
-                limited = true;
-            }
-        }
-        (h, z, limited)
-    }
-}
+pub use crate::actuators::Limits;
 
 fn default_surge() -> f64 {
     0.1
@@ -570,6 +542,18 @@ impl Scenario {
         Self::parse(&text)
     }
 
+    /// The text of the paper's Section 4 study (`scenarios/paper.toml`), shipped inside this
+    /// crate so a dependent crate has it too.
+    pub const PAPER_TOML: &'static str = include_str!("../scenarios/paper.toml");
+
+    /// The paper's Section 4 study: one UAV and four USVs with the improved APF.
+    ///
+    /// # Panics
+    /// Never: the shipped file is valid (a test parses it).
+    pub fn paper() -> Self {
+        Self::parse(Self::PAPER_TOML).expect("the shipped paper scenario is valid")
+    }
+
     /// Parses and validates scenario text.
     ///
     /// # Errors
@@ -671,7 +655,7 @@ impl Scenario {
         }
     }
 
-    /// The same scenario with another avoidance law (`petrel run --no-avoidance`).
+    /// The same scenario with another avoidance law.
     #[must_use]
     pub fn with_avoidance(mut self, law: AvoidanceLaw) -> Self {
         self.file.avoidance.law = law;

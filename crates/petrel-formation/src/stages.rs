@@ -1,0 +1,157 @@
+//! The seams of the control step that sit around the nominal law (24)–(26):
+//!
+//! ```text
+//! measurements ─► NeighbourChannel (what i knows of j, and how old it is)
+//!              ─► nominal law: consensus (22)–(23) + observer F̂ + CollisionAvoidance
+//!              ─► SafetyFilter (correct G·u inside the actuators' set)  ─► u = G⁻¹(G·u)
+//! ```
+//!
+//! Each stage is a trait with a pass-through implementation for `()`, which the controller
+//! uses by default; with both at `()` a step is exactly the paper's law.
+
+use crate::AgentMeasurement;
+use petrel_apf::VesselState;
+use petrel_core::{Mat2, Vec2};
+
+/// What a receiving agent knows of a sending agent at a control step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NeighbourView {
+    /// The sender (agent index).
+    pub agent: usize,
+    /// Its controlled point's position (m).
+    pub position: Vec2,
+    /// Its velocity (m/s).
+    pub velocity: Vec2,
+    /// Its heading ψ (rad).
+    pub heading: f64,
+    /// How old the state is (s): 0 for the true current state.
+    pub age: f64,
+}
+
+impl NeighbourView {
+    /// The view of the true current state `m` of agent `agent`.
+    pub fn current(agent: usize, m: &AgentMeasurement) -> Self {
+        Self {
+            agent,
+            position: m.position,
+            velocity: m.velocity,
+            heading: m.heading,
+            age: 0.0,
+        }
+    }
+
+    /// The state as an avoidance law takes it.
+    pub fn vessel(&self) -> VesselState {
+        VesselState::new(self.position, self.velocity, self.heading)
+    }
+}
+
+/// Stage 1: what agent `receiver` knows of agent `sender` — the consensus errors (22)–(23),
+/// avoidance and the safety filter all read neighbours through it.
+pub trait NeighbourChannel {
+    /// Whether every view is the true current state. The controller then reads the
+    /// measurements directly, so the ideal channel costs nothing.
+    const IDEAL: bool = false;
+
+    /// Called once per control step, at time `t` (s), with every agent's true measurement,
+    /// before any view is asked for (a channel that models packets sends them here).
+    fn broadcast(&mut self, t: f64, measurements: &[AgentMeasurement]) {
+        let _ = (t, measurements);
+    }
+
+    /// What `receiver` knows of `sender`; `truth` is the sender's true current measurement.
+    fn view(&self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView;
+}
+
+/// The ideal channel: every agent knows every other's true current state.
+impl NeighbourChannel for () {
+    const IDEAL: bool = true;
+
+    fn view(&self, _receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
+        NeighbourView::current(sender, truth)
+    }
+}
+
+/// The accelerations an agent's actuators can deliver through (11): G·u for inputs with
+/// |u_k| ≤ `bound[k]` (infinite when unlimited). The acceleration of the controlled point is
+/// then F + G·u, with F estimated by the observer's F̂.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InputSet {
+    /// G of (11) at the current state.
+    pub input_matrix: Mat2,
+    /// Largest |u_k| per input component ([τ_u (N), τ_r (N·m)] for a USV).
+    pub bound: Vec2,
+}
+
+impl InputSet {
+    /// The input that produces `g_u` = G·u.
+    pub fn input_for(&self, g_u: Vec2) -> Option<Vec2> {
+        self.input_matrix.try_inverse().map(|inv| inv * g_u)
+    }
+
+    /// Whether `g_u` = G·u is deliverable: u within its bounds (relative slack 1e-12).
+    pub fn contains(&self, g_u: Vec2) -> bool {
+        self.input_for(g_u)
+            .is_some_and(|u| (0..2).all(|k| u[k].abs() <= self.bound[k] * (1.0 + 1e-12)))
+    }
+}
+
+/// What a safety filter sees of one vessel at a control step.
+#[derive(Debug, Clone, Copy)]
+pub struct SafetyInput<'a> {
+    /// The agent.
+    pub agent: usize,
+    /// Its measurement.
+    pub own: &'a AgentMeasurement,
+    /// The observer's F̂ (m/s²): the acceleration will be about F̂ + G·u.
+    pub lumped_estimate: Vec2,
+    /// The nominal law's G·u (m/s²).
+    pub nominal: Vec2,
+    /// The set of G·u the actuators can deliver.
+    pub inputs: InputSet,
+    /// The other vessels within [`SafetyFilter::range`], as the channel reports them, in
+    /// agent order.
+    pub neighbours: &'a [NeighbourView],
+    /// The control period (s).
+    pub dt: f64,
+}
+
+/// What a safety filter did at one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SafetyReport {
+    /// Whether the command was changed.
+    pub active: bool,
+    /// The smallest barrier value over the constraints considered (+∞ when none).
+    pub min_barrier: f64,
+    /// How many constraints were considered.
+    pub constraints: usize,
+}
+
+impl Default for SafetyReport {
+    fn default() -> Self {
+        Self {
+            active: false,
+            min_barrier: f64::INFINITY,
+            constraints: 0,
+        }
+    }
+}
+
+/// Stage 3: sees a vessel's nominal G·u and returns the one actually commanded. USVs only:
+/// the UAVs fly above the vessels.
+pub trait SafetyFilter {
+    /// Neighbours farther than this (m) are not passed to [`Self::filter`]; 0 passes none.
+    fn range(&self) -> f64 {
+        0.0
+    }
+
+    /// The G·u to command instead of `input.nominal`, and a report. Must not allocate.
+    fn filter(&mut self, input: &SafetyInput<'_>) -> (Vec2, SafetyReport);
+}
+
+/// No filter: the nominal command passes unchanged.
+impl SafetyFilter for () {
+    fn filter(&mut self, input: &SafetyInput<'_>) -> (Vec2, SafetyReport) {
+        (input.nominal, SafetyReport::default())
+    }
+}

@@ -1,0 +1,65 @@
+//! Step observers: what sees a run as it goes. Recording and metrics are observers; so is any
+//! exporter a user writes.
+
+use crate::actuators::AppliedInput;
+use crate::body::Body;
+use crate::laws::DisturbanceModel;
+use crate::leader::LeaderSample;
+use crate::scenario::Scenario;
+use petrel_altitude::AltitudeReference;
+use petrel_core::Vec2;
+use petrel_formation::{AgentCommand, AgentMeasurement};
+
+/// One control sample at time `t`: the states measured at t, the commands computed from them
+/// and the inputs the plants will hold over [t, t + dt).
+#[derive(Debug, Clone, Copy)]
+pub struct StepContext<'a> {
+    /// Simulated time (s).
+    pub t: f64,
+    /// The index of the control step (t = step · dt).
+    pub step: usize,
+    /// The scenario being run.
+    pub scenario: &'a Scenario,
+    /// The virtual leader at t.
+    pub leader: &'a LeaderSample,
+    /// The UAVs' altitude reference at t.
+    pub altitude_reference: &'a AltitudeReference,
+    /// The true plants at t.
+    pub bodies: &'a [Body],
+    /// What the controller measured of each body.
+    pub measurements: &'a [AgentMeasurement],
+    /// Each agent's disturbance model.
+    pub disturbances: &'a [DisturbanceModel],
+    /// The controller's commands, with the terms that made them.
+    pub commands: &'a [AgentCommand],
+    /// The formation offsets δ_i at t (m).
+    pub offsets: &'a [Vec2],
+    /// The inputs after the actuator limits.
+    pub applied: &'a [AppliedInput],
+}
+
+/// Receives every control sample of a run.
+pub trait StepObserver {
+    /// Called once per control step, after the commands are computed and limited and before
+    /// the plants advance.
+    fn observe(&mut self, step: &StepContext<'_>);
+}
+
+/// Observes nothing.
+impl StepObserver for () {
+    fn observe(&mut self, _step: &StepContext<'_>) {}
+}
+
+impl<T: StepObserver + ?Sized> StepObserver for &mut T {
+    fn observe(&mut self, step: &StepContext<'_>) {
+        (**self).observe(step);
+    }
+}
+
+/// Both, in order.
+impl<A: StepObserver, B: StepObserver> StepObserver for (A, B) {
+    fn observe(&mut self, step: &StepContext<'_>) {
+        self.0.observe(step);
+        self.1.observe(step);
+    }
+}

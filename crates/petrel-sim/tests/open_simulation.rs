@@ -1,0 +1,178 @@
+//! The simulation is open: a user's own avoidance law, observer, safety filter and step
+//! observer, written here outside `petrel-sim`, run through `Simulation`.
+
+use petrel_core::Vec2;
+use petrel_formation::petrel_apf::{CollisionAvoidance, NoAvoidance, VesselState};
+use petrel_formation::petrel_observer::DisturbanceObserver;
+use petrel_formation::{SafetyFilter, SafetyInput, SafetyReport};
+use petrel_sim::scenario::AvoidanceLaw;
+use petrel_sim::{Scenario, Simulation, StepContext, StepObserver};
+
+/// The closest pair of USV hand points over a run, and how many samples were seen.
+#[derive(Default)]
+struct Closest {
+    samples: usize,
+    distance: f64,
+    limited: usize,
+}
+
+impl StepObserver for Closest {
+    fn observe(&mut self, s: &StepContext<'_>) {
+        if self.samples == 0 {
+            self.distance = f64::INFINITY;
+        }
+        self.samples += 1;
+        let usvs: Vec<usize> = (0..s.bodies.len())
+            .filter(|&i| s.measurements[i].altitude.is_none())
+            .collect();
+        for (a, &i) in usvs.iter().enumerate() {
+            for &j in &usvs[a + 1..] {
+                let d = (s.measurements[i].position - s.measurements[j].position).norm();
+                self.distance = self.distance.min(d);
+            }
+        }
+        self.limited += s.applied.iter().filter(|a| a.limited).count();
+    }
+}
+
+fn run<O, A, H, C, S>(mut sim: Simulation<O, A, H, C, S>) -> Closest
+where
+    O: DisturbanceObserver,
+    A: CollisionAvoidance,
+    H: petrel_formation::petrel_altitude::AltitudeController,
+    C: petrel_formation::NeighbourChannel,
+    S: SafetyFilter,
+{
+    let mut seen = Closest::default();
+    while !sim.finished() {
+        sim.step(&mut seen).unwrap();
+    }
+    seen
+}
+
+fn paper(seconds: f64) -> Scenario {
+    let mut s = Scenario::paper();
+    s.steps = (seconds / s.dt).round() as usize;
+    s
+}
+
+/// Radial repulsion inside 2 m, (2 − d)²·k away from each neighbour.
+struct Push(f64);
+
+impl CollisionAvoidance for Push {
+    fn detection_radius(&self) -> f64 {
+        2.0
+    }
+
+    fn acceleration(&self, own: &VesselState, neighbours: &[VesselState]) -> Vec2 {
+        neighbours.iter().fold(Vec2::zeros(), |a, o| {
+            let r = own.position - o.position;
+            let d = r.norm().max(1e-6);
+            a + r / d * self.0 * (2.0 - d).max(0.0).powi(2)
+        })
+    }
+}
+
+#[test]
+fn a_user_avoidance_law_replaces_the_apf() {
+    let none = run(Simulation::new(
+        &paper(3.0).with_avoidance(AvoidanceLaw::None),
+    ));
+    let mine = run(Simulation::new(&paper(3.0)).map_controller(|c| c.with_avoidance(Push(40.0))));
+    let off = run(Simulation::new(&paper(3.0)).map_controller(|c| c.with_avoidance(NoAvoidance)));
+    assert_eq!(mine.samples, 300);
+    // Without avoidance USV1 and USV4 collide (0.69 m); the user's law keeps them apart.
+    assert!(none.distance < 0.7, "{}", none.distance);
+    assert!(mine.distance > 1.0, "closest {}", mine.distance);
+    // Swapping in "no avoidance" is exactly the scenario without avoidance.
+    assert_eq!(off.distance.to_bits(), none.distance.to_bits());
+}
+
+/// An observer that knows nothing (F̂ = 0) and counts its updates.
+struct Blind {
+    updates: std::rc::Rc<std::cell::Cell<usize>>,
+    position: Vec2,
+}
+
+impl DisturbanceObserver for Blind {
+    fn reset(&mut self, position: &Vec2, _velocity: &Vec2) {
+        self.position = *position;
+    }
+
+    fn update(&mut self, position: &Vec2, _applied: &Vec2) {
+        self.updates.set(self.updates.get() + 1);
+        self.position = *position;
+    }
+
+    fn position(&self) -> Vec2 {
+        self.position
+    }
+
+    fn velocity(&self) -> Vec2 {
+        Vec2::zeros()
+    }
+
+    fn lumped(&self) -> Vec2 {
+        Vec2::zeros()
+    }
+}
+
+#[test]
+fn a_user_observer_is_fed_once_per_agent_and_step() {
+    let updates = std::rc::Rc::new(std::cell::Cell::new(0));
+    let sim = Simulation::new(&paper(1.0)).map_controller(|c| {
+        c.with_observers(|_| Blind {
+            updates: updates.clone(),
+            position: Vec2::zeros(),
+        })
+    });
+    let agents = sim.bodies().len();
+    let seen = run(sim);
+    assert_eq!(updates.get(), agents * seen.samples);
+}
+
+/// Scales G·u into the actuators' box, so the plant-side limits never have to act.
+struct Saturate;
+
+impl SafetyFilter for Saturate {
+    fn filter(&mut self, input: &SafetyInput<'_>) -> (Vec2, SafetyReport) {
+        let u = input.inputs.input_for(input.nominal).unwrap();
+        let scale = (0..2)
+            .map(|k| (input.inputs.bound[k] / u[k].abs()).min(1.0))
+            .fold(1.0, f64::min);
+        // A hair inside the box, so rounding in G⁻¹ cannot push u back over a bound.
+        let scale = if scale < 1.0 {
+            scale * (1.0 - 1e-9)
+        } else {
+            1.0
+        };
+        let g_u = input.nominal * scale;
+        assert!(input.inputs.contains(g_u));
+        let report = SafetyReport {
+            active: scale < 1.0,
+            ..SafetyReport::default()
+        };
+        (g_u, report)
+    }
+}
+
+#[test]
+fn a_user_safety_filter_sees_the_actuators_set() {
+    // The paper's surge forces reach 816 N; limit them to 60 N and the yaw moment to 15 N·m.
+    let text = Scenario::PAPER_TOML.replace(
+        "kind = \"usv\"",
+        "kind = \"usv\"\nlimits = { tau_u = 60.0, tau_r = 15.0 }",
+    );
+    let mut limited = Scenario::parse(&text).unwrap();
+    limited.steps = 200;
+    let plain = run(Simulation::new(&limited));
+    let filtered =
+        run(Simulation::new(&limited).map_controller(|c| c.with_safety_filter(Saturate)));
+    assert!(
+        plain.limited > 50,
+        "the limits act without the filter: {}",
+        plain.limited
+    );
+    // The filter's set is exactly the plant's: what it commands is never clipped.
+    assert_eq!(filtered.limited, 0);
+}
