@@ -54,7 +54,13 @@ pub fn path_at(text: &str, offset: usize) -> Option<String> {
     // child is searched and the last (deepest) match wins.
     fn walk_value(v: &Spanned<DeValue<'_>>, offset: usize, here: &str, out: &mut Option<String>) {
         match v.get_ref() {
-            DeValue::Table(t) => walk(t, offset, here, out),
+            DeValue::Table(t) => {
+                // An inline table's span covers it; a [header] table's may not.
+                if v.span().contains(&offset) {
+                    *out = Some(here.to_string());
+                }
+                walk(t, offset, here, out);
+            }
             DeValue::Array(items) => {
                 for (i, item) in items.iter().enumerate() {
                     let at = format!("{here}[{i}]");
@@ -127,6 +133,157 @@ pub fn find_key(text: &str, key: &str, prefix: &str) -> Option<(String, usize)> 
     walk(root.get_ref(), key, prefix, "")
 }
 
+/// The value a serde type error complains about, from its message: `invalid type: string
+/// "q", expected f64` names the string `q`, `invalid length 3, expected …` an array of three.
+#[derive(Debug, Clone, PartialEq)]
+enum Culprit {
+    Str(String),
+    Int(i64),
+    Float(f64),
+    Bool(bool),
+    Array(Option<usize>),
+    Table,
+}
+
+impl Culprit {
+    fn of(message: &str) -> Option<Self> {
+        let quoted = |s: &str, open: char, close: char| {
+            let s = s.strip_prefix(open)?;
+            s.find(close).map(|end| s[..end].to_string())
+        };
+        if let Some(rest) = message.strip_prefix("invalid length ") {
+            let n = rest
+                .split(|c: char| !c.is_ascii_digit())
+                .next()?
+                .parse()
+                .ok();
+            return Some(Self::Array(n));
+        }
+        if let Some(rest) = message.strip_prefix("unknown variant ") {
+            return quoted(rest, '`', '`').map(Self::Str);
+        }
+        let what = message
+            .strip_prefix("invalid type: ")
+            .or_else(|| message.strip_prefix("invalid value: "))?;
+        if let Some(rest) = what.strip_prefix("string ") {
+            // serde writes the string with Rust's Debug escaping.
+            return quoted(rest, '"', '"').map(Self::Str);
+        }
+        if let Some(rest) = what.strip_prefix("integer ") {
+            return quoted(rest, '`', '`')?.parse().ok().map(Self::Int);
+        }
+        if let Some(rest) = what.strip_prefix("floating point ") {
+            return quoted(rest, '`', '`')?.parse().ok().map(Self::Float);
+        }
+        if let Some(rest) = what.strip_prefix("boolean ") {
+            return quoted(rest, '`', '`')?.parse().ok().map(Self::Bool);
+        }
+        if what.starts_with("sequence") {
+            return Some(Self::Array(None));
+        }
+        what.starts_with("map").then_some(Self::Table)
+    }
+
+    fn matches(&self, v: &DeValue<'_>) -> bool {
+        match (self, v) {
+            (Self::Str(s), DeValue::String(x)) => x.as_ref() == s,
+            (Self::Int(i), DeValue::Integer(x)) => {
+                i64::from_str_radix(&x.as_str().replace('_', ""), x.radix()).ok() == Some(*i)
+            }
+            (Self::Float(f), DeValue::Float(x)) => {
+                x.as_str().replace('_', "").parse::<f64>().ok() == Some(*f)
+            }
+            (Self::Bool(b), DeValue::Boolean(x)) => b == x,
+            (Self::Array(n), DeValue::Array(items)) => n.is_none_or(|n| items.len() == n),
+            (Self::Table, DeValue::Table(_)) => true,
+            _ => false,
+        }
+    }
+}
+
+/// The exact path and offset of the value a type error is about, for errors that serde
+/// reports at an enclosing table: it buffers internally tagged tables (`[[agents]]`,
+/// `[leader]`), so `position = [4.0, "q"]` in the fourth agent is reported at the first.
+///
+/// `coarse` is the path the error was reported at; the search covers its top-level key.
+/// When that key holds an array, `probe(element)` says (by the error message it gives, if
+/// any) which element really fails. Within the failing element, the first value that fits
+/// the message (`string "q"`, `integer `5``, an array of the length complained about) is
+/// the answer; a "missing field" error is the element itself.
+pub fn refine(
+    text: &str,
+    coarse: &str,
+    message: &str,
+    probe: impl Fn(&str, &toml::Value) -> Option<String>,
+) -> Option<(String, usize)> {
+    fn search(v: &Spanned<DeValue<'_>>, culprit: &Culprit, here: &str) -> Option<(String, usize)> {
+        if culprit.matches(v.get_ref()) {
+            return Some((here.to_string(), v.span().start));
+        }
+        match v.get_ref() {
+            DeValue::Table(t) => t.iter().find_map(|(k, v)| {
+                let at = if here.is_empty() {
+                    k.get_ref().to_string()
+                } else {
+                    format!("{here}.{}", k.get_ref())
+                };
+                search(v, culprit, &at)
+            }),
+            DeValue::Array(items) => items
+                .iter()
+                .enumerate()
+                .find_map(|(i, item)| search(item, culprit, &format!("{here}[{i}]"))),
+            _ => None,
+        }
+    }
+    let top = coarse.split(['.', '[']).next().filter(|t| !t.is_empty())?;
+    let root = DeTable::parse(text).ok()?;
+    let (key, value) = root.get_ref().iter().find(|(k, _)| k.get_ref() == top)?;
+    let (path, key_at, element) = match value.get_ref() {
+        // The reported index may be wrong: ask each element.
+        DeValue::Array(items)
+            if items
+                .iter()
+                .all(|i| matches!(i.get_ref(), DeValue::Table(_))) =>
+        {
+            let plain: toml::Table = toml::from_str(text).ok()?;
+            let elements = plain.get(top)?.as_array()?;
+            let i = elements
+                .iter()
+                .position(|e| probe(top, e).is_some_and(|m| m == message))?;
+            let item = items.get(i)?;
+            (format!("{top}[{i}]"), item.span().start, item)
+        }
+        _ => {
+            // Down the dotted path to the table the error was reported at.
+            let (mut at, mut key_at, mut v) = (top.to_string(), key.span().start, value);
+            for segment in coarse.split('.').skip(1) {
+                let DeValue::Table(t) = v.get_ref() else {
+                    return None;
+                };
+                let (k, next) = t.iter().find(|(k, _)| k.get_ref() == segment)?;
+                at = format!("{at}.{segment}");
+                key_at = k.span().start;
+                v = next;
+            }
+            if !matches!(v.get_ref(), DeValue::Table(_)) {
+                return None;
+            }
+            (at, key_at, v)
+        }
+    };
+    if message.starts_with("missing field") {
+        return Some((path, key_at));
+    }
+    let culprit = Culprit::of(message)?;
+    match element.get_ref() {
+        DeValue::Table(t) => t
+            .iter()
+            .find_map(|(k, v)| search(v, &culprit, &format!("{path}.{}", k.get_ref()))),
+        _ => search(element, &culprit, &path),
+    }
+}
+
 /// The name in serde's "unknown field `x`, …" message.
 pub fn unknown_field(message: &str) -> Option<&str> {
     message
@@ -145,6 +302,15 @@ pub fn suggestion(message: &str) -> Option<String> {
         .1;
     let (name, rest) = unknown.split_once('`')?;
     let candidates: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
+    // A name that begins another (`heading` → `heading_deg`), or is part of one, is meant as
+    // that one more often than a name a few edits away.
+    if let Some(best) = candidates
+        .iter()
+        .filter(|c| c.starts_with(name) || (name.len() >= 3 && c.contains(name)))
+        .min_by_key(|c| (!c.starts_with(name), c.len()))
+    {
+        return Some((*best).to_string());
+    }
     let (best, distance) = candidates
         .iter()
         .map(|c| (*c, edit_distance(name, c)))
@@ -210,6 +376,9 @@ mod tests {
             Some("improved")
         );
         assert_eq!(suggestion("unknown field `zzzzzzzz`, expected `a`"), None);
+        // A prefix wins over a shorter name a few edits away.
+        let m = "unknown field `heading`, expected one of `kind`, `name`, `position`, `heading_deg`, `gain`";
+        assert_eq!(suggestion(m).as_deref(), Some("heading_deg"));
         assert_eq!(edit_distance("kitten", "sitting"), 3);
     }
 }
