@@ -20,7 +20,8 @@ struct Manifest {
     avoidance: String,
     runs: usize,
     seed: u64,
-    vary: Vec<(String, f64, f64)>,
+    /// Each varied parameter as given on the command line (`NAME=LOW..HIGH`, `NAME=A,B`).
+    vary: Vec<String>,
     jitter: f64,
     heading_jitter_deg: f64,
     #[serde(skip_serializing_if = "Option::is_none", default)]
@@ -28,22 +29,18 @@ struct Manifest {
 }
 
 impl Manifest {
-    fn spec(&self) -> SweepSpec {
-        SweepSpec {
+    fn spec(&self) -> Result<SweepSpec, String> {
+        Ok(SweepSpec {
             runs: self.runs,
             seed: self.seed,
             vary: self
                 .vary
                 .iter()
-                .map(|(path, low, high)| sweep::Vary {
-                    path: path.clone(),
-                    low: *low,
-                    high: *high,
-                })
-                .collect(),
+                .map(|v| v.parse())
+                .collect::<Result<_, _>>()?,
             jitter: self.jitter,
             heading_jitter_deg: self.heading_jitter_deg,
-        }
+        })
     }
 }
 
@@ -84,10 +81,6 @@ pub(crate) fn sweep(
     let rows = sweep::sweep(&text, spec, shard, threads, &|done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
-    })
-    .map_err(|e| Failure {
-        status: 2,
-        message: e.to_string(),
     })?;
     bar.finish_and_clear();
     let manifest = Manifest {
@@ -99,11 +92,7 @@ pub(crate) fn sweep(
         avoidance: format!("{law:?}").to_lowercase(),
         runs: spec.runs,
         seed: spec.seed,
-        vary: spec
-            .vary
-            .iter()
-            .map(|v| (v.path.clone(), v.low, v.high))
-            .collect(),
+        vary: spec.vary.iter().map(ToString::to_string).collect(),
         jitter: spec.jitter,
         heading_jitter_deg: spec.heading_jitter_deg,
         shard: shard.map(|s| format!("{}/{}", s.index, s.count)),
@@ -115,7 +104,7 @@ pub(crate) fn sweep(
 fn write_campaign(manifest: &Manifest, rows: &[RunRow], out: &Path) -> Result<(), Failure> {
     std::fs::create_dir_all(out)
         .map_err(|e| failure(format!("cannot create {}: {e}", out.display())))?;
-    let spec = manifest.spec();
+    let spec = manifest.spec().map_err(failure)?;
     let manifest_json = pretty(manifest)?;
     write_atomic(&out.join("sweep.json"), |w| writeln!(w, "{manifest_json}"))?;
     write_atomic(&out.join("runs.csv"), |w| {
@@ -172,11 +161,12 @@ pub(crate) fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
                 });
             }
         }
-        let part =
-            sweep::parse_runs_csv(&read("runs.csv")?, &m.spec().vary).map_err(|e| Failure {
-                status: 2,
-                message: format!("{}: {e}", dir.display()),
-            })?;
+        let in_dir = |e: &dyn std::fmt::Display| Failure {
+            status: 2,
+            message: format!("{}: {e}", dir.display()),
+        };
+        let spec = m.spec().map_err(|e| in_dir(&e))?;
+        let part = sweep::parse_runs_csv(&read("runs.csv")?, &spec.vary).map_err(|e| in_dir(&e))?;
         rows.extend(part);
         manifest = Some(m);
     }

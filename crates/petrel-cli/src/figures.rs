@@ -511,7 +511,10 @@ fn draw_panel<DB: DrawingBackend>(
 pub fn write_histograms(rows: &[petrel_sim::sweep::RunRow], dir: &Path) -> Result<(), String> {
     register_font()?;
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let ok: Vec<&petrel_sim::sweep::RunRow> = rows.iter().filter(|r| r.status == "ok").collect();
+    let ok: Vec<&petrel_sim::sweep::RunRow> = rows
+        .iter()
+        .filter(|r| r.status == petrel_sim::sweep::RunStatus::Ok)
+        .collect();
     let hist = |file: &'static str,
                 title: &str,
                 x_label: &str,

@@ -28,10 +28,10 @@ mod figures;
 use clap::{Parser, Subcommand};
 use petrel_consensus::GraphKind;
 use petrel_consensus::spectral::{GainBounds, Interval, Method, Strategy, TOLERANCE, Verdict};
-use petrel_sim::generate::{GenerateSpec, GraphShape, Layout, generate};
+use petrel_sim::generate::{GenerateError, GenerateSpec, GraphShape, Layout, generate};
 use petrel_sim::record::Detail;
 use petrel_sim::scenario::AvoidanceLaw;
-use petrel_sim::sweep::{Shard, SweepSpec, Vary};
+use petrel_sim::sweep::{Shard, SweepError, SweepSpec, Vary};
 use petrel_sim::{Recording, Scenario, ScenarioError, SimError, Simulation, Summary};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -122,8 +122,9 @@ enum Command {
         /// Campaign seed.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Draw a parameter uniformly per run: NAME=LOW..HIGH (e.g. controller.gain=1..3,
-        /// agents.usv.params.m_u=20..30). Repeatable.
+        /// Draw a parameter per run: NAME=LOW..HIGH, uniformly (controller.gain=1..3,
+        /// agents.usv.params.m_u=20..30), or NAME=A,B,..., one of the names
+        /// (avoidance.law=improved,classic). Repeatable.
         #[arg(long)]
         vary: Vec<Vary>,
         /// Start-position jitter J (m): each start coordinate moves by a uniform draw in
@@ -182,6 +183,42 @@ impl From<ScenarioError> for Failure {
     }
 }
 
+/// Exit statuses, in one place: 2 for what the user gave (a scenario, a campaign, a spec),
+/// 1 for a run that failed, 130 for an interrupt.
+impl From<SimError> for Failure {
+    fn from(e: SimError) -> Self {
+        match e {
+            SimError::Interrupted { .. } => Self {
+                status: 130,
+                message: format!("{e}; nothing written"),
+            },
+            other => failure(other.to_string()),
+        }
+    }
+}
+
+impl From<SweepError> for Failure {
+    fn from(e: SweepError) -> Self {
+        let status = match e {
+            SweepError::ThreadPool(_) => 1,
+            _ => 2,
+        };
+        Self {
+            status,
+            message: e.to_string(),
+        }
+    }
+}
+
+impl From<GenerateError> for Failure {
+    fn from(e: GenerateError) -> Self {
+        Self {
+            status: 2,
+            message: e.to_string(),
+        }
+    }
+}
+
 pub(crate) fn failure(message: String) -> Failure {
     Failure { status: 1, message }
 }
@@ -218,13 +255,11 @@ fn main() -> ExitCode {
             let mut spec = GenerateSpec::new(usvs, uavs, layout, graph, seed);
             spec.duration = duration;
             spec.usv_limits = (tau_u, tau_r);
-            generate(&spec)
-                .map_err(|message| Failure { status: 2, message })
-                .and_then(|text| {
-                    write_atomic(&out, |w| w.write_all(text.as_bytes()))?;
-                    say!("wrote {} ({} USVs, {} UAVs)", out.display(), usvs, uavs);
-                    Ok(())
-                })
+            generate(&spec).map_err(Failure::from).and_then(|text| {
+                write_atomic(&out, |w| w.write_all(text.as_bytes()))?;
+                say!("wrote {} ({} USVs, {} UAVs)", out.display(), usvs, uavs);
+                Ok(())
+            })
         }
         Command::Sweep {
             scenario,
@@ -325,13 +360,7 @@ fn run(
             },
             &stop,
         )
-        .map_err(|e| match e {
-            SimError::Interrupted { .. } => Failure {
-                status: 130,
-                message: format!("{e}; nothing written"),
-            },
-            other => failure(other.to_string()),
-        });
+        .map_err(Failure::from);
     bar.finish_and_clear();
     let rec = rec?;
     let name = if scenario.file.name.is_empty() {

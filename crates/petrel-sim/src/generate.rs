@@ -276,26 +276,44 @@ fn root(p: &mut [usize], mut i: usize) -> usize {
     i
 }
 
+/// A [`GenerateSpec`] that cannot make a valid team.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GenerateError {
+    /// No USV asked for.
+    #[error("usvs must be at least 1")]
+    NoVessels,
+    /// A formation spacing the avoidance law would act on.
+    #[error("spacing must exceed r3 = 2 m, got {0}")]
+    Spacing(f64),
+    /// A quantity that must be positive and finite.
+    #[error("{field} must be positive and finite, got {value}")]
+    NotPositive {
+        /// The [`GenerateSpec`] field.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+}
+
 /// The scenario file text for `spec`.
 ///
 /// # Errors
-/// A spec that cannot make a valid team (no USV, spacing not above r₃, bad duration).
-pub fn generate(spec: &GenerateSpec) -> Result<String, String> {
+/// A spec that cannot make a valid team (no USV, spacing not above r₃, bad duration or
+/// limits).
+pub fn generate(spec: &GenerateSpec) -> Result<String, GenerateError> {
     if spec.usvs == 0 {
-        return Err("--usvs must be at least 1".into());
+        return Err(GenerateError::NoVessels);
     }
     if !(spec.spacing.is_finite() && spec.spacing > 2.0) {
-        return Err(format!(
-            "spacing must exceed r3 = 2 m, got {}",
-            spec.spacing
-        ));
+        return Err(GenerateError::Spacing(spec.spacing));
     }
-    if !(spec.duration.is_finite() && spec.duration > 0.0) {
-        return Err(format!("duration must be positive, got {}", spec.duration));
-    }
-    for (name, v) in [("tau-u", spec.usv_limits.0), ("tau-r", spec.usv_limits.1)] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(format!("--{name} must be positive and finite, got {v}"));
+    for (field, value) in [
+        ("duration", spec.duration),
+        ("usv_limits.0 (tau_u)", spec.usv_limits.0),
+        ("usv_limits.1 (tau_r)", spec.usv_limits.1),
+    ] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(GenerateError::NotPositive { field, value });
         }
     }
     let leader = Vec2::zeros();

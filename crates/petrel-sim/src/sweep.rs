@@ -4,52 +4,147 @@
 //!
 //! Run r of a campaign with seed S draws everything from its own generator, seeded from
 //! (S, r) alone: the starting hand points (uniform within ±`jitter` m) and USV headings
-//! (±`heading_jitter_deg`), every `--vary` parameter (uniform in its range), and the
+//! (±`heading_jitter_deg`), every varied parameter (uniform in its range), and the
 //! scenario's `simulation.seed` (so seeded gusts differ per run). A run's row therefore does
 //! not depend on which thread or shard computed it, and the aggregate is computed from the
 //! rows in run order.
 
 use crate::record::Detail;
-use crate::scenario::FieldError;
-use crate::{Scenario, ScenarioError, Simulation, Summary};
+use crate::{Scenario, Simulation, Summary};
 use petrel_core::rng::SplitMix64;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// A parameter drawn uniformly per run: `path` (dotted, with `[i]` indices, and after an array
-/// `*` for every element or `usv`/`uav` for the elements of that kind, e.g.
-/// `agents.usv.params.m_u`) in [`low`, `high`].
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// A parameter drawn per run: `path` (dotted, with `[i]` indices, and after an array `*` for
+/// every element or `usv`/`uav` for the elements of that kind, e.g. `agents.usv.params.m_u`)
+/// set to a uniform number in a range, or to one of a list of names (`avoidance.law`).
+#[derive(Debug, Clone, PartialEq)]
 pub struct Vary {
     /// The field's path.
     pub path: String,
-    /// Lower end.
-    pub low: f64,
-    /// Upper end.
-    pub high: f64,
+    /// What is drawn.
+    pub draw: Draw,
+}
+
+/// How a varied parameter is drawn.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Draw {
+    /// Uniformly in [`low`, `high`].
+    Uniform {
+        /// Lower end.
+        low: f64,
+        /// Upper end.
+        high: f64,
+    },
+    /// One of these names, each as likely.
+    Choice(Vec<String>),
+}
+
+/// The value drawn for a varied parameter in one run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Drawn {
+    /// A number (NaN for a run whose scenario could not be made).
+    Number(f64),
+    /// A name (empty for a run whose scenario could not be made).
+    Choice(String),
+}
+
+impl std::fmt::Display for Drawn {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Number(x) => write!(f, "{x}"),
+            Self::Choice(s) => f.write_str(s),
+        }
+    }
+}
+
+impl Vary {
+    /// The value a run writes before (or without) its draw.
+    fn placeholder(&self) -> Drawn {
+        match self.draw {
+            Draw::Uniform { .. } => Drawn::Number(f64::NAN),
+            Draw::Choice(_) => Drawn::Choice(String::new()),
+        }
+    }
+
+    /// One draw, consuming one number of `rng` either way.
+    fn sample(&self, rng: &mut SplitMix64) -> Drawn {
+        match &self.draw {
+            Draw::Uniform { low, high } => Drawn::Number(rng.uniform(*low, *high)),
+            Draw::Choice(names) => {
+                let k = ((rng.next_f64() * names.len() as f64) as usize).min(names.len() - 1);
+                Drawn::Choice(names[k].clone())
+            }
+        }
+    }
+
+    /// `text` read back as this parameter's value (`runs.csv`).
+    fn read(&self, text: &str) -> Option<Drawn> {
+        match &self.draw {
+            Draw::Uniform { .. } => text.parse().ok().map(Drawn::Number),
+            Draw::Choice(names) => (text.is_empty() || names.iter().any(|n| n == text))
+                .then(|| Drawn::Choice(text.to_string())),
+        }
+    }
+}
+
+impl std::fmt::Display for Vary {
+    /// The form [`FromStr`](std::str::FromStr) reads: `NAME=LOW..HIGH` or `NAME=A,B,…`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.draw {
+            Draw::Uniform { low, high } => write!(f, "{}={low:?}..{high:?}", self.path),
+            Draw::Choice(names) => write!(f, "{}={}", self.path, names.join(",")),
+        }
+    }
+}
+
+impl serde::Serialize for Vary {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
 }
 
 impl std::str::FromStr for Vary {
     type Err = String;
 
-    /// `NAME=LOW..HIGH`.
+    /// `NAME=LOW..HIGH` (numbers) or `NAME=A,B,…` (names, at least two).
     fn from_str(s: &str) -> Result<Self, String> {
-        let bad = || format!("--vary takes NAME=LOW..HIGH, got {s:?}");
+        let bad = || {
+            format!(
+                "a varied parameter is NAME=LOW..HIGH or NAME=A,B,... (two names or more), got {s:?}"
+            )
+        };
         let (path, range) = s.split_once('=').ok_or_else(bad)?;
-        let (lo, hi) = range.split_once("..").ok_or_else(bad)?;
-        let (low, high): (f64, f64) = (
-            lo.trim().parse().map_err(|_| bad())?,
-            hi.trim().parse().map_err(|_| bad())?,
-        );
-        if path.is_empty() || !(low.is_finite() && high.is_finite() && low <= high) {
+        let path = path.trim();
+        if path.is_empty() {
             return Err(bad());
         }
+        let draw = if let Some((lo, hi)) = range.split_once("..") {
+            let (low, high): (f64, f64) = (
+                lo.trim().parse().map_err(|_| bad())?,
+                hi.trim().parse().map_err(|_| bad())?,
+            );
+            if !(low.is_finite() && high.is_finite() && low <= high) {
+                return Err(bad());
+            }
+            Draw::Uniform { low, high }
+        } else {
+            let names: Vec<String> = range.split(',').map(|n| n.trim().to_string()).collect();
+            let valid = |n: &String| {
+                !n.is_empty()
+                    && n.chars()
+                        .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+            };
+            if names.len() < 2 || !names.iter().all(valid) {
+                return Err(bad());
+            }
+            Draw::Choice(names)
+        };
         Ok(Self {
-            path: path.trim().to_string(),
-            low,
-            high,
+            path: path.to_string(),
+            draw,
         })
     }
 }
@@ -83,7 +178,7 @@ impl std::str::FromStr for Shard {
 
     /// `I/N` with 0 ≤ I < N.
     fn from_str(s: &str) -> Result<Self, String> {
-        let bad = || format!("--shard takes I/N with 0 <= I < N, got {s:?}");
+        let bad = || format!("a shard is I/N with 0 <= I < N, got {s:?}");
         let (i, n) = s.split_once('/').ok_or_else(bad)?;
         let (index, count): (usize, usize) =
             (i.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);
@@ -101,10 +196,10 @@ pub struct RunRow {
     pub run: usize,
     /// The run's seed.
     pub seed: u64,
-    /// `ok`, `invalid` or `diverged`.
-    pub status: String,
+    /// How the run ended.
+    pub status: RunStatus,
     /// The drawn value of each `vary`, in order.
-    pub values: Vec<f64>,
+    pub values: Vec<Drawn>,
     /// Smallest USV hand-point distance (m), NaN when unknown.
     pub min_distance_m: f64,
     /// Number of collision events.
@@ -123,6 +218,75 @@ pub struct RunRow {
     pub altitude_error_m: f64,
     /// Why a run failed (commas removed), empty when it did not.
     pub note: String,
+}
+
+/// How a run of a campaign ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RunStatus {
+    /// It ran to the end.
+    Ok,
+    /// Its draws made the scenario invalid (e.g. r₂ ≥ r₃).
+    Invalid,
+    /// It diverged.
+    Diverged,
+}
+
+impl RunStatus {
+    /// The name written in `runs.csv`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Ok => "ok",
+            Self::Invalid => "invalid",
+            Self::Diverged => "diverged",
+        }
+    }
+}
+
+impl std::fmt::Display for RunStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for RunStatus {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        [Self::Ok, Self::Invalid, Self::Diverged]
+            .into_iter()
+            .find(|r| r.name() == s)
+            .ok_or_else(|| format!("unknown run status {s:?}: expected ok, invalid or diverged"))
+    }
+}
+
+/// Why a campaign cannot run, or its files cannot be read back.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// The base scenario text is not TOML.
+    #[error("the base scenario is not valid TOML: {0}")]
+    Toml(#[from] toml::de::Error),
+    /// A varied parameter names no field of the scenario, or makes it unreadable.
+    #[error("varied parameter {path}: {message}")]
+    Vary {
+        /// The parameter's path.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The worker threads could not be started.
+    #[error("cannot start the worker threads: {0}")]
+    ThreadPool(#[from] rayon::ThreadPoolBuildError),
+    /// A `runs.csv` whose header does not fit the campaign.
+    #[error("runs.csv header does not match the campaign (sweep.json)")]
+    Header,
+    /// A malformed `runs.csv` row.
+    #[error("runs.csv line {line}: {message}")]
+    Row {
+        /// 1-based line.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 /// Fixed columns of `runs.csv` before and after the varied parameters.
@@ -149,9 +313,9 @@ pub fn run_seed(seed: u64, r: usize) -> u64 {
 /// schema then refuses a misspelt name); returns how many were set. A path element may carry
 /// an index (`agents[2]`); after an array, `*` selects every element and `usv` or `uav` the
 /// elements of that kind.
-fn set_path(v: &mut toml::Value, path: &[&str], x: f64) -> usize {
+fn set_path(v: &mut toml::Value, path: &[&str], x: &toml::Value) -> usize {
     let Some((head, rest)) = path.split_first() else {
-        *v = toml::Value::Float(x);
+        *v = x.clone();
         return 1;
     };
     let (key, index) = match head.split_once('[') {
@@ -176,7 +340,7 @@ fn set_path(v: &mut toml::Value, path: &[&str], x: f64) -> usize {
             .map(|c| set_path(c, &rest[1..], x))
             .sum(),
         (child, None, None) => {
-            *child = toml::Value::Float(x);
+            *child = x.clone();
             1
         }
         (child @ toml::Value::Table(_), None, _) => set_path(child, rest, x),
@@ -187,9 +351,14 @@ fn set_path(v: &mut toml::Value, path: &[&str], x: f64) -> usize {
 /// Why a run's scenario could not be made.
 #[derive(Debug, Clone, PartialEq)]
 pub enum RunError {
-    /// A `--vary` path, or the structure it produced, does not fit the scenario: the whole
+    /// A varied path, or the structure it produced, does not fit the scenario: the whole
     /// campaign is wrong.
-    Campaign(String),
+    Campaign {
+        /// The varied parameter's path.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
     /// The draws made this run's values invalid (e.g. r₂ ≥ r₃): the run is recorded as such.
     Invalid(String),
 }
@@ -202,19 +371,23 @@ pub fn run_scenario(
     base: &toml::Value,
     spec: &SweepSpec,
     r: usize,
-) -> Result<(Scenario, Vec<f64>), RunError> {
+) -> Result<(Scenario, Vec<Drawn>), RunError> {
     let seed = run_seed(spec.seed, r);
     let mut rng = SplitMix64::new(seed);
     let mut v = base.clone();
     let mut values = Vec::with_capacity(spec.vary.len());
     for vary in &spec.vary {
-        let x = rng.uniform(vary.low, vary.high);
+        let x = vary.sample(&mut rng);
+        let value = match &x {
+            Drawn::Number(n) => toml::Value::Float(*n),
+            Drawn::Choice(name) => toml::Value::String(name.clone()),
+        };
         let parts: Vec<&str> = vary.path.split('.').collect();
-        if set_path(&mut v, &parts, x) == 0 {
-            return Err(RunError::Campaign(format!(
-                "--vary {}: no such field in the scenario",
-                vary.path
-            )));
+        if set_path(&mut v, &parts, &value) == 0 {
+            return Err(RunError::Campaign {
+                path: vary.path.clone(),
+                message: "no such field in the scenario".into(),
+            });
         }
         values.push(x);
     }
@@ -250,7 +423,15 @@ pub fn run_scenario(
     }
     let file = v
         .try_into()
-        .map_err(|e: toml::de::Error| RunError::Campaign(e.to_string()))?;
+        .map_err(|e: toml::de::Error| RunError::Campaign {
+            path: spec
+                .vary
+                .iter()
+                .map(|v| v.path.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+            message: e.to_string(),
+        })?;
     let scenario = Scenario::from_file(file).map_err(|e| RunError::Invalid(e.to_string()))?;
     Ok((scenario, values))
 }
@@ -272,8 +453,8 @@ fn one_run(base: &toml::Value, spec: &SweepSpec, r: usize) -> RunRow {
     let mut row = RunRow {
         run: r,
         seed,
-        status: "ok".into(),
-        values: vec![f64::NAN; spec.vary.len()],
+        status: RunStatus::Ok,
+        values: spec.vary.iter().map(Vary::placeholder).collect(),
         min_distance_m: f64::NAN,
         collisions: 0,
         first_collision_s: f64::NAN,
@@ -286,8 +467,8 @@ fn one_run(base: &toml::Value, spec: &SweepSpec, r: usize) -> RunRow {
     };
     let (scenario, values) = match run_scenario(base, spec, r) {
         Ok(x) => x,
-        Err(RunError::Invalid(e) | RunError::Campaign(e)) => {
-            row.status = "invalid".into();
+        Err(RunError::Invalid(e) | RunError::Campaign { message: e, .. }) => {
+            row.status = RunStatus::Invalid;
             row.note = clean(&e);
             return row;
         }
@@ -296,7 +477,7 @@ fn one_run(base: &toml::Value, spec: &SweepSpec, r: usize) -> RunRow {
     let rec = match Simulation::new(&scenario).run_recorded(Detail::Metrics, |_| {}) {
         Ok(rec) => rec,
         Err(e) => {
-            row.status = "diverged".into();
+            row.status = RunStatus::Diverged;
             row.note = clean(&e.to_string());
             return row;
         }
@@ -318,30 +499,18 @@ fn one_run(base: &toml::Value, spec: &SweepSpec, r: usize) -> RunRow {
 /// calling `progress(done, total)` as runs finish. Rows come back in run order.
 ///
 /// # Errors
-/// A scenario text that is not TOML, a bad thread pool, or a `--vary` path that matches
-/// nothing (checked on run 0 so the whole campaign fails early).
+/// A scenario text that is not TOML, a varied path that matches nothing (checked on run 0
+/// so the whole campaign fails early), or worker threads that cannot start.
 pub fn sweep(
     base_text: &str,
     spec: &SweepSpec,
     shard: Option<Shard>,
     threads: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<Vec<RunRow>, ScenarioError> {
-    let base: toml::Value = toml::from_str(base_text).map_err(|e| {
-        ScenarioError::Parse(FieldError {
-            path: String::new(),
-            message: e.to_string(),
-            line: None,
-            column: None,
-        })
-    })?;
-    if let Err(RunError::Campaign(e)) = run_scenario(&base, spec, 0) {
-        return Err(ScenarioError::Parse(FieldError {
-            path: String::new(),
-            message: e,
-            line: None,
-            column: None,
-        }));
+) -> Result<Vec<RunRow>, SweepError> {
+    let base: toml::Value = toml::from_str(base_text)?;
+    if let Err(RunError::Campaign { path, message }) = run_scenario(&base, spec, 0) {
+        return Err(SweepError::Vary { path, message });
     }
     let shard = shard.unwrap_or(Shard { index: 0, count: 1 });
     let runs: Vec<usize> = (0..spec.runs)
@@ -349,15 +518,7 @@ pub fn sweep(
         .collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
-        .build()
-        .map_err(|e| {
-            ScenarioError::Parse(FieldError {
-                path: String::new(),
-                message: e.to_string(),
-                line: None,
-                column: None,
-            })
-        })?;
+        .build()?;
     let done = AtomicUsize::new(0);
     let total = runs.len();
     Ok(pool.install(|| {
@@ -410,18 +571,21 @@ pub fn runs_csv(vary: &[Vary], rows: &[RunRow]) -> String {
 ///
 /// # Errors
 /// A header that does not match `vary`, or a malformed row (its line number).
-pub fn parse_runs_csv(text: &str, vary: &[Vary]) -> Result<Vec<RunRow>, String> {
+pub fn parse_runs_csv(text: &str, vary: &[Vary]) -> Result<Vec<RunRow>, SweepError> {
     let mut lines = text.lines();
     let want = header(vary).join(",");
     if lines.next() != Some(want.as_str()) {
-        return Err("runs.csv header does not match the campaign (sweep.json)".into());
+        return Err(SweepError::Header);
     }
     let k = vary.len();
     lines
         .enumerate()
         .map(|(n, line)| {
             let f: Vec<&str> = line.split(',').collect();
-            let bad = |what: &str| format!("runs.csv line {}: {what}", n + 2);
+            let bad = |what: &str| SweepError::Row {
+                line: n + 2,
+                message: what.to_string(),
+            };
             if f.len() != HEAD.len() + k + TAIL.len() {
                 return Err(bad("wrong number of fields"));
             }
@@ -437,8 +601,15 @@ pub fn parse_runs_csv(text: &str, vary: &[Vary]) -> Result<Vec<RunRow>, String> 
             Ok(RunRow {
                 run: int(f[0])?,
                 seed: f[1].parse().map_err(|_| bad("bad seed"))?,
-                status: f[2].to_string(),
-                values: f[3..t].iter().map(|s| num(s)).collect::<Result<_, _>>()?,
+                status: f[2].parse().map_err(|e: String| bad(&e))?,
+                values: vary
+                    .iter()
+                    .zip(&f[3..t])
+                    .map(|(v, s)| {
+                        v.read(s)
+                            .ok_or_else(|| bad(&format!("not a value of {}: {s}", v.path)))
+                    })
+                    .collect::<Result<_, _>>()?,
                 min_distance_m: num(f[t])?,
                 collisions: int(f[t + 1])?,
                 first_collision_s: num(f[t + 2])?,
@@ -522,13 +693,19 @@ pub struct Aggregate {
 impl Aggregate {
     /// The statistics of `rows`.
     pub fn of(rows: &[RunRow]) -> Self {
-        let ok: Vec<&RunRow> = rows.iter().filter(|r| r.status == "ok").collect();
+        let ok: Vec<&RunRow> = rows.iter().filter(|r| r.status == RunStatus::Ok).collect();
         let collided = ok.iter().filter(|r| r.collisions > 0).count();
         Self {
             runs: rows.len(),
             ok: ok.len(),
-            invalid: rows.iter().filter(|r| r.status == "invalid").count(),
-            diverged: rows.iter().filter(|r| r.status == "diverged").count(),
+            invalid: rows
+                .iter()
+                .filter(|r| r.status == RunStatus::Invalid)
+                .count(),
+            diverged: rows
+                .iter()
+                .filter(|r| r.status == RunStatus::Diverged)
+                .count(),
             collided,
             collision_rate: (!ok.is_empty()).then(|| collided as f64 / ok.len() as f64),
             min_distance_m: Quantiles::of(ok.iter().map(|r| r.min_distance_m)),

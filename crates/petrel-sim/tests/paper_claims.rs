@@ -175,7 +175,10 @@ fn crossings(law: &str, runs: usize) -> Vec<petrel_sim::sweep::RunRow> {
 #[test]
 fn avoidance_prevents_collisions_on_random_crossing_starts_and_its_absence_does_not() {
     let with = crossings("improved", 200);
-    assert!(with.iter().all(|r| r.status == "ok"));
+    assert!(
+        with.iter()
+            .all(|r| r.status == petrel_sim::sweep::RunStatus::Ok)
+    );
     let smallest = with
         .iter()
         .map(|r| r.min_distance_m)

@@ -1,10 +1,12 @@
 //! Scale: grid and all-pairs neighbour search agree; sweeps are reproducible and independent
 //! of thread count and sharding.
 
-use petrel_sim::generate::{GenerateSpec, GraphShape, Layout, generate};
+use petrel_sim::generate::{GenerateError, GenerateSpec, GraphShape, Layout, generate};
 use petrel_sim::record::Detail;
 use petrel_sim::scenario::NeighbourSearchSpec;
-use petrel_sim::sweep::{RunRow, Shard, SweepSpec, Vary, parse_runs_csv, runs_csv, sweep};
+use petrel_sim::sweep::{
+    RunRow, Shard, SweepError, SweepSpec, Vary, parse_runs_csv, runs_csv, sweep,
+};
 use petrel_sim::{Scenario, Simulation, Summary};
 
 fn summary(mut s: Scenario, search: NeighbourSearchSpec) -> String {
@@ -69,7 +71,11 @@ fn rows(threads: usize, shard: Option<Shard>) -> Vec<RunRow> {
 fn a_sweep_is_reproducible_for_any_thread_count_and_sharding() {
     let one = rows(1, None);
     assert_eq!(one.len(), 9);
-    assert!(one.iter().all(|r| r.status == "ok"), "{one:?}");
+    assert!(
+        one.iter()
+            .all(|r| r.status == petrel_sim::sweep::RunStatus::Ok),
+        "{one:?}"
+    );
     // The draws differ from run to run.
     assert!(
         one.windows(2)
@@ -116,13 +122,80 @@ fn a_vary_path_that_matches_nothing_is_refused() {
             vary: vec![bad.parse().unwrap()],
             ..campaign()
         };
-        let err = sweep(&short_paper(), &spec, None, 1, &|_, _| {})
-            .unwrap_err()
-            .to_string();
-        let name = bad.split('=').next().unwrap().rsplit('.').next().unwrap();
+        let err = sweep(&short_paper(), &spec, None, 1, &|_, _| {}).unwrap_err();
+        let path = bad.split('=').next().unwrap();
         assert!(
-            err.contains(name) || err.contains("no such field"),
-            "{bad}: {err}"
+            matches!(&err, SweepError::Vary { path: p, .. } if p == path),
+            "{bad}: {err:?}"
         );
+        let text = err.to_string();
+        assert!(text.contains(path) && !text.contains("--"), "{text}");
     }
+}
+
+#[test]
+fn campaign_errors_are_typed_and_name_no_flag() {
+    let err = sweep("agents = [", &campaign(), None, 1, &|_, _| {}).unwrap_err();
+    assert!(matches!(err, SweepError::Toml(_)), "{err:?}");
+    let csv = runs_csv(&campaign().vary, &[]).replace('\n', "");
+    let bad = format!(
+        "{csv}\n0,1,exploded{}\n",
+        ",0".repeat(9 + campaign().vary.len())
+    );
+    match parse_runs_csv(&bad, &campaign().vary).unwrap_err() {
+        SweepError::Row { line, message } => {
+            assert_eq!(line, 2);
+            assert!(message.contains("exploded"), "{message}");
+        }
+        other => panic!("{other:?}"),
+    }
+    let e = "controller.gain=1".parse::<Vary>().unwrap_err();
+    assert!(!e.contains("--"), "{e}");
+    let e = "3/2".parse::<Shard>().unwrap_err();
+    assert!(!e.contains("--"), "{e}");
+    let spec = GenerateSpec::new(0, 0, Layout::Ring, GraphShape::Ring, 1);
+    assert_eq!(generate(&spec).unwrap_err(), GenerateError::NoVessels);
+    let mut spec = GenerateSpec::new(3, 0, Layout::Ring, GraphShape::Ring, 1);
+    spec.usv_limits.1 = -1.0;
+    let e = generate(&spec).unwrap_err();
+    assert!(
+        matches!(e, GenerateError::NotPositive { value, .. } if value < 0.0),
+        "{e:?}"
+    );
+    assert!(!e.to_string().contains("--"), "{e}");
+}
+
+#[test]
+fn a_categorical_parameter_draws_among_its_names() {
+    let spec = SweepSpec {
+        runs: 12,
+        vary: vec!["avoidance.law=improved,none".parse().unwrap()],
+        ..campaign()
+    };
+    assert_eq!(spec.vary[0].to_string(), "avoidance.law=improved,none");
+    let rows = sweep(&short_paper(), &spec, None, 2, &|_, _| {}).unwrap();
+    let law = |r: &RunRow| r.values[0].to_string();
+    let with: Vec<&RunRow> = rows.iter().filter(|r| law(r) == "improved").collect();
+    let without: Vec<&RunRow> = rows.iter().filter(|r| law(r) == "none").collect();
+    assert_eq!(with.len() + without.len(), 12, "{rows:?}");
+    assert!(!with.is_empty() && !without.is_empty());
+    // The law really changes: without avoidance the starts that force crossings collide.
+    assert!(with.iter().all(|r| r.collisions == 0), "{with:?}");
+    assert!(without.iter().any(|r| r.collisions > 0), "{without:?}");
+    // runs.csv writes the names and reads them back.
+    let csv = runs_csv(&spec.vary, &rows);
+    assert!(csv.lines().nth(1).unwrap().contains(&law(&rows[0])));
+    let back = parse_runs_csv(&csv, &spec.vary).unwrap();
+    assert_eq!(runs_csv(&spec.vary, &back), csv);
+    assert_eq!(
+        back.iter().map(law).collect::<Vec<_>>(),
+        rows.iter().map(law).collect::<Vec<_>>()
+    );
+    // A name outside the list is refused on reading, naming the parameter.
+    let tampered = csv.replacen(&format!(",{},", law(&rows[0])), ",classic,", 1);
+    let e = parse_runs_csv(&tampered, &spec.vary)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("avoidance.law") && e.contains("classic"), "{e}");
+    assert!("avoidance.law=improved".parse::<Vary>().is_err());
 }
