@@ -113,9 +113,13 @@ fn generate_fleet(c: &mut Criterion) {
 fn check_graph(c: &mut Criterion) {
     use petrel_consensus::spectral::Strategy;
     let analyse = |s: &petrel_sim::Scenario, strategy| {
-        let k: Vec<f64> = s.agents.iter().map(|a| a.gain).collect();
+        let k: Vec<f64> = s
+            .agents()
+            .iter()
+            .map(petrel_sim::scenario::AgentConfig::gain)
+            .collect();
         let zeta: Vec<f64> = k.iter().map(|k| k / 4.0).collect();
-        s.graph.analyse(strategy, Some((&k, &zeta))).unwrap()
+        s.graph().analyse(strategy, Some((&k, &zeta))).unwrap()
     };
     let mut group = c.benchmark_group("check");
     group.sample_size(10);

@@ -77,7 +77,7 @@ impl FrozenStep {
     /// The step of `sim` at its current time.
     pub fn of(sim: &Simulation) -> Self {
         let s = sim.scenario();
-        let l = s.leader.at(sim.time());
+        let l = s.leader().at(sim.time());
         let measurements = measurements(sim);
         Self {
             t: sim.time(),
@@ -88,7 +88,7 @@ impl FrozenStep {
                 position: l.position,
                 velocity: l.velocity,
             },
-            reference: s.file.altitude.reference.at(sim.time()),
+            reference: s.altitude_reference(sim.time()),
         }
     }
 

@@ -69,7 +69,7 @@ fn a_control_step_of_a_100_agent_fleet_does_not_allocate() {
     ))
     .unwrap();
     let scenario = petrel_sim::Scenario::parse(&text).unwrap();
-    assert_eq!(scenario.agents.len(), 100);
+    assert_eq!(scenario.agents().len(), 100);
     let mut sim = petrel_sim::Simulation::new(&scenario);
     // Warm-up: the neighbour buffers grow to their largest size in the first encounters.
     for _ in 0..50 {

@@ -69,7 +69,7 @@ pub(crate) fn sweep(
         }
         text = toml::to_string(&v).map_err(|e| failure(e.to_string()))?;
     }
-    let law = law.unwrap_or(scenario.file.avoidance.law);
+    let law = law.unwrap_or(scenario.avoidance_law());
     let bar = indicatif::ProgressBar::new(spec.runs as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
@@ -84,10 +84,10 @@ pub(crate) fn sweep(
     })?;
     bar.finish_and_clear();
     let manifest = Manifest {
-        scenario: if scenario.file.name.is_empty() {
+        scenario: if scenario.name().is_empty() {
             path.display().to_string()
         } else {
-            scenario.file.name.clone()
+            scenario.name().to_string()
         },
         avoidance: format!("{law:?}").to_lowercase(),
         runs: spec.runs,

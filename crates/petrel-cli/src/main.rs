@@ -30,7 +30,7 @@ use petrel_consensus::GraphKind;
 use petrel_consensus::spectral::{GainBounds, Interval, Method, Strategy, TOLERANCE, Verdict};
 use petrel_sim::generate::{GenerateError, GenerateSpec, GraphShape, Layout, generate};
 use petrel_sim::record::Detail;
-use petrel_sim::scenario::AvoidanceLaw;
+use petrel_sim::scenario::{AgentConfig, AvoidanceLaw};
 use petrel_sim::sweep::{Shard, SweepError, SweepSpec, Vary};
 use petrel_sim::{Recording, Scenario, ScenarioError, SimError, Simulation, Summary};
 use std::io::Write;
@@ -335,7 +335,7 @@ fn run(
     if let Some(law) = law {
         scenario = scenario.with_avoidance(law);
     }
-    let law = scenario.file.avoidance.law.name();
+    let law = scenario.avoidance_law().name();
     let bar = indicatif::ProgressBar::new(100);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
@@ -363,12 +363,12 @@ fn run(
         .map_err(Failure::from);
     bar.finish_and_clear();
     let rec = rec?;
-    let name = if scenario.file.name.is_empty() {
+    let name = if scenario.name().is_empty() {
         path.display().to_string()
     } else {
-        scenario.file.name.clone()
+        scenario.name().to_string()
     };
-    let summary = Summary::of(&rec, &name, law, scenario.file.simulation.duration);
+    let summary = Summary::of(&rec, &name, law, scenario.duration());
     std::fs::create_dir_all(out)
         .map_err(|e| failure(format!("cannot create {}: {e}", out.display())))?;
     check_interrupt(&stop, out)?;
@@ -515,27 +515,26 @@ fn interval(i: Interval) -> String {
 
 fn check(path: &Path, exact: bool) -> Result<(), Failure> {
     let s = Scenario::load(path)?;
-    let f = &s.file;
     say!(
         "{}: valid",
-        if f.name.is_empty() {
+        if s.name().is_empty() {
             path.display().to_string()
         } else {
-            f.name.clone()
+            s.name().to_string()
         }
     );
     say!(
         "  {} agents ({} UAV, {} USV), {} s at {} Hz ({} steps, {} RK4 sub-steps)",
-        s.agents.len(),
-        s.agents.iter().filter(|a| a.file.is_uav()).count(),
-        s.agents.iter().filter(|a| !a.file.is_uav()).count(),
-        f.simulation.duration,
-        f.simulation.control_rate,
-        s.steps,
-        f.simulation.substeps
+        s.agents().len(),
+        s.agents().iter().filter(|a| a.is_uav()).count(),
+        s.agents().iter().filter(|a| !a.is_uav()).count(),
+        s.duration(),
+        s.control_rate(),
+        s.steps(),
+        s.substeps()
     );
-    let g = &s.graph;
-    let k: Vec<f64> = s.agents.iter().map(|a| a.gain).collect();
+    let g = s.graph();
+    let k: Vec<f64> = s.agents().iter().map(AgentConfig::gain).collect();
     let zeta: Vec<f64> = k.iter().map(|k| k / 4.0).collect();
     let strategy = if exact {
         Strategy::Exact
@@ -579,14 +578,14 @@ fn check(path: &Path, exact: bool) -> Result<(), Failure> {
         },
         interval(e.min)
     );
-    if let Some(p) = f.controller.observer.eso_params() {
+    if let Some(p) = s.eso_params() {
         let b = petrel_observer::EsoBound::new(&p, &nalgebra::Matrix3::identity())
             .map_err(|e| failure(e.to_string()))?;
         say!(
             "observer: ESO, epsilon = {:.4} s (omega_o = {:.1} rad/s), omega_o*dt = {:.3}",
             p.epsilon,
             1.0 / p.epsilon,
-            s.dt / p.epsilon
+            s.dt() / p.epsilon
         );
         say!(
             "  Lyapunov (39) with Q = I: residual {:.1e}, P eigenvalues [{:.4}, {:.4}]",
@@ -605,10 +604,10 @@ fn check(path: &Path, exact: bool) -> Result<(), Failure> {
     if let Some(c) = &analysis.gains {
         print_gain_condition(&k, c, e.method);
     }
-    let a = &f.avoidance.params;
+    let a = s.avoidance_params();
     say!(
         "avoidance: {:?}, collision distance 2r1 = {} m, r2 = {} m, r3 = {} m",
-        f.avoidance.law,
+        s.avoidance_law(),
         a.collision_distance(),
         a.r2,
         a.r3

@@ -413,8 +413,8 @@ mod tests {
                 let text = generate(&GenerateSpec::new(23, 2, layout, graph, 5)).unwrap();
                 let s =
                     Scenario::parse(&text).unwrap_or_else(|e| panic!("{layout:?} {graph:?}: {e}"));
-                assert_eq!(s.agents.len(), 25);
-                assert!(s.graph.theorem4().unwrap().positive_definite);
+                assert_eq!(s.agents().len(), 25);
+                assert!(s.graph().theorem4().unwrap().positive_definite);
             }
         }
     }

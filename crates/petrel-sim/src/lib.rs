@@ -15,8 +15,8 @@
 //!
 //! ```
 //! use petrel_sim::{Scenario, Simulation, Summary, record::Detail};
-//! let mut scenario = Scenario::paper();
-//! scenario.steps = 100; // one second is enough for an example
+//! // One second is enough for an example.
+//! let scenario = Scenario::paper().with_duration(1.0).unwrap();
 //! let rec = Simulation::new(&scenario).run_recorded(Detail::Full, |_| {}).unwrap();
 //! assert_eq!(rec.len(), 100);
 //! let summary = Summary::of(&rec, "paper", "improved", 1.0);
@@ -33,6 +33,7 @@ pub mod metrics;
 pub mod observe;
 pub mod record;
 pub mod runner;
+pub mod sample;
 pub mod scenario;
 pub mod sweep;
 

@@ -1,7 +1,7 @@
 //! Metrics of a recorded run, written as `summary.json`.
 
-use crate::record::{AgentSample, Recording};
-use crate::scenario::Scenario;
+use crate::sample::AgentSample;
+use crate::scenario::{AgentConfig, Scenario};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -120,24 +120,30 @@ pub struct Accumulator {
     inside: Vec<(usize, usize)>,
     closed: Vec<Collision>,
     names: Vec<String>,
+    is_uav: Vec<bool>,
     t: f64,
 }
 
 impl Accumulator {
     /// An empty accumulator for `scenario`.
     pub fn new(scenario: &Scenario) -> Self {
-        let duration = scenario.file.simulation.duration;
+        let duration = scenario.duration();
         Self {
             window_start: duration - FINAL_WINDOW_S,
             transient: TRANSIENT_S.min(duration * 0.5),
-            collision_distance: scenario.file.avoidance.params.collision_distance(),
-            agents: vec![AgentAcc::default(); scenario.agents.len()],
+            collision_distance: scenario.avoidance_params().collision_distance(),
+            agents: vec![AgentAcc::default(); scenario.agents().len()],
             closest: None,
             closest_hull: None,
             open: BTreeMap::new(),
             inside: Vec::new(),
             closed: Vec::new(),
-            names: scenario.agents.iter().map(|a| a.name.clone()).collect(),
+            names: scenario
+                .agents()
+                .iter()
+                .map(|a| a.name().to_string())
+                .collect(),
+            is_uav: scenario.agents().iter().map(AgentConfig::is_uav).collect(),
             t: 0.0,
         }
     }
@@ -224,10 +230,18 @@ impl Accumulator {
     }
 }
 
-impl Summary {
-    /// The summary of a finished recording.
-    pub fn of(rec: &Recording, scenario: &str, avoidance: &str, duration: f64) -> Self {
-        let m = &rec.metrics;
+impl Accumulator {
+    /// The summary of what was accumulated, for a run of scenario `scenario` with law
+    /// `avoidance` lasting `duration` (s) that logged `encounter_events` events.
+    pub fn summary(
+        &self,
+        encounter_events: usize,
+        scenario: &str,
+        avoidance: &str,
+        duration: f64,
+    ) -> Summary {
+        let m = self;
+        let usvs: Vec<usize> = (0..m.is_uav.len()).filter(|&i| !m.is_uav[i]).collect();
         let per_agent = |f: &dyn Fn(&AgentAcc) -> f64| -> BTreeMap<String, f64> {
             m.agents
                 .iter()
@@ -236,19 +250,17 @@ impl Summary {
                 .collect()
         };
         let usv_map = |f: &dyn Fn(&AgentAcc) -> f64| -> BTreeMap<String, f64> {
-            rec.usvs
-                .iter()
+            usvs.iter()
                 .map(|&i| (m.names[i].clone(), f(&m.agents[i])))
                 .collect()
         };
         let rms = |k: usize| usv_map(&|a| (a.input_sumsq[k] / a.samples.max(1) as f64).sqrt());
         let usv_peak = |k: usize| {
-            rec.usvs
-                .iter()
+            usvs.iter()
                 .map(|&i| m.agents[i].input_peak[k])
                 .fold(0.0, f64::max)
         };
-        let uavs = || (0..m.agents.len()).filter(|&i| rec.is_uav[i]);
+        let uavs = || (0..m.agents.len()).filter(|&i| m.is_uav[i]);
         let mut collisions: Vec<Collision> = m
             .closed
             .iter()
@@ -261,7 +273,7 @@ impl Summary {
                 .then_with(|| a.pair.cmp(&b.pair))
         });
         let names = |i: usize, j: usize| [m.names[i].clone(), m.names[j].clone()];
-        Self {
+        Summary {
             scenario: scenario.to_string(),
             avoidance: avoidance.to_string(),
             duration_s: duration,
@@ -293,7 +305,7 @@ impl Summary {
             peak_uav_force_n: uavs().map(|i| m.agents[i].force_peak).fold(0.0, f64::max),
             saturated_fraction: per_agent(&|a| a.limited as f64 / a.samples.max(1) as f64),
             altitude_error_last10s_m: uavs().map(|i| m.agents[i].altitude_max).fold(0.0, f64::max),
-            encounter_events: rec.events.len(),
+            encounter_events,
         }
     }
 }

@@ -3,51 +3,17 @@
 
 use crate::body::Body;
 use crate::leader::LeaderSample;
-use crate::metrics::Accumulator;
+use crate::metrics::{Accumulator, Summary};
 use crate::observe::{StepContext, StepObserver};
-use crate::scenario::Scenario;
+use crate::scenario::{AgentConfig, Scenario};
 use petrel_apf::{
     ImprovedApf, NeighbourGrid, PairReport, Ring, Role, Situation, VesselState, Zone,
 };
-use petrel_core::{Vec2, Vec3};
-use petrel_formation::AgentCommand;
+use petrel_core::Vec3;
 use std::collections::BTreeMap;
 use std::io::{self, Write};
 
-/// One agent at one sample.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct AgentSample {
-    /// x₁ (m).
-    pub position: Vec2,
-    /// x₂ (m/s).
-    pub velocity: Vec2,
-    /// Heading ψ (rad).
-    pub heading: f64,
-    /// Surge u (m/s), sway v (m/s) and yaw rate r (rad/s), USVs; zero for UAVs.
-    pub body_velocity: Vec3,
-    /// Altitude (m), UAVs.
-    pub z: f64,
-    /// Vertical speed (m/s), UAVs.
-    pub vz: f64,
-    /// Altitude reference c_p (m), UAVs.
-    pub z_ref: f64,
-    /// Formation tracking error x₁ − x_l − δ (m), x̄₁ of (13).
-    pub error: Vec2,
-    /// Velocity error x₂ − x_l2 (m/s), x̄₂ of (13).
-    pub velocity_error: Vec2,
-    /// The controller's command and its terms.
-    pub command: AgentCommand,
-    /// The x-y input actually applied, after the vehicle's limits.
-    pub applied: Vec2,
-    /// The vertical force actually applied (UAVs), after the limits (N).
-    pub applied_vertical: f64,
-    /// Whether a limit acted at this sample.
-    pub limited: bool,
-    /// The true lumped F (m/s²).
-    pub lumped: Vec2,
-    /// Hull centre (m), USVs; x-y position for UAVs.
-    pub centre: Vec2,
-}
+pub use crate::sample::AgentSample;
 
 /// A change of ring or situation in an ordered pair of USVs.
 #[derive(Debug, Clone, PartialEq)]
@@ -140,11 +106,24 @@ pub struct Recording {
     states: Vec<VesselState>,
 }
 
+impl Summary {
+    /// The summary of a finished recording: its metrics and how many encounter events it
+    /// logged.
+    pub fn of(rec: &Recording, scenario: &str, avoidance: &str, duration: f64) -> Self {
+        rec.metrics
+            .summary(rec.events.len(), scenario, avoidance, duration)
+    }
+}
+
 impl Recording {
     /// An empty recording for `scenario`, with room for every step it keeps.
     pub fn new(scenario: &Scenario, detail: Detail) -> Self {
-        let names: Vec<String> = scenario.agents.iter().map(|a| a.name.clone()).collect();
-        let is_uav: Vec<bool> = scenario.agents.iter().map(|a| a.file.is_uav()).collect();
+        let names: Vec<String> = scenario
+            .agents()
+            .iter()
+            .map(|a| a.name().to_string())
+            .collect();
+        let is_uav: Vec<bool> = scenario.agents().iter().map(AgentConfig::is_uav).collect();
         let usvs: Vec<usize> = (0..names.len()).filter(|&i| !is_uav[i]).collect();
         let mut pairs = Vec::new();
         if usvs.len() <= ALL_PAIRS_MAX {
@@ -156,11 +135,11 @@ impl Recording {
         }
         // Only a full recording keeps time series.
         let steps = if detail == Detail::Full {
-            scenario.steps
+            scenario.steps()
         } else {
             0
         };
-        let params = &scenario.file.avoidance.params;
+        let params = scenario.avoidance_params();
         Self {
             agents: Vec::with_capacity(steps * names.len()),
             distances: Vec::with_capacity(steps * pairs.len()),
@@ -168,14 +147,14 @@ impl Recording {
             times: Vec::with_capacity(steps),
             leader: Vec::with_capacity(steps),
             events: Vec::new(),
-            collision_distance: scenario.file.avoidance.params.collision_distance(),
+            collision_distance: scenario.avoidance_params().collision_distance(),
             metrics: Accumulator::new(scenario),
             detail,
             classifier: scenario.classifier(),
             grid: NeighbourGrid::new(params.r3),
             last: BTreeMap::new(),
             seen: Vec::new(),
-            states: Vec::with_capacity(scenario.agents.len()),
+            states: Vec::with_capacity(scenario.agents().len()),
             names,
             is_uav,
             usvs,

@@ -17,9 +17,8 @@ use crate::body::{Body, BodyInput};
 use crate::laws::{Altitude, Avoidance, DisturbanceModel, Observer};
 use crate::observe::{StepContext, StepObserver};
 use crate::record::{Detail, Recording};
-use crate::scenario::{AgentFile, NeighbourSearchSpec, Scenario, UavModel};
+use crate::scenario::{AgentConfig, NeighbourSearchSpec, Scenario};
 use petrel_core::Vec2;
-use petrel_core::frames::deg;
 use petrel_formation::petrel_altitude::AltitudeController;
 use petrel_formation::petrel_apf::CollisionAvoidance;
 use petrel_formation::petrel_observer::DisturbanceObserver;
@@ -27,8 +26,6 @@ use petrel_formation::{
     AgentCommand, AgentKind, AgentMeasurement, AgentSpec, FormationController, FormationError,
     LeaderState, NeighbourChannel, NeighbourSearch, SafetyFilter,
 };
-use petrel_vehicles::quadrotor::{Quadrotor, ReducedQuadrotor};
-use petrel_vehicles::usv::Usv;
 
 /// Why a run stopped early.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -84,37 +81,35 @@ impl Simulation {
     /// # Panics
     /// Never for a validated scenario.
     pub fn new(scenario: &Scenario) -> Self {
-        let bodies: Vec<Body> = scenario
-            .agents
-            .iter()
-            .map(|a| body(&a.file, scenario.file.simulation.uav_model))
+        let bodies: Vec<Body> = (0..scenario.agents().len())
+            .map(|i| scenario.initial_body(i))
             .collect();
         let specs = scenario
-            .agents
+            .agents()
             .iter()
             .map(|a| AgentSpec {
-                kind: if a.file.is_uav() {
+                kind: if a.is_uav() {
                     AgentKind::Uav
                 } else {
                     AgentKind::Usv
                 },
-                gain: a.gain,
-                offset: a.file.offset(),
+                gain: a.gain(),
+                offset: a.offset(),
                 observer: scenario.observer(),
-                altitude: a.file.is_uav().then(|| scenario.altitude_law()),
-                input_bound: if a.file.is_uav() {
+                altitude: a.is_uav().then(|| scenario.altitude_law()),
+                input_bound: if a.is_uav() {
                     Vec2::repeat(f64::INFINITY)
                 } else {
-                    a.file.limits().usv_input_bound()
+                    a.limits().usv_input_bound()
                 },
             })
             .collect();
-        let search = match scenario.file.simulation.neighbour_search {
+        let search = match scenario.neighbour_search() {
             NeighbourSearchSpec::Grid => NeighbourSearch::Grid,
             NeighbourSearchSpec::AllPairs => NeighbourSearch::AllPairs,
         };
         let mut controller =
-            FormationController::new(scenario.graph.clone(), specs, scenario.avoidance())
+            FormationController::new(scenario.graph().clone(), specs, scenario.avoidance())
                 .expect("validated scenario")
                 .with_neighbour_search(search);
         let disturbances = (0..bodies.len()).map(|i| scenario.disturbance(i)).collect();
@@ -122,7 +117,7 @@ impl Simulation {
         controller.initialise(&measurements);
         let commands = vec![AgentCommand::default(); bodies.len()];
         let n_agents = bodies.len();
-        let actuators = scenario.agents.iter().map(|a| a.file.limits()).collect();
+        let actuators = scenario.agents().iter().map(AgentConfig::limits).collect();
         let inputs = bodies
             .iter()
             .map(|b| b.input(&Vec2::zeros(), 0.0))
@@ -194,12 +189,12 @@ where
 
     /// The current simulated time (s).
     pub fn time(&self) -> f64 {
-        self.step as f64 * self.scenario.dt
+        self.step as f64 * self.scenario.dt()
     }
 
     /// Whether every step has been taken.
     pub fn finished(&self) -> bool {
-        self.step >= self.scenario.steps
+        self.step >= self.scenario.steps()
     }
 
     /// The bodies.
@@ -219,12 +214,12 @@ where
     pub fn step(&mut self, observer: &mut impl StepObserver) -> Result<(), SimError> {
         let t = self.time();
         let s = &self.scenario;
-        let leader = s.leader.at(t);
+        let leader = s.leader().at(t);
         let leader_state = LeaderState {
             position: leader.position,
             velocity: leader.velocity,
         };
-        let altitude_reference = s.file.altitude.reference.at(t);
+        let altitude_reference = s.altitude_reference(t);
         for (m, b) in self.measurements.iter_mut().zip(&self.bodies) {
             *m = measure(b);
         }
@@ -234,7 +229,7 @@ where
                 &self.measurements,
                 &leader_state,
                 &altitude_reference,
-                s.dt,
+                s.dt(),
                 &mut self.commands,
             )
             .map_err(|source| SimError::Controller { t, source })?;
@@ -278,7 +273,7 @@ where
             offsets: self.controller.offsets(),
             applied: &self.applied,
         });
-        let (dt, substeps) = (s.dt, s.file.simulation.substeps);
+        let (dt, substeps) = (s.dt(), s.substeps());
         for ((b, input), d) in self
             .bodies
             .iter_mut()
@@ -300,7 +295,7 @@ where
     fn diverged(&self, t: f64, agent: usize, quantity: &str, value: f64) -> SimError {
         SimError::Diverged {
             t,
-            agent: self.scenario.agents[agent].name.clone(),
+            agent: self.scenario.agents()[agent].name().to_string(),
             quantity: quantity.to_string(),
             value,
         }
@@ -342,11 +337,11 @@ where
         stop: &std::sync::atomic::AtomicBool,
     ) -> Result<Recording, SimError> {
         let mut rec = Recording::new(&self.scenario, detail);
-        let every = (self.scenario.steps / 100).max(1);
+        let every = (self.scenario.steps() / 100).max(1);
         while !self.finished() {
             self.step(&mut rec)?;
             if self.step % every == 0 {
-                progress(self.step as f64 / self.scenario.steps as f64);
+                progress(self.step as f64 / self.scenario.steps() as f64);
                 if stop.load(std::sync::atomic::Ordering::Relaxed) {
                     return Err(SimError::Interrupted { t: self.time() });
                 }
@@ -364,58 +359,5 @@ fn measure(b: &Body) -> AgentMeasurement {
         heading: b.heading(),
         input_matrix: b.input_matrix(),
         altitude: b.altitude(),
-    }
-}
-
-/// The true plant of an agent at t = 0.
-fn body(a: &AgentFile, uav_model: UavModel) -> Body {
-    match a {
-        AgentFile::Usv {
-            position,
-            heading_deg,
-            surge,
-            sway,
-            yaw_rate,
-            params,
-            ..
-        } => {
-            let model = Usv::new(*params).expect("validated");
-            let state = model.state_from_hand_point(
-                &Vec2::from(*position),
-                deg(*heading_deg),
-                *surge,
-                *sway,
-                *yaw_rate,
-            );
-            Body::Usv { model, state }
-        }
-        AgentFile::Uav {
-            position,
-            velocity,
-            params,
-            attitude,
-            ..
-        } => match uav_model {
-            UavModel::Reduced => Body::UavReduced {
-                model: ReducedQuadrotor::new(*params).expect("validated"),
-                state: nalgebra::Vector6::new(
-                    position[0],
-                    position[1],
-                    position[2],
-                    velocity[0],
-                    velocity[1],
-                    velocity[2],
-                ),
-            },
-            UavModel::Full => {
-                let mut state = nalgebra::SVector::<f64, 12>::zeros();
-                state.fixed_rows_mut::<3>(0).copy_from_slice(position);
-                state.fixed_rows_mut::<3>(3).copy_from_slice(velocity);
-                Body::UavFull {
-                    model: Quadrotor::new(*params, *attitude).expect("validated"),
-                    state,
-                }
-            }
-        },
     }
 }

@@ -482,7 +482,7 @@ fn one_run(base: &toml::Value, spec: &SweepSpec, r: usize) -> RunRow {
             return row;
         }
     };
-    let s = Summary::of(&rec, "", "", scenario.file.simulation.duration);
+    let s = Summary::of(&rec, "", "", scenario.duration());
     let max = |m: &std::collections::BTreeMap<String, f64>| m.values().copied().fold(0.0, f64::max);
     row.min_distance_m = s.min_distance_m.unwrap_or(f64::NAN);
     row.collisions = s.collisions.len();

@@ -25,8 +25,11 @@ fn paper() -> String {
 
 /// Parse, validate, and when valid run one second.
 fn exercise(text: &str) {
-    if let Ok(mut s) = Scenario::parse(text) {
-        s.steps = s.steps.min(100);
+    if let Ok(s) = Scenario::parse(text) {
+        let seconds = s.duration().min(100.0 * s.dt());
+        let s = s
+            .with_duration(seconds)
+            .expect("a shorter run of a valid scenario is valid");
         let _ = Simulation::new(&s).run_recorded(Detail::Metrics, |_| {});
     }
 }

@@ -51,9 +51,7 @@ where
 }
 
 fn paper(seconds: f64) -> Scenario {
-    let mut s = Scenario::paper();
-    s.steps = (seconds / s.dt).round() as usize;
-    s
+    Scenario::paper().with_duration(seconds).unwrap()
 }
 
 /// Radial repulsion inside 2 m, (2 − d)²·k away from each neighbour.
@@ -163,8 +161,7 @@ fn a_user_safety_filter_sees_the_actuators_set() {
         "kind = \"usv\"",
         "kind = \"usv\"\nlimits = { tau_u = 60.0, tau_r = 15.0 }",
     );
-    let mut limited = Scenario::parse(&text).unwrap();
-    limited.steps = 200;
+    let limited = Scenario::parse(&text).unwrap().with_duration(2.0).unwrap();
     let plain = run(Simulation::new(&limited));
     let filtered =
         run(Simulation::new(&limited).map_controller(|c| c.with_safety_filter(Saturate)));

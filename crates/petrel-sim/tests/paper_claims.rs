@@ -64,7 +64,7 @@ proptest! {
         ]);
         let (s, rec) = record(&text);
         let bound = EsoBound::new(&EsoParams::bandwidth(40.0), &nalgebra::Matrix3::identity()).unwrap();
-        let dt = s.dt;
+        let dt = s.dt();
         let start = (2.0 / dt) as usize;
         for i in 0..rec.names.len() {
             for axis in 0..2 {
@@ -116,13 +116,13 @@ proptest! {
     fn v1_stays_under_the_envelope_of_47(r in 0usize..1_000_000) {
         let (s, rec) = stiff_team(r);
         let n = rec.names.len();
-        let k: Vec<f64> = s.agents.iter().map(|a| a.gain).collect();
+        let k: Vec<f64> = s.agents().iter().map(petrel_sim::scenario::AgentConfig::gain).collect();
         let zeta = vec![1.0; n];
-        let t1 = (1.0 / s.dt) as usize;
+        let t1 = (1.0 / s.dt()) as usize;
         let alpha: Vec<f64> = (0..n)
             .map(|i| (t1..rec.len()).map(|k| (rec.agent(k, i).lumped - rec.agent(k, i).command.lumped_estimate).norm()).fold(0.0, f64::max))
             .collect();
-        let check = check_gains(&s.graph, &k, &zeta, 0.0).unwrap();
+        let check = check_gains(s.graph(), &k, &zeta, 0.0).unwrap();
         prop_assert!(check.satisfied && check.decay_rate > 0.0, "{check:?}");
         let delta: f64 = alpha.iter().zip(&zeta).map(|(a, z)| a * a / (4.0 * z)).sum();
         let v1 = |kk: usize| {
@@ -135,7 +135,7 @@ proptest! {
         let v0 = v1(t1);
         let rate = check.decay_rate;
         for kk in (t1..rec.len()).step_by(10) {
-            let t = (kk - t1) as f64 * s.dt;
+            let t = (kk - t1) as f64 * s.dt();
             let envelope = v0 * (-rate * t).exp() + delta / rate * (1.0 - (-rate * t).exp());
             prop_assert!(v1(kk) <= envelope * (1.0 + 1e-9), "t = {}: V1 = {} > {envelope}", rec.times[kk], v1(kk));
         }

@@ -17,7 +17,7 @@ fn run(law: AvoidanceLaw) -> (Recording, Summary) {
     let rec = Simulation::new(&s)
         .run_recorded(Detail::Full, |_| {})
         .unwrap();
-    let summary = Summary::of(&rec, "paper", "test", s.file.simulation.duration);
+    let summary = Summary::of(&rec, "paper", "test", s.duration());
     (rec, summary)
 }
 
@@ -92,8 +92,7 @@ fn the_same_scenario_twice_gives_identical_outputs() {
 
 #[test]
 fn full_uav_model_flies_the_study_too() {
-    let mut s = paper();
-    s.file.simulation.uav_model = petrel_sim::scenario::UavModel::Full;
+    let s = paper().with_uav_model(petrel_sim::scenario::UavModel::Full);
     let rec = Simulation::new(&s)
         .run_recorded(Detail::Full, |_| {})
         .unwrap();
@@ -109,8 +108,7 @@ fn full_uav_model_flies_the_study_too() {
 
 #[test]
 fn csv_header_names_every_column_with_its_unit() {
-    let mut s = paper();
-    s.steps = 10;
+    let s = paper().with_duration(0.1).unwrap();
     let rec = Simulation::new(&s)
         .run_recorded(Detail::Full, |_| {})
         .unwrap();

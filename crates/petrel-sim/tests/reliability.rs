@@ -18,7 +18,7 @@ fn paper_with(edits: &[(&str, &str)]) -> Scenario {
 
 fn run(s: &Scenario) -> Result<Summary, SimError> {
     let rec = Simulation::new(s).run_recorded(Detail::Metrics, |_| {})?;
-    Ok(Summary::of(&rec, "t", "t", s.file.simulation.duration))
+    Ok(Summary::of(&rec, "t", "t", s.duration()))
 }
 
 #[test]
@@ -36,7 +36,7 @@ fn an_unstable_gain_set_stops_with_the_documented_error() {
         panic!("expected divergence, got {err}")
     };
     assert!(*t > 0.0 && *t < 10.0, "stopped at {t}");
-    assert!(s.agents.iter().any(|a| &a.name == agent));
+    assert!(s.agents().iter().any(|a| a.name() == agent));
     assert!(!quantity.is_empty() && (!value.is_finite() || value.abs() > 1e6));
     let msg = err.to_string();
     assert!(

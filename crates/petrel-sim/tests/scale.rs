@@ -9,12 +9,12 @@ use petrel_sim::sweep::{
 };
 use petrel_sim::{Scenario, Simulation, Summary};
 
-fn summary(mut s: Scenario, search: NeighbourSearchSpec) -> String {
-    s.file.simulation.neighbour_search = search;
+fn summary(s: Scenario, search: NeighbourSearchSpec) -> String {
+    let s = s.with_neighbour_search(search);
     let rec = Simulation::new(&s)
         .run_recorded(Detail::Metrics, |_| {})
         .unwrap();
-    serde_json::to_string(&Summary::of(&rec, "x", "y", s.file.simulation.duration)).unwrap()
+    serde_json::to_string(&Summary::of(&rec, "x", "y", s.duration())).unwrap()
 }
 
 #[test]

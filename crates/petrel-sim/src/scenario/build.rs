@@ -1,0 +1,159 @@
+//! Building the laws, disturbances and plants a validated scenario describes.
+
+use super::Scenario;
+use super::schema::{AgentFile, AltitudeLaw, AvoidanceLaw, DisturbanceSpec, UavModel};
+use crate::body::Body;
+use crate::laws::{Altitude, Avoidance, DisturbanceModel, Observer};
+use petrel_altitude::{AdaptiveFuzzyAltitude, PdAltitude};
+use petrel_apf::{ClassicApf, ImprovedApf};
+use petrel_core::frames::deg;
+use petrel_core::{Vec2, Vec3};
+use petrel_observer::{Eso, NoObserver};
+use petrel_vehicles::disturbance::{ConstantDisturbance, PaperDisturbance, RandomGust};
+use petrel_vehicles::quadrotor::{Quadrotor, ReducedQuadrotor};
+use petrel_vehicles::usv::Usv;
+
+impl Scenario {
+    /// The avoidance law, built.
+    ///
+    /// # Panics
+    /// Never: the parameters were validated.
+    pub fn avoidance(&self) -> Avoidance {
+        let p = self.file.avoidance.params;
+        match self.file.avoidance.law {
+            AvoidanceLaw::Improved => Avoidance::Improved(ImprovedApf::new(p).expect("validated")),
+            AvoidanceLaw::Classic => Avoidance::Classic(ClassicApf::new(p).expect("validated")),
+            AvoidanceLaw::None => Avoidance::None,
+        }
+    }
+
+    /// The improved APF with the scenario's parameters, used to classify encounters for the
+    /// event log whatever law acts.
+    ///
+    /// # Panics
+    /// Never: the parameters were validated.
+    pub fn classifier(&self) -> ImprovedApf {
+        ImprovedApf::new(self.file.avoidance.params).expect("validated")
+    }
+
+    /// A fresh observer for one agent.
+    ///
+    /// # Panics
+    /// Never: the gains were validated at this period.
+    pub fn observer(&self) -> Observer {
+        match self.file.controller.observer.eso_params() {
+            Some(p) => Observer::Eso(Eso::new(p, self.dt).expect("validated")),
+            None => Observer::None(NoObserver::new(self.dt)),
+        }
+    }
+
+    /// A fresh altitude law for one UAV.
+    ///
+    /// # Panics
+    /// Never: the parameters were validated.
+    pub fn altitude_law(&self) -> Altitude {
+        let a = &self.file.altitude;
+        match a.law {
+            AltitudeLaw::Adaptive => Altitude::Adaptive(
+                AdaptiveFuzzyAltitude::new(a.adaptive.clone()).expect("validated"),
+            ),
+            AltitudeLaw::Pd => Altitude::Pd(PdAltitude::new(a.pd).expect("validated")),
+        }
+    }
+
+    /// The disturbance acting on agent `index`.
+    pub fn disturbance(&self, index: usize) -> DisturbanceModel {
+        match self.file.disturbance {
+            DisturbanceSpec::None => DisturbanceModel::None,
+            DisturbanceSpec::Paper { usv_reading } => {
+                DisturbanceModel::Paper(PaperDisturbance { usv_reading })
+            }
+            DisturbanceSpec::Constant {
+                usv_force,
+                usv_moment,
+                uav_accel,
+            } => DisturbanceModel::Constant(ConstantDisturbance {
+                usv_force: Vec2::from(usv_force),
+                usv_moment,
+                uav_accel: Vec3::from(uav_accel),
+            }),
+            DisturbanceSpec::Gust {
+                usv_force_rms,
+                uav_accel_rms,
+                omega_min,
+                omega_max,
+            } => {
+                let seed = self
+                    .file
+                    .simulation
+                    .seed
+                    .wrapping_mul(0x9E37_79B9)
+                    .wrapping_add(index as u64);
+                DisturbanceModel::Gust(Box::new(RandomGust::new(
+                    seed,
+                    usv_force_rms,
+                    uav_accel_rms,
+                    omega_min,
+                    omega_max,
+                )))
+            }
+        }
+    }
+
+    /// Agent `i`'s true plant at t = 0.
+    ///
+    /// # Panics
+    /// Never for an agent of this scenario (its parameters were validated).
+    pub(crate) fn initial_body(&self, i: usize) -> Body {
+        let uav_model = self.file.simulation.uav_model;
+        match &self.agents[i].file {
+            AgentFile::Usv {
+                position,
+                heading_deg,
+                surge,
+                sway,
+                yaw_rate,
+                params,
+                ..
+            } => {
+                let model = Usv::new(*params).expect("validated");
+                let state = model.state_from_hand_point(
+                    &Vec2::from(*position),
+                    deg(*heading_deg),
+                    *surge,
+                    *sway,
+                    *yaw_rate,
+                );
+                Body::Usv { model, state }
+            }
+            AgentFile::Uav {
+                position,
+                velocity,
+                params,
+                attitude,
+                ..
+            } => match uav_model {
+                UavModel::Reduced => Body::UavReduced {
+                    model: ReducedQuadrotor::new(*params).expect("validated"),
+                    state: nalgebra::Vector6::new(
+                        position[0],
+                        position[1],
+                        position[2],
+                        velocity[0],
+                        velocity[1],
+                        velocity[2],
+                    ),
+                },
+                UavModel::Full => {
+                    let mut state = nalgebra::SVector::<f64, 12>::zeros();
+                    state.fixed_rows_mut::<3>(0).copy_from_slice(position);
+                    state.fixed_rows_mut::<3>(3).copy_from_slice(velocity);
+                    Body::UavFull {
+                        model: Quadrotor::new(*params, *attitude).expect("validated"),
+                        state,
+                    }
+                }
+            },
+        }
+    }
+}

@@ -1,0 +1,428 @@
+//! The scenario file's schema: every table of the TOML file as a serde type, with unknown
+//! fields refused. Only the scenario module reads it; the rest of the crate asks [`Scenario`].
+//!
+//! [`Scenario`]: super::Scenario
+
+use crate::leader::LeaderSpec;
+use petrel_altitude::{AdaptiveAltitudeParams, PdParams, Reference};
+use petrel_apf::ApfParams;
+use petrel_core::Vec2;
+use petrel_observer::EsoParams;
+use petrel_vehicles::disturbance::UsvReading;
+use petrel_vehicles::quadrotor::{AttitudeGains, QuadrotorParams};
+use petrel_vehicles::usv::UsvParams;
+use serde::Deserialize;
+
+/// `[simulation]`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSpec {
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Control rate (Hz). Default 100.
+    #[serde(default = "default_rate")]
+    pub control_rate: f64,
+    /// RK4 steps per control period, input held. Default 1 (on the paper's study 1 and 4 sub-steps
+    /// differ by less than 1e-8 m); raise it for stiffer plants.
+    #[serde(default = "default_substeps")]
+    pub substeps: usize,
+    /// Seed of random models (gusts). Default 0.
+    #[serde(default)]
+    pub seed: u64,
+    /// How UAVs are simulated. Default `reduced`.
+    #[serde(default)]
+    pub uav_model: UavModel,
+    /// How avoidance neighbours are found. Default `grid`; `all_pairs` gives the same forces
+    /// bit for bit, at O(N²) per step.
+    #[serde(default)]
+    pub neighbour_search: NeighbourSearchSpec,
+}
+
+/// `simulation.neighbour_search`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NeighbourSearchSpec {
+    /// The spatial hash grid.
+    #[default]
+    Grid,
+    /// Every pair.
+    AllPairs,
+}
+
+fn default_rate() -> f64 {
+    100.0
+}
+
+fn default_substeps() -> usize {
+    1
+}
+
+/// How a UAV's true plant is simulated.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UavModel {
+    /// The reduced translational model (3), flown by the commanded force directly.
+    #[default]
+    Reduced,
+    /// The full model (1)–(2) with its inner attitude loop.
+    Full,
+}
+
+/// `[graph]`: exactly one of `adjacency` (dense) and `links` (sparse, for large fleets).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GraphSpec {
+    /// Adjacency rows, in agent order: `adjacency[i][j]` = a_ij (agent i hears agent j).
+    pub adjacency: Option<Vec<Vec<f64>>>,
+    /// Links `[i, j, a_ij]` (agent indices from 0); undirected links are added both ways.
+    pub links: Option<Vec<(usize, usize, f64)>>,
+    /// Leader weights b_i, one per agent.
+    pub leader: Vec<f64>,
+    /// Directed links. Default false (the paper's undirected graph).
+    #[serde(default)]
+    pub directed: bool,
+}
+
+/// `[controller]`: the formation law (24).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// Default formation gain k_i (1/s²); an agent's `gain` overrides it. Default 2.
+    #[serde(default = "default_gain")]
+    pub gain: f64,
+    /// The observer. Default the ESO at ω_o = 40 rad/s.
+    #[serde(default)]
+    pub observer: ObserverSpec,
+}
+
+fn default_gain() -> f64 {
+    2.0
+}
+
+impl Default for ControllerSpec {
+    fn default() -> Self {
+        Self {
+            gain: default_gain(),
+            observer: ObserverSpec::default(),
+        }
+    }
+}
+
+/// `[controller.observer]`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ObserverSpec {
+    /// The ESO (19) in bandwidth form, α = (3, 3, 1), ε = 1/ω_o.
+    Eso {
+        /// Observer bandwidth ω_o (rad/s). Default 40.
+        #[serde(default = "default_omega_o")]
+        omega_o: f64,
+    },
+    /// The ESO (19) with explicit gains.
+    EsoGains(EsoParams),
+    /// No observer (F̂ = 0).
+    None,
+}
+
+fn default_omega_o() -> f64 {
+    40.0
+}
+
+impl Default for ObserverSpec {
+    fn default() -> Self {
+        Self::Eso {
+            omega_o: default_omega_o(),
+        }
+    }
+}
+
+impl ObserverSpec {
+    /// The ESO gains, if any.
+    pub fn eso_params(&self) -> Option<EsoParams> {
+        match *self {
+            Self::Eso { omega_o } => Some(EsoParams::bandwidth(omega_o)),
+            Self::EsoGains(p) => Some(p),
+            Self::None => None,
+        }
+    }
+}
+
+/// Which avoidance law the USVs use.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AvoidanceLaw {
+    /// The improved, COLREGs-aware APF.
+    #[default]
+    Improved,
+    /// Radial repulsion, no COLREGs.
+    Classic,
+    /// No avoidance.
+    None,
+}
+
+impl AvoidanceLaw {
+    /// Every law, in the order of the scenario file's comment.
+    pub const ALL: [Self; 3] = [Self::Improved, Self::Classic, Self::None];
+
+    /// The name used in scenario files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Improved => "improved",
+            Self::Classic => "classic",
+            Self::None => "none",
+        }
+    }
+}
+
+impl std::str::FromStr for AvoidanceLaw {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|l| l.name() == s)
+            .ok_or_else(|| {
+                format!("unknown avoidance law {s:?}: expected improved, classic or none")
+            })
+    }
+}
+
+/// `[avoidance]`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AvoidanceSpec {
+    /// The law. Default `improved`.
+    #[serde(default)]
+    pub law: AvoidanceLaw,
+    /// Its parameters (`[avoidance.params]`). Also used to classify encounters for the event
+    /// log whatever the law.
+    #[serde(default)]
+    pub params: ApfParams,
+}
+
+/// Which altitude law the UAVs use.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AltitudeLaw {
+    /// The adaptive fuzzy law (28)–(33).
+    #[default]
+    Adaptive,
+    /// PD with gravity compensation.
+    Pd,
+}
+
+/// `[altitude]`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AltitudeSpec {
+    /// The law. Default `adaptive`.
+    #[serde(default)]
+    pub law: AltitudeLaw,
+    /// The altitude reference c_p(t). Default constant 10 m.
+    #[serde(default = "default_reference")]
+    pub reference: Reference,
+    /// Parameters of the adaptive law (`[altitude.adaptive]`).
+    #[serde(default)]
+    pub adaptive: AdaptiveAltitudeParams,
+    /// Gains of the PD law (`[altitude.pd]`).
+    #[serde(default)]
+    pub pd: PdParams,
+}
+
+fn default_reference() -> Reference {
+    Reference::Constant { altitude: 10.0 }
+}
+
+impl Default for AltitudeSpec {
+    fn default() -> Self {
+        Self {
+            law: AltitudeLaw::default(),
+            reference: default_reference(),
+            adaptive: AdaptiveAltitudeParams::default(),
+            pd: PdParams::default(),
+        }
+    }
+}
+
+/// `[disturbance]`: the same model acts on every agent (a gust is seeded per agent).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DisturbanceSpec {
+    /// No disturbance.
+    None,
+    /// The paper's Section 4 signals.
+    Paper {
+        /// How the USV signal acts. Default `earth_force`.
+        #[serde(default)]
+        usv_reading: UsvReading,
+    },
+    /// A steady current and wind.
+    Constant {
+        /// Earth-frame force on each USV (N). Default 0.
+        #[serde(default)]
+        usv_force: [f64; 2],
+        /// Yaw moment on each USV (N·m). Default 0.
+        #[serde(default)]
+        usv_moment: f64,
+        /// Acceleration on each UAV (m/s²). Default 0.
+        #[serde(default)]
+        uav_accel: [f64; 3],
+    },
+    /// A seeded random gust, seeded by `simulation.seed` and the agent's index.
+    Gust {
+        /// RMS force per Earth axis on a USV (N).
+        usv_force_rms: f64,
+        /// RMS acceleration per axis on a UAV (m/s²).
+        uav_accel_rms: f64,
+        /// Lowest frequency (rad/s). Default 0.05.
+        #[serde(default = "default_omega_min")]
+        omega_min: f64,
+        /// Highest frequency (rad/s). Default 1.
+        #[serde(default = "default_omega_max")]
+        omega_max: f64,
+    },
+}
+
+fn default_omega_min() -> f64 {
+    0.05
+}
+
+fn default_omega_max() -> f64 {
+    1.0
+}
+
+impl Default for DisturbanceSpec {
+    fn default() -> Self {
+        Self::Paper {
+            usv_reading: UsvReading::default(),
+        }
+    }
+}
+
+/// `[[agents]]`, in graph order.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum AgentFile {
+    /// A quadrotor.
+    Uav {
+        /// Display name (unique).
+        name: String,
+        /// Initial position [x, y, z] (m).
+        position: [f64; 3],
+        /// Initial velocity [ẋ, ẏ, ż] (m/s). Default at rest.
+        #[serde(default)]
+        velocity: [f64; 3],
+        /// Formation offset δ_i (m).
+        offset: [f64; 2],
+        /// Formation gain k_i (1/s²). Default `controller.gain`.
+        gain: Option<f64>,
+        /// Actuator limits (`thrust`, `tilt_deg`). Default none.
+        #[serde(default)]
+        limits: Limits,
+        /// Physical parameters. Default Table 1.
+        #[serde(default)]
+        params: QuadrotorParams,
+        /// Inner attitude loop (full model only).
+        #[serde(default)]
+        attitude: AttitudeGains,
+    },
+    /// A surface vessel.
+    Usv {
+        /// Display name (unique).
+        name: String,
+        /// Initial hand-point position [x, y] (m), eq. (7).
+        position: [f64; 2],
+        /// Initial heading, degrees CCW from +x. Default 0.
+        #[serde(default)]
+        heading_deg: f64,
+        /// Initial surge speed u (m/s). Default 0.1 (Assumption 3 asks v ≠ 0).
+        #[serde(default = "default_surge")]
+        surge: f64,
+        /// Initial sway speed v (m/s). Default 0.
+        #[serde(default)]
+        sway: f64,
+        /// Initial yaw rate r (rad/s). Default 0.
+        #[serde(default)]
+        yaw_rate: f64,
+        /// Formation offset δ_i (m).
+        offset: [f64; 2],
+        /// Formation gain k_i (1/s²). Default `controller.gain`.
+        gain: Option<f64>,
+        /// Actuator limits (`tau_u`, `tau_r`). Default none.
+        #[serde(default)]
+        limits: Limits,
+        /// Physical parameters. Default CyberShip II (Table 2).
+        #[serde(default)]
+        params: UsvParams,
+    },
+}
+
+pub use crate::actuators::Limits;
+
+fn default_surge() -> f64 {
+    0.1
+}
+
+impl AgentFile {
+    /// The agent's name.
+    pub fn name(&self) -> &str {
+        match self {
+            Self::Uav { name, .. } | Self::Usv { name, .. } => name,
+        }
+    }
+
+    /// The formation offset δ_i (m).
+    pub fn offset(&self) -> Vec2 {
+        match self {
+            Self::Uav { offset, .. } | Self::Usv { offset, .. } => Vec2::from(*offset),
+        }
+    }
+
+    /// The per-agent gain override.
+    pub fn gain(&self) -> Option<f64> {
+        match self {
+            Self::Uav { gain, .. } | Self::Usv { gain, .. } => *gain,
+        }
+    }
+
+    /// The actuator limits.
+    pub fn limits(&self) -> Limits {
+        match self {
+            Self::Uav { limits, .. } | Self::Usv { limits, .. } => *limits,
+        }
+    }
+
+    /// Whether the agent is a UAV.
+    pub fn is_uav(&self) -> bool {
+        matches!(self, Self::Uav { .. })
+    }
+}
+
+/// A whole scenario file.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// A title for reports.
+    #[serde(default)]
+    pub name: String,
+    /// Timing.
+    pub simulation: SimulationSpec,
+    /// The virtual leader.
+    pub leader: LeaderSpec,
+    /// The communication graph.
+    pub graph: GraphSpec,
+    /// The formation law.
+    #[serde(default)]
+    pub controller: ControllerSpec,
+    /// Collision avoidance.
+    #[serde(default)]
+    pub avoidance: AvoidanceSpec,
+    /// Altitude control.
+    #[serde(default)]
+    pub altitude: AltitudeSpec,
+    /// Disturbances.
+    #[serde(default)]
+    pub disturbance: DisturbanceSpec,
+    /// The agents, in graph order.
+    pub agents: Vec<AgentFile>,
+}

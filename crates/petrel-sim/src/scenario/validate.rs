@@ -1,0 +1,369 @@
+//! Validation of a parsed scenario file, and the positions of parse errors in its text.
+
+use super::schema::{AgentFile, DisturbanceSpec, ScenarioFile};
+use super::{AgentConfig, FieldError, Scenario, ScenarioError};
+use crate::leader::Leader;
+use petrel_altitude::PdAltitude;
+use petrel_consensus::{CommGraph, GraphError, GraphKind};
+use petrel_observer::Eso;
+use serde::Deserialize;
+use std::fmt::Write as _;
+
+/// Validates a parsed file: every value in its domain, the leader, the graph and the agents
+/// built. All the errors found are returned together.
+pub(super) fn validate(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
+    let mut errs = Errors::default();
+    let sim = &file.simulation;
+    errs.positive("simulation.duration", sim.duration);
+    errs.positive("simulation.control_rate", sim.control_rate);
+    if !(1..=1000).contains(&sim.substeps) {
+        errs.push(
+            "simulation.substeps",
+            format!("must be between 1 and 1000, got {}", sim.substeps),
+        );
+    }
+    let dt = 1.0 / sim.control_rate;
+    let steps = (sim.duration / dt).round();
+    if steps > 1e8 {
+        errs.push(
+            "simulation.duration",
+            format!("{steps} control steps is more than 1e8"),
+        );
+    }
+    let leader = Leader::new(file.leader.clone())
+        .map_err(|(f, m)| errs.push(&format!("leader.{f}"), m))
+        .ok();
+
+    errs.positive("controller.gain", file.controller.gain);
+    // The observer's stability depends on dt: checked only when the rate itself is valid.
+    let dt_valid = dt.is_finite() && dt > 0.0;
+    if let (Some(p), true) = (file.controller.observer.eso_params(), dt_valid) {
+        if let Err(e) = Eso::<2>::new(p, dt) {
+            errs.push(&format!("controller.observer.{}", e.field()), e.to_string());
+        }
+    }
+    if let Err(e) = file.avoidance.params.validate() {
+        errs.push(&format!("avoidance.params.{}", e.field()), e.to_string());
+    }
+    if let Err(e) = file.altitude.reference.validate() {
+        errs.push("altitude.reference", e.to_string());
+    }
+    if let Err(e) = file.altitude.adaptive.validate() {
+        errs.push(&format!("altitude.adaptive.{}", e.field()), e.to_string());
+    }
+    if let Err(e) = PdAltitude::new(file.altitude.pd) {
+        errs.push(&format!("altitude.pd.{}", e.field()), e.to_string());
+    }
+    validate_disturbance(&file.disturbance, &mut errs);
+
+    if file.agents.is_empty() {
+        errs.push("agents", "at least one agent is needed".into());
+    }
+    let mut seen = std::collections::HashSet::new();
+    for (i, a) in file.agents.iter().enumerate() {
+        if !seen.insert(a.name()) {
+            errs.push(
+                &format!("agents[{i}].name"),
+                format!("duplicate name {:?}", a.name()),
+            );
+        }
+    }
+    let agents: Vec<AgentConfig> = file
+        .agents
+        .iter()
+        .enumerate()
+        .map(|(i, a)| validate_agent(i, a, &file, &mut errs))
+        .collect();
+    let graph = build_graph(&file, &mut errs);
+    match (errs.0.is_empty(), leader, graph) {
+        (true, Some(leader), Some(graph)) => Ok(Scenario {
+            file,
+            dt,
+            steps: steps as usize,
+            leader,
+            graph,
+            agents,
+        }),
+        _ => Err(ScenarioError::Invalid(errs.0)),
+    }
+}
+
+/// Checks agent `i` and returns it with its gain resolved.
+fn validate_agent(i: usize, a: &AgentFile, file: &ScenarioFile, errs: &mut Errors) -> AgentConfig {
+    let at = |f: &str| format!("agents[{i}].{f}");
+    if a.name().is_empty() {
+        errs.push(&at("name"), "must not be empty".into());
+    }
+    errs.finite(&at("offset"), &[a.offset().x, a.offset().y]);
+    let gain = a.gain().unwrap_or(file.controller.gain);
+    if a.gain().is_some() {
+        errs.positive(&at("gain"), gain);
+    }
+    let limits = a.limits();
+    for (field, value, applies) in [
+        ("tau_u", limits.tau_u, !a.is_uav()),
+        ("tau_r", limits.tau_r, !a.is_uav()),
+        ("thrust", limits.thrust, a.is_uav()),
+        ("tilt_deg", limits.tilt_deg, a.is_uav()),
+    ] {
+        if let Some(v) = value {
+            let path = at(&format!("limits.{field}"));
+            if !applies {
+                errs.push(
+                    &path,
+                    format!(
+                        "applies to {} only",
+                        if a.is_uav() { "USVs" } else { "UAVs" }
+                    ),
+                );
+            } else if !(v.is_finite() && v > 0.0) || (field == "tilt_deg" && v >= 90.0) {
+                errs.push(
+                    &path,
+                    format!(
+                        "must be positive and finite{}, got {v}",
+                        if field == "tilt_deg" {
+                            " and below 90"
+                        } else {
+                            ""
+                        }
+                    ),
+                );
+            }
+        }
+    }
+    match a {
+        AgentFile::Uav {
+            position,
+            velocity,
+            params,
+            attitude,
+            ..
+        } => {
+            errs.finite(&at("position"), position);
+            errs.finite(&at("velocity"), velocity);
+            if let Err(e) = params.validate() {
+                errs.push(&at(&format!("params.{}", e.field())), e.to_string());
+            }
+            if let Err(e) = attitude.validate() {
+                errs.push(&at(&format!("attitude.{}", e.field())), e.to_string());
+            }
+        }
+        AgentFile::Usv {
+            position,
+            heading_deg,
+            surge,
+            sway,
+            yaw_rate,
+            params,
+            ..
+        } => {
+            errs.finite(&at("position"), position);
+            for (f, v) in [
+                ("heading_deg", heading_deg),
+                ("surge", surge),
+                ("sway", sway),
+                ("yaw_rate", yaw_rate),
+            ] {
+                errs.finite(&at(f), &[*v]);
+            }
+            if let Err(e) = params.validate() {
+                errs.push(&at(&format!("params.{}", e.field())), e.to_string());
+            }
+        }
+    }
+    AgentConfig {
+        name: a.name().to_string(),
+        file: a.clone(),
+        gain,
+    }
+}
+
+/// A TOML or schema error as a field error: the path of the key at the error's position, the
+/// message without TOML's source snippet, and a suggestion for a misspelt name.
+pub(super) fn parse_error(text: &str, e: &toml::de::Error) -> FieldError {
+    let mut offset = e.span().map(|s| s.start);
+    let mut path = offset
+        .and_then(|o| crate::locate::path_at(text, o))
+        .unwrap_or_default();
+    let mut message = e.message().trim().to_string();
+    // Inside internally tagged tables the reported position is the enclosing table: find the
+    // misspelt key itself below it.
+    if let Some(name) = crate::locate::unknown_field(&message) {
+        let top = path.split(['.', '[']).next().unwrap_or_default();
+        if let Some((p, o)) = crate::locate::find_key(text, name, top) {
+            path = p;
+            offset = Some(o);
+        }
+    }
+    // Inside internally tagged tables a type error is reported at the first element of the
+    // array or at the table: find the value it is about.
+    if path.is_empty() {
+        // Reported at a `[table]` header: that table.
+        path = offset.map(|o| table_header(text, o)).unwrap_or_default();
+    }
+    if crate::locate::unknown_field(&message).is_none() {
+        if let Some((p, o)) = crate::locate::refine(text, &path, &message, probe) {
+            path = p;
+            offset = Some(o);
+        }
+    }
+    if let Some(s) = crate::locate::suggestion(&message) {
+        let _ = write!(message, "; did you mean `{s}`?");
+    }
+    FieldError::new(&path, message).at(text, offset)
+}
+
+/// The dotted name of the `[table]` or `[[array]]` header on the line at byte `offset`, or "".
+fn table_header(text: &str, offset: usize) -> String {
+    let start = text[..offset.min(text.len())]
+        .rfind('\n')
+        .map_or(0, |i| i + 1);
+    let line = text[start..].lines().next().unwrap_or_default();
+    line.trim_start()
+        .trim_start_matches('[')
+        .split(']')
+        .next()
+        .filter(|_| line.trim_start().starts_with('['))
+        .map(|name| name.trim().to_string())
+        .unwrap_or_default()
+}
+
+/// The error message deserialising one element of the array `top` gives, if any.
+fn probe(top: &str, element: &toml::Value) -> Option<String> {
+    let message = |e: toml::de::Error| e.message().trim().to_string();
+    match top {
+        "agents" => AgentFile::deserialize(element.clone()).err().map(message),
+        _ => None,
+    }
+}
+
+/// The communication graph from whichever form the file uses.
+fn build_graph(file: &ScenarioFile, errs: &mut Errors) -> Option<CommGraph> {
+    let g = &file.graph;
+    let kind = if g.directed {
+        GraphKind::Directed
+    } else {
+        GraphKind::Undirected
+    };
+    let n = file.agents.len();
+    let built = match (&g.adjacency, &g.links) {
+        (Some(rows), None) => {
+            if rows.len() != n {
+                errs.push(
+                    "graph.adjacency",
+                    format!("has {} rows but there are {n} agents", rows.len()),
+                );
+                return None;
+            }
+            CommGraph::from_rows(rows, &g.leader, kind)
+        }
+        (None, Some(links)) => CommGraph::from_edges(n, links, &g.leader, kind),
+        (Some(_), Some(_)) => {
+            errs.push("graph", "give either adjacency or links, not both".into());
+            return None;
+        }
+        (None, None) => {
+            errs.push(
+                "graph",
+                "needs adjacency (dense rows) or links ([i, j, weight] triples)".into(),
+            );
+            return None;
+        }
+    };
+    let field = if g.links.is_some() {
+        "graph.links"
+    } else {
+        "graph.adjacency"
+    };
+    built
+        .map_err(|e| {
+            let path = match e {
+                GraphError::LeaderLength { .. }
+                | GraphError::BadLeaderWeight { .. }
+                | GraphError::NoLeaderLink => "graph.leader",
+                _ => field,
+            };
+            errs.push(path, name_agents(&e, &file.agents));
+        })
+        .ok()
+}
+
+/// The graph error's message, with agent indices followed by their names.
+fn name_agents(e: &GraphError, agents: &[AgentFile]) -> String {
+    match e {
+        GraphError::Unreachable { agents: idx } => {
+            let names: Vec<String> = idx
+                .iter()
+                .map(|&i| format!("{i} ({})", agents[i].name()))
+                .collect();
+            format!(
+                "the leader reaches nobody among agents {}: no path of links leads from the leader to them",
+                names.join(", ")
+            )
+        }
+        other => other.to_string(),
+    }
+}
+
+fn validate_disturbance(d: &DisturbanceSpec, errs: &mut Errors) {
+    match d {
+        DisturbanceSpec::None | DisturbanceSpec::Paper { .. } => {}
+        DisturbanceSpec::Constant {
+            usv_force,
+            usv_moment,
+            uav_accel,
+        } => {
+            errs.finite("disturbance.usv_force", usv_force);
+            errs.finite("disturbance.usv_moment", &[*usv_moment]);
+            errs.finite("disturbance.uav_accel", uav_accel);
+        }
+        DisturbanceSpec::Gust {
+            usv_force_rms,
+            uav_accel_rms,
+            omega_min,
+            omega_max,
+        } => {
+            for (f, v) in [
+                ("usv_force_rms", usv_force_rms),
+                ("uav_accel_rms", uav_accel_rms),
+            ] {
+                if !(v.is_finite() && *v >= 0.0) {
+                    errs.push(
+                        &format!("disturbance.{f}"),
+                        format!("must be non-negative and finite, got {v}"),
+                    );
+                }
+            }
+            errs.positive("disturbance.omega_min", *omega_min);
+            errs.positive("disturbance.omega_max", *omega_max);
+            if omega_min > omega_max {
+                errs.push(
+                    "disturbance.omega_max",
+                    format!("must be >= omega_min = {omega_min}, got {omega_max}"),
+                );
+            }
+        }
+    }
+}
+
+/// Collected field errors.
+#[derive(Default)]
+struct Errors(Vec<FieldError>);
+
+impl Errors {
+    fn push(&mut self, path: &str, message: String) {
+        self.0.push(FieldError::new(path, message));
+    }
+
+    fn positive(&mut self, path: &str, v: f64) {
+        if !(v.is_finite() && v > 0.0) {
+            self.push(path, format!("must be positive and finite, got {v}"));
+        }
+    }
+
+    fn finite(&mut self, path: &str, v: &[f64]) {
+        if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+            self.push(path, format!("must be finite, got {x}"));
+        }
+    }
+}
