@@ -5,6 +5,12 @@
 //! * `figures`: the paper's study (`scenarios/paper.toml`) with and without collision
 //!   avoidance: full outputs into `out/paper/{with,without}_avoidance/`, and the figures copied
 //!   into `docs/figures/` for the README.
+//! * `tidy` (first step of `ci`): the README and ARCHITECTURE.md name every crate and every
+//!   `petrel` subcommand; no file points outside the repository; the benches' lint table is
+//!   the workspace's; the study figures the README quotes are those of the pinned
+//!   `docs/figures/*/summary.json`.
+
+mod tidy;
 
 use std::process::{Command, ExitCode};
 
@@ -12,8 +18,9 @@ fn main() -> ExitCode {
     let result = match std::env::args().nth(1).as_deref() {
         Some("ci") => ci(),
         Some("figures") => figures(),
+        Some("tidy") => tidy::run(&root()),
         _ => {
-            eprintln!("usage: cargo xtask <ci|figures>");
+            eprintln!("usage: cargo xtask <ci|figures|tidy>");
             return ExitCode::from(2);
         }
     };
@@ -42,7 +49,17 @@ fn cargo(args: &[&str], envs: &[(&str, &str)]) -> Result<(), String> {
     }
 }
 
+/// The workspace root.
+fn root() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .canonicalize()
+        .unwrap_or_else(|_| std::path::PathBuf::from(".."))
+}
+
 fn ci() -> Result<(), String> {
+    eprintln!("xtask: tidy");
+    tidy::run(&root())?;
     cargo(&["fmt", "--all", "--check"], &[])?;
     cargo(
         &[

@@ -70,6 +70,7 @@ fn run_writes_data_summary_and_figures() {
     }
     assert!(summary["first_collision_s"].is_null());
     assert!(summary["min_distance_m"].as_f64().unwrap() > 1.0);
+    assert_pinned(&out.join("summary.json"), "with_avoidance");
     for fig in [
         "trajectories",
         "position_errors",
@@ -130,6 +131,21 @@ fn a_missing_petrel_font_is_an_error_naming_the_file() {
     );
 }
 
+/// The paper study's summary is byte for byte the one pinned in `docs/figures/CASE/`, whose
+/// numbers the README quotes (`cargo xtask tidy` checks the quotes).
+fn assert_pinned(summary: &Path, case: &str) {
+    let pinned = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../docs/figures")
+        .join(case)
+        .join("summary.json");
+    assert!(
+        std::fs::read(summary).unwrap() == std::fs::read(&pinned).unwrap(),
+        "{} differs from the pinned {}: run `cargo xtask figures` and say why in the commit",
+        summary.display(),
+        pinned.display()
+    );
+}
+
 fn walk(dir: &Path) -> Vec<PathBuf> {
     let mut out = Vec::new();
     for e in std::fs::read_dir(dir).unwrap() {
@@ -168,6 +184,7 @@ fn no_avoidance_collides_and_two_runs_are_byte_identical() {
         serde_json::from_str(&std::fs::read_to_string(a.join("summary.json")).unwrap()).unwrap();
     assert!(summary["first_collision_s"].as_f64().unwrap() < 5.0);
     assert_eq!(summary["avoidance"], "none");
+    assert_pinned(&a.join("summary.json"), "without_avoidance");
     let _ = std::fs::remove_dir_all(&a);
     let _ = std::fs::remove_dir_all(&b);
 }

@@ -16,7 +16,7 @@ pub enum LeaderSpec {
         velocity: [f64; 2],
     },
     /// A line with a sinusoidal sideways deviation `amplitude`·sin(`omega`·t) (m, rad/s)
-    /// perpendicular to `velocity` (to its left). NOTES' option: amplitude 1, ω 0.1 along +x.
+    /// perpendicular to `velocity` (to its left); for example amplitude 1, ω 0.1 along +x.
     Sinusoid {
         /// Start position (m).
         start: [f64; 2],
