@@ -310,6 +310,8 @@ fn merging_three_shards_writes_exactly_what_one_sweep_writes() {
             "11",
             "--vary",
             "controller.gain=1.5..2.5",
+            "--vary",
+            "avoidance.law=improved,classic",
             "--out",
         ];
         let out = dir.join(out);
@@ -321,6 +323,16 @@ fn merging_three_shards_writes_exactly_what_one_sweep_writes() {
         out
     };
     let whole = sweep(&[], "whole");
+    // The categorical parameter is a column of names.
+    let runs = std::fs::read_to_string(whole.join("runs.csv")).unwrap();
+    assert!(
+        runs.lines().next().unwrap().contains("avoidance.law"),
+        "{runs}"
+    );
+    assert!(
+        runs.contains(",improved,") && runs.contains(",classic,"),
+        "{runs}"
+    );
     let shards: Vec<PathBuf> = (0..3)
         .map(|i| {
             sweep(
@@ -648,4 +660,12 @@ fn the_time_series_has_each_hulls_surge_sway_and_yaw_rate() {
     }
     assert!(!header.iter().any(|h| h.starts_with("UAV_surge")));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_jitter_help_says_it_is_plus_or_minus() {
+    let o = petrel(&["sweep", "--help"]);
+    let help = String::from_utf8_lossy(&o.stdout);
+    assert!(help.contains("[−J, +J]"), "{help}");
+    assert!(help.contains("avoidance.law=improved,classic"), "{help}");
 }

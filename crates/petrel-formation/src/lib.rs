@@ -529,7 +529,7 @@ where
             let avoidance = self.avoidance_acc[i];
             let f_hat = self.observers[i].lumped();
             let nominal = -f_hat - (e1 + e2) * self.gains[i] + avoidance;
-            let (wanted, safety) = if self.kinds[i] == AgentKind::Usv {
+            let (wanted, safety) = if !S::PASS_THROUGH && self.kinds[i] == AgentKind::Usv {
                 let (start, end) = self.view_ranges[i];
                 self.filter.filter(&SafetyInput {
                     agent: i,
@@ -595,7 +595,9 @@ where
         avoidance_acc.clear();
         avoidance_acc.resize(n, Vec2::zeros());
         views.clear();
-        view_ranges.fill((0, 0));
+        if !S::PASS_THROUGH {
+            view_ranges.fill((0, 0));
+        }
         let (avoid_range, filter_range) = (avoidance.detection_radius(), filter.range());
         let range = avoid_range.max(filter_range);
         // No range (no avoidance, no filter) needs no neighbours at all.
@@ -621,10 +623,11 @@ where
                 } else {
                     channel.view(i, j, &measurements[j]).vessel()
                 };
-                if within(avoid_range, own, &truth) {
+                // Candidates are within the larger range already.
+                if avoid_range >= range || within(avoid_range, own, &truth) {
                     neighbours.push(seen);
                 }
-                if filter_range > 0.0 && within(filter_range, own, &truth) {
+                if !S::PASS_THROUGH && filter_range > 0.0 && within(filter_range, own, &truth) {
                     views.push(if C::IDEAL {
                         NeighbourView::current(j, &measurements[j])
                     } else {
@@ -632,7 +635,9 @@ where
                     });
                 }
             }
-            view_ranges[i] = (start, views.len());
+            if !S::PASS_THROUGH {
+                view_ranges[i] = (start, views.len());
+            }
             if avoid_range > 0.0 {
                 avoidance_acc[i] = avoidance.acceleration(own, neighbours);
             }

@@ -124,7 +124,7 @@ pub struct SafetyReport {
     /// The smallest barrier value over the constraints considered (+∞ when none).
     pub min_barrier: f64,
     /// How many constraints were considered.
-    pub constraints: usize,
+    pub constraints: u32,
 }
 
 impl Default for SafetyReport {
@@ -140,6 +140,10 @@ impl Default for SafetyReport {
 /// Stage 3: sees a vessel's nominal G·u and returns the one actually commanded. USVs only:
 /// the UAVs fly above the vessels.
 pub trait SafetyFilter {
+    /// Whether the filter always returns the nominal command unchanged. The controller then
+    /// skips it, so having no filter costs nothing.
+    const PASS_THROUGH: bool = false;
+
     /// Neighbours farther than this (m) are not passed to [`Self::filter`]; 0 passes none.
     fn range(&self) -> f64 {
         0.0
@@ -151,6 +155,8 @@ pub trait SafetyFilter {
 
 /// No filter: the nominal command passes unchanged.
 impl SafetyFilter for () {
+    const PASS_THROUGH: bool = true;
+
     fn filter(&mut self, input: &SafetyInput<'_>) -> (Vec2, SafetyReport) {
         (input.nominal, SafetyReport::default())
     }
