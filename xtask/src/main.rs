@@ -9,7 +9,10 @@
 //!   `petrel` subcommand; no file points outside the repository; the benches' lint table is
 //!   the workspace's; the study figures the README quotes are those of the pinned
 //!   `docs/figures/*/summary.json`.
+//! * `mutants`: breaks the code on purpose, one known way at a time, and checks that the test
+//!   meant to catch each break fails (not run by `ci`: every mutant rebuilds a crate).
 
+mod mutants;
 mod tidy;
 
 use std::process::{Command, ExitCode};
@@ -19,8 +22,9 @@ fn main() -> ExitCode {
         Some("ci") => ci(),
         Some("figures") => figures(),
         Some("tidy") => tidy::run(&root()),
+        Some("mutants") => mutants::run(&root()),
         _ => {
-            eprintln!("usage: cargo xtask <ci|figures|tidy>");
+            eprintln!("usage: cargo xtask <ci|figures|tidy|mutants>");
             return ExitCode::from(2);
         }
     };

@@ -41,11 +41,13 @@ fn controller(
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
-    /// Random dense fleets: every agent's avoidance acceleration agrees within 1e-12 m/s²
-    /// (in fact bit for bit: both searches visit neighbours in index order).
+    /// Random dense fleets larger than `SMALL_TEAM` (smaller ones test all pairs whatever the
+    /// search, so they would compare all pairs with themselves): every agent's avoidance
+    /// acceleration and input agree bit for bit, since both searches visit neighbours in index
+    /// order.
     #[test]
     fn grid_forces_equal_all_pairs(
-        fleet in proptest::collection::vec((-8.0..8.0f64, -8.0..8.0f64, -1.0..1.0f64, -1.0..1.0f64, -3.2..3.2f64), 2..120),
+        fleet in proptest::collection::vec((-8.0..8.0f64, -8.0..8.0f64, -1.0..1.0f64, -1.0..1.0f64, -3.2..3.2f64), petrel_formation::SMALL_TEAM + 1..120),
     ) {
         let n = fleet.len();
         let meas: Vec<AgentMeasurement> = fleet
@@ -67,8 +69,8 @@ proptest! {
             c.compute(0.0, &meas, &leader, &reference, 0.01, &mut out[k]).unwrap();
         }
         for (i, (g, a)) in out[0].iter().zip(&out[1]).enumerate() {
-            prop_assert!((g.avoidance - a.avoidance).norm() <= 1e-12, "agent {i}");
-            prop_assert_eq!(g.input, a.input);
+            prop_assert_eq!(g.avoidance, a.avoidance, "agent {}", i);
+            prop_assert_eq!(g.input, a.input, "agent {}", i);
         }
     }
 }

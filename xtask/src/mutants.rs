@@ -1,0 +1,112 @@
+//! `cargo xtask mutants`: each mutant is one deliberate break of the code (a text edit of one
+//! file) and the test that must fail on it. The edit is applied to the work tree, the test
+//! run, and the file restored whatever happens.
+
+use std::path::Path;
+use std::process::Command;
+
+/// A deliberate break and the test that must catch it.
+struct Mutant {
+    /// What the break is.
+    name: &'static str,
+    /// The file edited, from the workspace root.
+    file: &'static str,
+    /// The text replaced (must occur in the file)…
+    from: &'static str,
+    /// …by this.
+    to: &'static str,
+    /// `cargo test` arguments that run the catching test.
+    test: &'static [&'static str],
+}
+
+const MUTANTS: &[Mutant] = &[
+    Mutant {
+        name: "the grid drops one neighbour of every vessel",
+        file: "crates/petrel-formation/src/lib.rs",
+        from: "            found.sort_unstable_by_key(|&(j, _)| j);\n",
+        to: "            found.sort_unstable_by_key(|&(j, _)| j);\n            found.pop();\n",
+        test: &["-p", "petrel-formation", "--test", "neighbour_search"],
+    },
+    Mutant {
+        name: "a type error inside [[agents]] is placed in the first agent",
+        file: "crates/petrel-sim/src/locate.rs",
+        from: ".position(|e| probe(top, e).is_some_and(|m| m == message))?;",
+        to: ".position(|e| probe(top, e).is_some_and(|m| m == message)).map(|_| 0)?;",
+        test: &["-p", "petrel-sim", "--test", "error_locations"],
+    },
+    Mutant {
+        name: "the gain bound takes the largest rho for its lower end",
+        file: "crates/petrel-consensus/src/spectral.rs",
+        from: "        g_rho(rho_min, mu.lower)\n",
+        to: "        g_rho(rho_max, mu.lower)\n",
+        test: &["-p", "petrel-consensus", "--test", "spectral"],
+    },
+    Mutant {
+        name: "a channel's view of agent j is offset by agent i's formation offset",
+        file: "crates/petrel-formation/src/lib.rs",
+        from: "(v.position - offsets[j], v.velocity - rates[j])",
+        to: "(v.position - offsets[i], v.velocity - rates[j])",
+        test: &["-p", "petrel-formation", "--test", "stages"],
+    },
+];
+
+/// Runs every mutant; fails naming each one that no test caught.
+pub fn run(root: &Path) -> Result<(), String> {
+    let mut survivors = Vec::new();
+    for m in MUTANTS {
+        let path = root.join(m.file);
+        let original =
+            std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", m.file))?;
+        if !original.contains(m.from) {
+            return Err(format!(
+                "mutant \"{}\": its text is no longer in {}",
+                m.name, m.file
+            ));
+        }
+        let restore = Restore {
+            path: &path,
+            text: &original,
+        };
+        std::fs::write(&path, original.replacen(m.from, m.to, 1))
+            .map_err(|e| format!("cannot write {}: {e}", m.file))?;
+        eprintln!("xtask: mutant: {}", m.name);
+        let out = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+            .current_dir(root)
+            .arg("test")
+            .args(m.test)
+            .output()
+            .map_err(|e| format!("cannot run cargo test: {e}"))?;
+        drop(restore);
+        // Killed means a test ran and failed; a mutant that does not compile proves nothing.
+        let failed = String::from_utf8_lossy(&out.stdout).contains("test result: FAILED");
+        if out.status.success() {
+            survivors.push(m.name);
+            eprintln!("xtask:   SURVIVED (cargo test {})", m.test.join(" "));
+        } else if !failed {
+            return Err(format!(
+                "mutant \"{}\" did not build or its tests did not run:\n{}",
+                m.name,
+                String::from_utf8_lossy(&out.stderr)
+            ));
+        } else {
+            eprintln!("xtask:   killed by cargo test {}", m.test.join(" "));
+        }
+    }
+    if survivors.is_empty() {
+        Ok(())
+    } else {
+        Err(format!("mutants no test caught: {}", survivors.join("; ")))
+    }
+}
+
+/// Puts the original text back when dropped, also on an early return.
+struct Restore<'a> {
+    path: &'a Path,
+    text: &'a str,
+}
+
+impl Drop for Restore<'_> {
+    fn drop(&mut self) {
+        let _ = std::fs::write(self.path, self.text);
+    }
+}
