@@ -48,6 +48,13 @@ const MUTANTS: &[Mutant] = &[
         to: "(v.position - offsets[i], v.velocity - rates[j])",
         test: &["-p", "petrel-formation", "--test", "stages"],
     },
+    Mutant {
+        name: "validation reports the line below the field",
+        file: "crates/petrel-sim/src/scenario/mod.rs",
+        from: "self.line = Some(l);",
+        to: "self.line = Some(l + 1);",
+        test: &["-p", "petrel-sim", "--test", "bad_inputs"],
+    },
 ];
 
 /// Runs every mutant; fails naming each one that no test caught.

@@ -21,24 +21,27 @@ pub fn locate(text: &str, path: &str) -> Option<usize> {
     let mut best = None;
     let mut table: &DeTable<'_> = root.get_ref();
     for segment in path.split('.') {
-        let (key, index) = match segment.split_once('[') {
-            Some((k, i)) => (k, i.strip_suffix(']').and_then(|i| i.parse::<usize>().ok())),
-            None => (segment, None),
-        };
+        // `key[i][j]`: the key, then an index per nested array.
+        let (key, indices) = segment
+            .split_once('[')
+            .map_or((segment, ""), |(k, rest)| (k, rest));
         let Some((k, v)) = table.iter().find(|(k, _)| k.get_ref() == key) else {
             break;
         };
         best = Some(k.span().start);
-        let value: &Spanned<DeValue<'_>> = match (v.get_ref(), index) {
-            (DeValue::Array(items), Some(i)) => match items.get(i) {
-                Some(item) => {
-                    best = Some(item.span().start);
-                    item
-                }
-                None => break,
-            },
-            _ => v,
-        };
+        let mut value: &Spanned<DeValue<'_>> = v;
+        for index in indices.split('[').map(|i| i.trim_end_matches(']')) {
+            if index.is_empty() {
+                continue;
+            }
+            let item = match (value.get_ref(), index.parse::<usize>()) {
+                (DeValue::Array(items), Ok(i)) => items.get(i),
+                _ => None,
+            };
+            let Some(item) = item else { return best };
+            best = Some(item.span().start);
+            value = item;
+        }
         match value.get_ref() {
             DeValue::Table(t) => table = t,
             _ => break,

@@ -11,13 +11,43 @@ fn paper() -> String {
     .unwrap()
 }
 
-fn with(edits: &[(&str, &str)]) -> String {
-    let mut text = paper();
-    for (from, to) in edits {
-        assert!(text.contains(from), "fixture lacks {from:?}");
-        text = text.replacen(from, to, 1);
+/// The paper's scenario with `edits` applied, and the line the first one wrote: where its
+/// replacement first differs from what it replaced (an appended line when it only adds).
+struct Edited {
+    text: String,
+    line: usize,
+}
+
+impl Edited {
+    /// The error belongs on `line` instead (a relation between fields, a table, a graph).
+    fn at(self, line: usize) -> Self {
+        Self { line, ..self }
     }
-    text
+}
+
+fn with(edits: &[(&str, &str)]) -> Edited {
+    let mut text = paper();
+    let mut line = 0;
+    for (k, (from, to)) in edits.iter().enumerate() {
+        let at = text
+            .find(from)
+            .unwrap_or_else(|| panic!("fixture lacks {from:?}"));
+        text = text.replacen(from, to, 1);
+        if k == 0 {
+            // Where the replacement first differs, in the edited text; past a newline it adds.
+            let common = from
+                .bytes()
+                .zip(to.bytes())
+                .take_while(|(a, b)| a == b)
+                .count();
+            let mut pos = at + common;
+            if to.as_bytes().get(common) == Some(&b'\n') {
+                pos += 1;
+            }
+            line = text[..pos].matches('\n').count() + 1;
+        }
+    }
+    Edited { text, line }
 }
 
 const USV4: &str = "name = \"USV4\"";
@@ -28,7 +58,7 @@ const UAV: &str = "name = \"UAV\"";
 fn every_bad_input_names_its_field() {
     let usv4 = |extra: &str| format!("{USV4}\n{extra}");
     let uav = |extra: &str| format!("{UAV}\n{extra}");
-    let cases: Vec<(String, &str, &str)> = vec![
+    let cases: Vec<(Edited, &str, &str)> = vec![
         // (scenario text, expected path, a word the message must contain)
         (
             with(&[("duration = 80.0", "duration = nan")]),
@@ -82,7 +112,7 @@ fn every_bad_input_names_its_field() {
         ),
         (
             with(&[("leader = [0, 0, 0, 0, 1]", "leader = [0, 0, 0, 0, -1]")]),
-            "graph.leader",
+            "graph.leader[4]",
             "non-negative",
         ),
         (
@@ -90,29 +120,30 @@ fn every_bad_input_names_its_field() {
                 ("  [0, 1, 1, 0, 1],", "  [0, 1, 1, 0, -1],"),
                 ("  [1, 0, 0, 0, 0],", "  [-1, 0, 0, 0, 0],"),
             ]),
-            "graph.adjacency",
+            "graph.adjacency[0][4]",
             "non-negative",
         ),
         (
             with(&[("  [0, 1, 1, 0, 1],", "  [0, 1, 1, 0, 2],")]),
-            "graph.adjacency",
+            "graph.adjacency[0][4]",
             "symmetric",
         ),
         (
             with(&[("  [0, 1, 1, 0, 1],", "  [1, 1, 1, 0, 1],")]),
-            "graph.adjacency",
+            "graph.adjacency[0][0]",
             "self-loop",
         ),
         (
             with(&[("  [0, 1, 1, 0, 1],", "  [0, 1, 1, 0],")]),
-            "graph.adjacency",
+            "graph.adjacency[0]",
             "square",
         ),
         (
             with(&[
                 ("  [1, 0, 1, 1, 0],", "  [1, 0, 1, 0, 0],"),
                 ("  [0, 1, 0, 0, 0],", "  [0, 0, 0, 0, 0],"),
-            ]),
+            ])
+            .at(18),
             "graph.adjacency",
             "3 (USV3)",
         ),
@@ -137,7 +168,7 @@ fn every_bad_input_names_its_field() {
             "2*r1 < r2 < r3",
         ),
         (
-            with(&[("r3 = 2.0 ", "r3 = 1.4 ")]),
+            with(&[("r3 = 2.0 ", "r3 = 1.4 ")]).at(35),
             "avoidance.params.r2",
             "2*r1 < r2 < r3",
         ),
@@ -239,7 +270,8 @@ fn every_bad_input_names_its_field() {
                     "kind = \"gust\"\nusv_force_rms = -1.0\nuav_accel_rms = 0.1",
                 ),
                 ("usv_reading = \"earth_force\"", ""),
-            ]),
+            ])
+            .at(51),
             "disturbance.usv_force_rms",
             "non-negative",
         ),
@@ -252,39 +284,46 @@ fn every_bad_input_names_its_field() {
             "unknown field",
         ),
         (
-            with(&[("[simulation]", "[simulation\n")]),
-            "",
+            with(&[("[simulation]", "[simulation\n")]).at(6),
+            "simulation",
             "unclosed table",
         ),
     ];
-    assert!(cases.len() >= 25);
-    for (text, path, word) in &cases {
-        let result = std::panic::catch_unwind(|| Scenario::parse(text));
+    assert_eq!(cases.len(), 41);
+    let mut failures = Vec::new();
+    let mut seen = std::collections::BTreeSet::new();
+    for (edited, path, word) in &cases {
+        let result = std::panic::catch_unwind(|| Scenario::parse(&edited.text));
         let err = result
             .unwrap_or_else(|_| panic!("parsing panicked for {path}"))
             .expect_err(path);
-        let (paths, message) = match &err {
-            ScenarioError::Invalid(list) => {
-                assert!(
-                    list.iter().all(|e| e.line.is_some()),
-                    "{path}: every error has a line: {err}"
-                );
-                (
-                    list.iter().map(|e| e.path.clone()).collect::<Vec<_>>(),
-                    err.to_string(),
-                )
-            }
-            ScenarioError::Parse(e) => (vec![e.path.clone()], err.to_string()),
+        let list = match err {
+            ScenarioError::Invalid(list) => list,
+            ScenarioError::Parse(e) => vec![e],
             ScenarioError::Io { .. } => unreachable!(),
         };
-        assert!(
-            paths.iter().any(|p| p == path) || (path.is_empty() && message.contains("line")),
-            "expected {path:?}, got {paths:?}: {message}"
-        );
-        assert!(
-            message.contains(word) || message.to_lowercase().contains(&word.to_lowercase()),
-            "{path}: message lacks {word:?}: {message}"
-        );
-        assert!(message.contains("line"), "{path}: no line in {message}");
+        // The error about this case's field, with its own line and its own message.
+        let Some(own) = list.iter().find(|e| e.path == *path) else {
+            let paths: Vec<&str> = list.iter().map(|e| e.path.as_str()).collect();
+            failures.push(format!("{path}: not among the reported paths {paths:?}"));
+            continue;
+        };
+        if own.line != Some(edited.line) {
+            failures.push(format!(
+                "{path}: line {:?}, but line {} was edited",
+                own.line, edited.line
+            ));
+        }
+        if !own.message.to_lowercase().contains(&word.to_lowercase()) {
+            failures.push(format!("{path}: message lacks {word:?}: {}", own.message));
+        }
+        // No two cases may test the same error.
+        if !seen.insert((own.path.clone(), own.message.clone())) {
+            failures.push(format!(
+                "{path}: the same error as another case: {}",
+                own.message
+            ));
+        }
     }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -1,6 +1,6 @@
 //! Validation of a parsed scenario file, and the positions of parse errors in its text.
 
-use super::schema::{AgentFile, DisturbanceSpec, ScenarioFile};
+use super::schema::{AgentFile, DisturbanceSpec, GraphSpec, ScenarioFile};
 use super::{AgentConfig, FieldError, Scenario, ScenarioError};
 use crate::leader::Leader;
 use petrel_altitude::PdAltitude;
@@ -270,22 +270,42 @@ fn build_graph(file: &ScenarioFile, errs: &mut Errors) -> Option<CommGraph> {
             return None;
         }
     };
-    let field = if g.links.is_some() {
+    built
+        .map_err(|e| errs.push(&graph_error_path(g, &e), name_agents(&e, &file.agents)))
+        .ok()
+}
+
+/// The path of the entry a graph error is about: the weight `a[i][j]` as the file writes it
+/// (`graph.adjacency[i][j]`, or the first `graph.links[k]` that gives it), the row, the leader
+/// weight, or the whole graph when no one entry is at fault.
+fn graph_error_path(g: &GraphSpec, e: &GraphError) -> String {
+    let entry = |i: usize, j: usize| match &g.links {
+        Some(links) => links
+            .iter()
+            .position(|&(a, b, _)| (a, b) == (i, j))
+            .or_else(|| links.iter().position(|&(a, b, _)| (a, b) == (j, i)))
+            .map_or_else(
+                || "graph.links".to_string(),
+                |k| format!("graph.links[{k}]"),
+            ),
+        None => format!("graph.adjacency[{i}][{j}]"),
+    };
+    let whole = if g.links.is_some() {
         "graph.links"
     } else {
         "graph.adjacency"
     };
-    built
-        .map_err(|e| {
-            let path = match e {
-                GraphError::LeaderLength { .. }
-                | GraphError::BadLeaderWeight { .. }
-                | GraphError::NoLeaderLink => "graph.leader",
-                _ => field,
-            };
-            errs.push(path, name_agents(&e, &file.agents));
-        })
-        .ok()
+    match *e {
+        GraphError::NonFinite { i, j, .. }
+        | GraphError::Negative { i, j, .. }
+        | GraphError::Asymmetric { i, j, .. }
+        | GraphError::EdgeOutOfRange { i, j, .. } => entry(i, j),
+        GraphError::SelfLoop { i, .. } => entry(i, i),
+        GraphError::NotSquare { row, .. } if g.links.is_none() => format!("graph.adjacency[{row}]"),
+        GraphError::BadLeaderWeight { i, .. } => format!("graph.leader[{i}]"),
+        GraphError::LeaderLength { .. } | GraphError::NoLeaderLink => "graph.leader".into(),
+        _ => whole.into(),
+    }
 }
 
 /// The graph error's message, with agent indices followed by their names.
