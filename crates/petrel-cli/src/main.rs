@@ -641,7 +641,7 @@ fn print_gain_condition(k: &[f64], c: &GainBounds, method: Method) {
     );
     if method == Method::Sparse {
         say!(
-            "  (bounds from the extremes of L + B and rho = k - zeta in [{:.4}, {:.4}]; as tight as lambda_min(L + B) when rho is uniform and the condition holds)",
+            "  (bounds from the extremes of L + B and rho = k - zeta in [{:.4}, {:.4}]; with uniform rho meeting the condition only lambda_min(L + B)'s interval widens them)",
             c.rho.0,
             c.rho.1
         );

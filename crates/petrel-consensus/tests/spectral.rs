@@ -71,10 +71,16 @@ proptest! {
         if sg.verdict == Verdict::Holds {
             prop_assert!(sg.decay_rate <= dg.decay_rate * (1.0 + 1e-9));
         }
-        // Uniform gains that meet the condition: the interval is as tight as λ_min's.
+        // Uniform gains that meet the condition: the interval widens only by λ_min(L + B)'s.
+        // g(μ) = μ·h(ρμ) with 0 < h' < 2, so |dg/dμ|·μ ≤ μ(1.7 + 2ρμ): a relative width ε on
+        // μ gives at most ε·μ(1.7 + 2ρμ) on g (relative widths blow up near the root ρμ = 1).
         if spread == 0.0 && dg.verdict == Verdict::Holds {
-            prop_assert!(sg.lambda_min.relative_width() <= 10.0 * TOLERANCE, "{:?}", sg.lambda_min);
-            prop_assert!(sg.decay_rate >= dg.decay_rate * (1.0 - 10.0 * TOLERANCE));
+            let (mu, rho) = (dmin, 0.75 * k[0]);
+            let allowed = 2.0 * TOLERANCE * mu * (1.7 + 2.0 * rho * mu);
+            let width = sg.lambda_min.upper - sg.lambda_min.lower;
+            prop_assert!(width <= allowed, "width {width} > {allowed}: {:?}", sg.lambda_min);
+            let slack = 2.0 * width / dg.p_max.lower + 4.0 * TOLERANCE * dg.decay_rate;
+            prop_assert!(sg.decay_rate >= dg.decay_rate - slack, "{} vs {}", sg.decay_rate, dg.decay_rate);
         }
     }
 
