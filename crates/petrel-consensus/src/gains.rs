@@ -97,24 +97,7 @@ pub fn check_gains(
             detail: "the Lyapunov argument of (40)-(47) needs an undirected graph".into(),
         });
     }
-    for (what, v) in [("gains k", k), ("Young constants zeta", zeta)] {
-        if v.len() != n {
-            return Err(GraphError::Gains {
-                what,
-                detail: format!("expected {n} entries, got {}", v.len()),
-            });
-        }
-        if let Some((i, x)) = v
-            .iter()
-            .enumerate()
-            .find(|(_, x)| !(x.is_finite() && **x > 0.0))
-        {
-            return Err(GraphError::Gains {
-                what,
-                detail: format!("entry {i} must be positive and finite, got {x}"),
-            });
-        }
-    }
+    validate_gains(n, k, zeta)?;
     if !(alpha_l.is_finite() && alpha_l >= 0.0) {
         return Err(GraphError::Gains {
             what: "alpha_l",
@@ -149,4 +132,27 @@ pub fn check_gains(
         decay_rate,
         delta,
     })
+}
+
+/// One positive, finite gain `k` and Young constant `zeta` per agent of an `n`-agent team.
+pub(crate) fn validate_gains(n: usize, k: &[f64], zeta: &[f64]) -> Result<(), GraphError> {
+    for (what, v) in [("gains k", k), ("Young constants zeta", zeta)] {
+        if v.len() != n {
+            return Err(GraphError::Gains {
+                what,
+                detail: format!("expected {n} entries, got {}", v.len()),
+            });
+        }
+        if let Some((i, x)) = v
+            .iter()
+            .enumerate()
+            .find(|(_, x)| !(x.is_finite() && **x > 0.0))
+        {
+            return Err(GraphError::Gains {
+                what,
+                detail: format!("entry {i} must be positive and finite, got {x}"),
+            });
+        }
+    }
+    Ok(())
 }

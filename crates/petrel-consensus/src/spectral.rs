@@ -29,7 +29,7 @@
 //! The dense path ([`Strategy::Exact`]) computes the whole spectrum and the 2N × 2N gain
 //! matrix; it is the oracle the sparse path is tested against.
 
-use crate::gains::check_gains;
+use crate::gains::{check_gains, validate_gains};
 use crate::{CommGraph, GraphError, GraphKind};
 use faer::Side;
 use faer::linalg::solvers::Solve;
@@ -279,28 +279,6 @@ fn rho_range(rho: &[f64]) -> (f64, f64) {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &r| {
             (lo.min(r), hi.max(r))
         })
-}
-
-fn validate_gains(n: usize, k: &[f64], zeta: &[f64]) -> Result<(), GraphError> {
-    for (what, v) in [("gains k", k), ("Young constants zeta", zeta)] {
-        if v.len() != n {
-            return Err(GraphError::Gains {
-                what,
-                detail: format!("expected {n} entries, got {}", v.len()),
-            });
-        }
-        if let Some((i, x)) = v
-            .iter()
-            .enumerate()
-            .find(|(_, x)| !(x.is_finite() && **x > 0.0))
-        {
-            return Err(GraphError::Gains {
-                what,
-                detail: format!("entry {i} must be positive and finite, got {x}"),
-            });
-        }
-    }
-    Ok(())
 }
 
 fn factor_error(what: &str, e: impl std::fmt::Debug) -> GraphError {
