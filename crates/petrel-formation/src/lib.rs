@@ -618,21 +618,15 @@ where
             neighbours.clear();
             let start = views.len();
             for &(j, truth) in found {
-                let seen = if C::IDEAL {
-                    truth
-                } else {
-                    channel.view(i, j, &measurements[j]).vessel()
-                };
+                // One view per pair, shared by avoidance and the filter.
+                let view = (!C::IDEAL).then(|| channel.view(i, j, &measurements[j]));
+                let seen = view.map_or(truth, |v| v.vessel());
                 // Candidates are within the larger range already.
                 if avoid_range >= range || within(avoid_range, own, &truth) {
                     neighbours.push(seen);
                 }
                 if !S::PASS_THROUGH && filter_range > 0.0 && within(filter_range, own, &truth) {
-                    views.push(if C::IDEAL {
-                        NeighbourView::current(j, &measurements[j])
-                    } else {
-                        channel.view(i, j, &measurements[j])
-                    });
+                    views.push(view.unwrap_or_else(|| NeighbourView::current(j, &measurements[j])));
                 }
             }
             if !S::PASS_THROUGH {
