@@ -33,6 +33,7 @@ pub fn measurements(sim: &Simulation) -> Vec<petrel_formation::AgentMeasurement>
             position: b.position(),
             velocity: b.velocity(),
             heading: b.heading(),
+            yaw_rate: b.body_velocity().map_or(0.0, |v| v.z),
             input_matrix: b.input_matrix(),
             altitude: b.altitude(),
         })
@@ -62,6 +63,8 @@ pub struct FrozenStep {
         petrel_sim::laws::Observer,
         petrel_sim::laws::Avoidance,
         petrel_sim::laws::Altitude,
+        (),
+        petrel_sim::laws::Safety,
     >,
     /// The measurements at the current time.
     pub measurements: Vec<petrel_formation::AgentMeasurement>,

@@ -5,9 +5,8 @@
 //! (collision rate, quantiles) and `figures/` (histograms). Merging shards recomputes the
 //! last three from the union of the rows, so it writes exactly what one unsharded sweep writes.
 
-use crate::{Failure, failure, figures, write_atomic};
+use crate::{Failure, Overrides, failure, figures, write_atomic};
 use petrel_sim::Scenario;
-use petrel_sim::scenario::AvoidanceLaw;
 use petrel_sim::sweep::{self, Aggregate, RunRow, Shard, SweepSpec};
 use serde::Serialize;
 use std::io::Write;
@@ -18,6 +17,9 @@ use std::path::{Path, PathBuf};
 struct Manifest {
     scenario: String,
     avoidance: String,
+    /// The safety filter (absent in campaigns written before it existed: none).
+    #[serde(default = "no_filter")]
+    safety: String,
     runs: usize,
     seed: u64,
     /// Each varied parameter as given on the command line (`NAME=LOW..HIGH`, `NAME=A,B`).
@@ -26,6 +28,10 @@ struct Manifest {
     heading_jitter_deg: f64,
     #[serde(skip_serializing_if = "Option::is_none", default)]
     shard: Option<String>,
+}
+
+fn no_filter() -> String {
+    "none".into()
 }
 
 impl Manifest {
@@ -49,27 +55,29 @@ pub(crate) fn sweep(
     spec: &SweepSpec,
     shard: Option<Shard>,
     threads: usize,
-    law: Option<AvoidanceLaw>,
+    overrides: Overrides,
     out: &Path,
 ) -> Result<(), Failure> {
     // Validate the base scenario first: a bad file is the user's error (status 2).
-    let scenario = Scenario::load(path)?;
+    let scenario = overrides.apply(Scenario::load(path)?);
     let mut text = std::fs::read_to_string(path)
         .map_err(|e| failure(format!("cannot read {}: {e}", path.display())))?;
-    if let Some(law) = law {
-        // Override the law in the text so every run's scenario carries it.
+    let entries = overrides.entries();
+    if !entries.is_empty() {
+        // Override the laws in the text so every run's scenario carries them.
         let mut v: toml::Value = toml::from_str(&text).map_err(|e| failure(e.to_string()))?;
         if let Some(t) = v.as_table_mut() {
-            let avoidance = t
-                .entry("avoidance")
-                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-            if let Some(a) = avoidance.as_table_mut() {
-                a.insert("law".into(), toml::Value::String(law.name().into()));
+            for (table, key, value) in entries {
+                let section = t
+                    .entry(table)
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+                if let Some(a) = section.as_table_mut() {
+                    a.insert(key.into(), toml::Value::String(value.into()));
+                }
             }
         }
         text = toml::to_string(&v).map_err(|e| failure(e.to_string()))?;
     }
-    let law = law.unwrap_or(scenario.avoidance_law());
     let bar = indicatif::ProgressBar::new(spec.runs as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
@@ -89,7 +97,8 @@ pub(crate) fn sweep(
         } else {
             scenario.name().to_string()
         },
-        avoidance: format!("{law:?}").to_lowercase(),
+        avoidance: scenario.avoidance_law().name().into(),
+        safety: scenario.safety_filter().name().into(),
         runs: spec.runs,
         seed: spec.seed,
         vary: spec.vary.iter().map(ToString::to_string).collect(),

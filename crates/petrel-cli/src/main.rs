@@ -1,6 +1,7 @@
 //! `petrel`: run and check formation-control scenarios.
 //!
-//! * `petrel run SCENARIO --out DIR [--avoidance improved|classic|none]` writes `timeseries.csv`, `events.csv`,
+//! * `petrel run SCENARIO --out DIR [--avoidance improved|classic|none] [--safety none|cbf]`
+//!   writes `timeseries.csv`, `events.csv`,
 //!   `summary.json` and `figures/*.png|svg` into DIR and prints a summary table.
 //! * `petrel check SCENARIO [--exact]` validates a scenario and prints the graph summary (L + B
 //!   eigenvalues, Theorem 4), the ESO bound and the formation gain check.
@@ -30,7 +31,7 @@ use petrel_consensus::GraphKind;
 use petrel_consensus::spectral::{GainBounds, Interval, Method, Strategy, TOLERANCE, Verdict};
 use petrel_sim::generate::{GenerateError, GenerateSpec, GraphShape, Layout, generate};
 use petrel_sim::record::Detail;
-use petrel_sim::scenario::{AgentConfig, AvoidanceLaw};
+use petrel_sim::scenario::{AgentConfig, AvoidanceLaw, SafetyFilterKind};
 use petrel_sim::sweep::{Shard, SweepError, SweepSpec, Vary};
 use petrel_sim::{Recording, Scenario, ScenarioError, SimError, Simulation, Summary};
 use std::io::Write;
@@ -65,6 +66,9 @@ enum Command {
         /// Short for `--avoidance none` (the paper's Fig. 5 case).
         #[arg(long, conflicts_with = "avoidance")]
         no_avoidance: bool,
+        /// The USVs' safety filter, overriding the scenario's: none or cbf.
+        #[arg(long, value_name = "FILTER")]
+        safety: Option<SafetyFilterKind>,
         /// Skip the figures.
         #[arg(long)]
         no_figures: bool,
@@ -147,6 +151,9 @@ enum Command {
         /// Short for `--avoidance none`.
         #[arg(long, conflicts_with = "avoidance")]
         no_avoidance: bool,
+        /// The USVs' safety filter in every run, overriding the scenario's: none or cbf.
+        #[arg(long, value_name = "FILTER")]
+        safety: Option<SafetyFilterKind>,
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
@@ -231,12 +238,16 @@ fn main() -> ExitCode {
             out,
             avoidance,
             no_avoidance,
+            safety,
             no_figures,
             metrics_only,
         } => run(
             &scenario,
             &out,
-            law_override(avoidance, no_avoidance),
+            Overrides {
+                avoidance: law_override(avoidance, no_avoidance),
+                safety,
+            },
             no_figures,
             metrics_only,
         ),
@@ -272,6 +283,7 @@ fn main() -> ExitCode {
             threads,
             avoidance,
             no_avoidance,
+            safety,
             out,
         } => {
             let spec = SweepSpec {
@@ -281,8 +293,11 @@ fn main() -> ExitCode {
                 jitter,
                 heading_jitter_deg: heading_jitter,
             };
-            let law = law_override(avoidance, no_avoidance);
-            campaign::sweep(&scenario, &spec, shard, threads, law, &out)
+            let overrides = Overrides {
+                avoidance: law_override(avoidance, no_avoidance),
+                safety,
+            };
+            campaign::sweep(&scenario, &spec, shard, threads, overrides, &out)
         }
         Command::Merge { dirs, out } => campaign::merge(&dirs, &out),
     };
@@ -323,18 +338,44 @@ fn law_override(law: Option<AvoidanceLaw>, none: bool) -> Option<AvoidanceLaw> {
     if none { Some(AvoidanceLaw::None) } else { law }
 }
 
+/// Laws the command line sets in place of the scenario's.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Overrides {
+    /// `--avoidance` / `--no-avoidance`.
+    pub avoidance: Option<AvoidanceLaw>,
+    /// `--safety`.
+    pub safety: Option<SafetyFilterKind>,
+}
+
+impl Overrides {
+    /// The scenario with the overrides applied.
+    pub(crate) fn apply(self, mut scenario: Scenario) -> Scenario {
+        if let Some(law) = self.avoidance {
+            scenario = scenario.with_avoidance(law);
+        }
+        if let Some(filter) = self.safety {
+            scenario = scenario.with_safety(filter);
+        }
+        scenario
+    }
+
+    /// The overrides as (table, key, value) entries of a scenario file.
+    pub(crate) fn entries(self) -> Vec<(&'static str, &'static str, &'static str)> {
+        let avoidance = self.avoidance.map(|l| ("avoidance", "law", l.name()));
+        let safety = self.safety.map(|f| ("safety", "filter", f.name()));
+        avoidance.into_iter().chain(safety).collect()
+    }
+}
+
 fn run(
     path: &Path,
     out: &Path,
-    law: Option<AvoidanceLaw>,
+    overrides: Overrides,
     no_figures: bool,
     metrics_only: bool,
 ) -> Result<(), Failure> {
     let stop = interrupt_flag()?;
-    let mut scenario = Scenario::load(path)?;
-    if let Some(law) = law {
-        scenario = scenario.with_avoidance(law);
-    }
+    let scenario = overrides.apply(Scenario::load(path)?);
     let law = scenario.avoidance_law().name();
     let bar = indicatif::ProgressBar::new(100);
     bar.set_style(

@@ -55,6 +55,8 @@ pub struct AgentMeasurement {
     pub velocity: Vec2,
     /// Heading ψ (rad); used by collision avoidance.
     pub heading: f64,
+    /// Yaw rate ψ̇ (rad/s, a USV's gyro; 0 for a UAV); used by the safety filter.
+    pub yaw_rate: f64,
     /// G of (11) at this state.
     pub input_matrix: Mat2,
     /// Altitude and vertical speed (UAVs only).

@@ -123,8 +123,12 @@ pub struct SafetyReport {
     pub active: bool,
     /// The smallest barrier value over the constraints considered (+∞ when none).
     pub min_barrier: f64,
+    /// The neighbour (agent index) whose constraint has the smallest barrier value.
+    pub closest: Option<usize>,
     /// How many constraints were considered.
     pub constraints: u32,
+    /// Whether the constraints could not all be met (the filter then chose a fallback).
+    pub infeasible: bool,
 }
 
 impl Default for SafetyReport {
@@ -132,7 +136,9 @@ impl Default for SafetyReport {
         Self {
             active: false,
             min_barrier: f64::INFINITY,
+            closest: None,
             constraints: 0,
+            infeasible: false,
         }
     }
 }

@@ -56,6 +56,7 @@ proptest! {
                 position: Vec2::new(x, y),
                 velocity: Vec2::new(vx, vy),
                 heading: h,
+                yaw_rate: 0.0,
                 input_matrix: Mat2::new(0.04, -0.2, 0.02, 0.18),
                 altitude: None,
             })

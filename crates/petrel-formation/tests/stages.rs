@@ -79,6 +79,7 @@ fn team() -> (
                 position: Vec2::new((i % 6) as f64 * 1.4, (i / 6) as f64 * 1.4),
                 velocity: Vec2::new(a.cos(), a.sin()) * 0.8,
                 heading: a,
+                yaw_rate: 0.0,
                 input_matrix: Mat2::new(0.04, -0.2, 0.02, 0.18),
                 altitude: None,
             }

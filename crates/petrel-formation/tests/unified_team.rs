@@ -45,6 +45,7 @@ fn eso_team_on_the_paper_graph_converges_despite_unknown_dynamics() {
                 position: x[i],
                 velocity: v[i],
                 heading: 0.0,
+                yaw_rate: 0.0,
                 input_matrix: g[i],
                 altitude: None,
             })

@@ -6,7 +6,9 @@ use petrel_altitude::{
 };
 use petrel_apf::{ClassicApf, CollisionAvoidance, ImprovedApf, VesselState};
 use petrel_core::{Vec2, Vec3};
+use petrel_formation::{SafetyFilter, SafetyInput, SafetyReport};
 use petrel_observer::{DisturbanceObserver, Eso, NoObserver};
+use petrel_safety::CbfFilter;
 use petrel_vehicles::Disturbance;
 use petrel_vehicles::disturbance::{ConstantDisturbance, PaperDisturbance, RandomGust};
 use petrel_vehicles::usv::UsvParams;
@@ -82,6 +84,31 @@ impl CollisionAvoidance for Avoidance {
             Self::Improved(a) => a.acceleration(own, neighbours),
             Self::Classic(a) => a.acceleration(own, neighbours),
             Self::None => Vec2::zeros(),
+        }
+    }
+}
+
+/// The USVs' safety filter.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Safety {
+    /// None: the nominal command passes (the paper).
+    None,
+    /// The control-barrier-function filter.
+    Cbf(CbfFilter),
+}
+
+impl SafetyFilter for Safety {
+    fn range(&self) -> f64 {
+        match self {
+            Self::None => 0.0,
+            Self::Cbf(f) => f.range(),
+        }
+    }
+
+    fn filter(&mut self, input: &SafetyInput<'_>) -> (Vec2, SafetyReport) {
+        match self {
+            Self::None => (input.nominal, SafetyReport::default()),
+            Self::Cbf(f) => f.filter(input),
         }
     }
 }

@@ -37,7 +37,7 @@ pub mod sample;
 pub mod scenario;
 pub mod sweep;
 
-pub use metrics::Summary;
+pub use metrics::{SafetySummary, Summary};
 pub use observe::{StepContext, StepObserver};
 pub use record::Recording;
 pub use runner::{SimError, Simulation};

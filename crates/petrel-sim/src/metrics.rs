@@ -25,6 +25,24 @@ pub struct Collision {
     pub depth_m: f64,
 }
 
+/// What the safety filter did over a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SafetySummary {
+    /// The filter in force (`none` or `cbf`).
+    pub filter: String,
+    /// Fraction of control steps at which the filter changed at least one vessel's command.
+    pub active_fraction: f64,
+    /// Vessel-steps at which the constraints could not all be met (the filter braked).
+    pub infeasible_steps: usize,
+    /// Smallest barrier value h over every vessel and step (m/s); null without a filter or
+    /// without neighbours in range.
+    pub min_barrier_m_s: Option<f64>,
+    /// The vessel and neighbour at the smallest barrier value.
+    pub min_barrier_pair: Option<[String; 2]>,
+    /// When it happened (s).
+    pub min_barrier_t_s: Option<f64>,
+}
+
 /// The run's summary.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
@@ -57,6 +75,8 @@ pub struct Summary {
     pub collisions: Vec<Collision>,
     /// How many distinct pairs collided at least once.
     pub collision_pairs: usize,
+    /// What the safety filter did.
+    pub safety: SafetySummary,
     /// Largest ‖x₁ − x_l − δ‖ over the last 10 s, per agent (m).
     pub tracking_error_last10s_m: BTreeMap<String, f64>,
     /// Mean ‖x₁ − x_l − δ‖ over the last 10 s, per agent (m).
@@ -122,6 +142,14 @@ pub struct Accumulator {
     names: Vec<String>,
     is_uav: Vec<bool>,
     t: f64,
+    safety_filter: &'static str,
+    /// Whether the filter acted on some vessel at the current sample.
+    safety_acting: bool,
+    safety_active_samples: usize,
+    samples: usize,
+    infeasible: usize,
+    /// (h, t, vessel, neighbour) of the smallest barrier value.
+    min_barrier: Option<(f64, f64, usize, usize)>,
 }
 
 impl Accumulator {
@@ -145,12 +173,20 @@ impl Accumulator {
                 .collect(),
             is_uav: scenario.agents().iter().map(AgentConfig::is_uav).collect(),
             t: 0.0,
+            safety_filter: scenario.safety_filter().name(),
+            safety_acting: false,
+            safety_active_samples: 0,
+            samples: 0,
+            infeasible: 0,
+            min_barrier: None,
         }
     }
 
     pub(crate) fn begin_sample(&mut self, t: f64) {
         self.t = t;
         self.inside.clear();
+        self.safety_acting = false;
+        self.samples += 1;
     }
 
     pub(crate) fn agent(&mut self, t: f64, i: usize, is_uav: bool, a: &AgentSample) {
@@ -182,6 +218,17 @@ impl Accumulator {
                 .max((a.applied.norm_squared() + a.applied_vertical * a.applied_vertical).sqrt());
         }
         m.limited += usize::from(a.limited);
+        let safety = &c.safety;
+        if safety.active && !self.safety_acting {
+            self.safety_acting = true;
+            self.safety_active_samples += 1;
+        }
+        self.infeasible += usize::from(safety.infeasible);
+        if let Some(j) = safety.closest {
+            if self.min_barrier.is_none_or(|b| safety.min_barrier < b.0) {
+                self.min_barrier = Some((safety.min_barrier, t, i, j));
+            }
+        }
     }
 
     /// USV pair (i < j) at hand-point distance `d` and hull-centre distance `dc` (m).
@@ -291,6 +338,14 @@ impl Accumulator {
                 .collect::<std::collections::BTreeSet<_>>()
                 .len(),
             collisions,
+            safety: SafetySummary {
+                filter: m.safety_filter.to_string(),
+                active_fraction: m.safety_active_samples as f64 / m.samples.max(1) as f64,
+                infeasible_steps: m.infeasible,
+                min_barrier_m_s: m.min_barrier.map(|b| b.0),
+                min_barrier_pair: m.min_barrier.map(|b| names(b.2, b.3)),
+                min_barrier_t_s: m.min_barrier.map(|b| b.1),
+            },
             tracking_error_last10s_m: per_agent(&|a| a.track_max),
             tracking_error_last10s_mean_m: per_agent(&|a| {
                 a.track_sum / a.window_samples.max(1) as f64

@@ -14,7 +14,7 @@
 
 use crate::actuators::{AppliedInput, Limits};
 use crate::body::{Body, BodyInput};
-use crate::laws::{Altitude, Avoidance, DisturbanceModel, Observer};
+use crate::laws::{Altitude, Avoidance, DisturbanceModel, Observer, Safety};
 use crate::observe::{StepContext, StepObserver};
 use crate::record::{Detail, Recording};
 use crate::scenario::{AgentConfig, NeighbourSearchSpec, Scenario};
@@ -60,7 +60,7 @@ pub enum SimError {
 
 /// A scenario being simulated, with the controller's laws `O`, `A`, `H` and stages `C`, `S`.
 #[derive(Debug, Clone)]
-pub struct Simulation<O = Observer, A = Avoidance, H = Altitude, C = (), S = ()> {
+pub struct Simulation<O = Observer, A = Avoidance, H = Altitude, C = (), S = Safety> {
     scenario: Scenario,
     controller: FormationController<O, A, H, C, S>,
     bodies: Vec<Body>,
@@ -111,7 +111,8 @@ impl Simulation {
         let mut controller =
             FormationController::new(scenario.graph().clone(), specs, scenario.avoidance())
                 .expect("validated scenario")
-                .with_neighbour_search(search);
+                .with_neighbour_search(search)
+                .with_safety_filter(scenario.safety());
         let disturbances = (0..bodies.len()).map(|i| scenario.disturbance(i)).collect();
         let measurements: Vec<AgentMeasurement> = bodies.iter().map(measure).collect();
         controller.initialise(&measurements);
@@ -357,6 +358,7 @@ fn measure(b: &Body) -> AgentMeasurement {
         position: b.position(),
         velocity: b.velocity(),
         heading: b.heading(),
+        yaw_rate: b.body_velocity().map_or(0.0, |v| v.z),
         input_matrix: b.input_matrix(),
         altitude: b.altitude(),
     }

@@ -1,14 +1,18 @@
 //! Building the laws, disturbances and plants a validated scenario describes.
 
 use super::Scenario;
-use super::schema::{AgentFile, AltitudeLaw, AvoidanceLaw, DisturbanceSpec, UavModel};
+use super::schema::{
+    AgentFile, AltitudeLaw, AvoidanceLaw, DisturbanceSpec, SafetyFilterKind, UavModel,
+};
 use crate::body::Body;
-use crate::laws::{Altitude, Avoidance, DisturbanceModel, Observer};
+use crate::laws::{Altitude, Avoidance, DisturbanceModel, Observer, Safety};
 use petrel_altitude::{AdaptiveFuzzyAltitude, PdAltitude};
 use petrel_apf::{ClassicApf, ImprovedApf};
 use petrel_core::frames::deg;
 use petrel_core::{Vec2, Vec3};
+use petrel_formation::InputSet;
 use petrel_observer::{Eso, NoObserver};
+use petrel_safety::CbfFilter;
 use petrel_vehicles::disturbance::{ConstantDisturbance, PaperDisturbance, RandomGust};
 use petrel_vehicles::quadrotor::{Quadrotor, ReducedQuadrotor};
 use petrel_vehicles::usv::Usv;
@@ -24,6 +28,36 @@ impl Scenario {
             AvoidanceLaw::Improved => Avoidance::Improved(ImprovedApf::new(p).expect("validated")),
             AvoidanceLaw::Classic => Avoidance::Classic(ClassicApf::new(p).expect("validated")),
             AvoidanceLaw::None => Avoidance::None,
+        }
+    }
+
+    /// The safety filter, built: the CBF filter gets each USV's braking capacity from its
+    /// actuator limits (UAVs, which it does not filter, get 0).
+    ///
+    /// # Panics
+    /// Never: the parameters were validated.
+    pub fn safety(&self) -> Safety {
+        let spec = &self.file.safety;
+        match spec.filter {
+            SafetyFilterKind::None => Safety::None,
+            SafetyFilterKind::Cbf => {
+                let braking = self
+                    .agents
+                    .iter()
+                    .enumerate()
+                    .map(|(i, a)| {
+                        if a.is_uav() {
+                            return 0.0;
+                        }
+                        let body = self.initial_body(i);
+                        spec.params.braking(&InputSet {
+                            input_matrix: body.input_matrix(),
+                            bound: a.limits().usv_input_bound(),
+                        })
+                    })
+                    .collect();
+                Safety::Cbf(CbfFilter::new(spec.params, braking).expect("validated"))
+            }
         }
     }
 

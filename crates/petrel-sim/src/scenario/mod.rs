@@ -10,6 +10,7 @@ use petrel_apf::ApfParams;
 use petrel_consensus::CommGraph;
 use petrel_core::Vec2;
 use petrel_observer::EsoParams;
+use petrel_safety::CbfParams;
 use std::fmt;
 
 mod build;
@@ -18,8 +19,8 @@ mod validate;
 
 pub use schema::{
     AgentFile, AltitudeLaw, AltitudeSpec, AvoidanceLaw, AvoidanceSpec, ControllerSpec,
-    DisturbanceSpec, GraphSpec, Limits, NeighbourSearchSpec, ObserverSpec, ScenarioFile,
-    SimulationSpec, UavModel,
+    DisturbanceSpec, GraphSpec, Limits, NeighbourSearchSpec, ObserverSpec, SafetyFilterKind,
+    SafetySpec, ScenarioFile, SimulationSpec, UavModel,
 };
 
 /// One invalid field.
@@ -205,6 +206,14 @@ impl Scenario {
         self
     }
 
+    /// The same scenario with another safety filter (its parameters unchanged).
+    #[must_use]
+    pub fn with_safety(mut self, filter: SafetyFilterKind) -> Self {
+        // The parameters were validated whatever the filter.
+        self.file.safety.filter = filter;
+        self
+    }
+
     /// The same scenario lasting `seconds`.
     ///
     /// # Errors
@@ -285,6 +294,16 @@ impl Scenario {
     /// The avoidance law's name.
     pub fn avoidance_law(&self) -> AvoidanceLaw {
         self.file.avoidance.law
+    }
+
+    /// The safety filter's name.
+    pub fn safety_filter(&self) -> SafetyFilterKind {
+        self.file.safety.filter
+    }
+
+    /// The safety filter's parameters.
+    pub fn safety_params(&self) -> &CbfParams {
+        &self.file.safety.params
     }
 
     /// The avoidance parameters (radii r₁ < r₂ < r₃, gains).

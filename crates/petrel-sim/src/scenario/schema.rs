@@ -8,6 +8,7 @@ use petrel_altitude::{AdaptiveAltitudeParams, PdParams, Reference};
 use petrel_apf::ApfParams;
 use petrel_core::Vec2;
 use petrel_observer::EsoParams;
+use petrel_safety::CbfParams;
 use petrel_vehicles::disturbance::UsvReading;
 use petrel_vehicles::quadrotor::{AttitudeGains, QuadrotorParams};
 use petrel_vehicles::usv::UsvParams;
@@ -198,6 +199,54 @@ pub struct AvoidanceSpec {
     /// log whatever the law.
     #[serde(default)]
     pub params: ApfParams,
+}
+
+/// Which safety filter corrects the USVs' commands.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SafetyFilterKind {
+    /// None: the nominal law's command is applied (the paper).
+    #[default]
+    None,
+    /// The control-barrier-function filter of `petrel-safety` (`docs/safety.md`).
+    Cbf,
+}
+
+impl SafetyFilterKind {
+    /// Every filter.
+    pub const ALL: [Self; 2] = [Self::None, Self::Cbf];
+
+    /// The name used in scenario files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Cbf => "cbf",
+        }
+    }
+}
+
+impl std::str::FromStr for SafetyFilterKind {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|l| l.name() == s)
+            .ok_or_else(|| format!("unknown safety filter {s:?}: expected none or cbf"))
+    }
+}
+
+/// `[safety]`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SafetySpec {
+    /// The filter. Default `none`.
+    #[serde(default)]
+    pub filter: SafetyFilterKind,
+    /// Its parameters (`[safety.params]`, every field optional; units and defaults in
+    /// `docs/safety.md`).
+    #[serde(default)]
+    pub params: CbfParams,
 }
 
 /// Which altitude law the UAVs use.
@@ -417,6 +466,9 @@ pub struct ScenarioFile {
     /// Collision avoidance.
     #[serde(default)]
     pub avoidance: AvoidanceSpec,
+    /// The safety filter.
+    #[serde(default)]
+    pub safety: SafetySpec,
     /// Altitude control.
     #[serde(default)]
     pub altitude: AltitudeSpec,

@@ -45,6 +45,9 @@ pub(super) fn validate(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
     if let Err(e) = file.avoidance.params.validate() {
         errs.push(&format!("avoidance.params.{}", e.field()), e.to_string());
     }
+    if let Err(e) = file.safety.params.validate() {
+        errs.push(&format!("safety.params.{}", e.field()), e.to_string());
+    }
     if let Err(e) = file.altitude.reference.validate() {
         errs.push("altitude.reference", e.to_string());
     }

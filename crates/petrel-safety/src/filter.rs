@@ -1,0 +1,348 @@
+//! The control-barrier-function filter: for each vessel, the deliverable G·u closest to the
+//! nominal law's, subject to one braking-distance barrier per neighbour within range.
+
+use crate::barrier::PairBarrier;
+use crate::qp::{HalfPlane, closest_point};
+use petrel_core::Vec2;
+use petrel_formation::{InputSet, SafetyFilter, SafetyInput, SafetyReport};
+
+/// The filter's parameters. Defaults: `docs/safety.md`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(default, deny_unknown_fields)
+)]
+pub struct CbfParams {
+    /// The distance no two controlled points may come within (m): the APF's collision
+    /// distance 2r₁. Default 1.0.
+    pub collision_distance: f64,
+    /// Added to `collision_distance` for the barrier's safe distance D (m): covers the
+    /// sampled-data hold (‖Δv‖·dt per period) and rounding. Default 0.1.
+    pub margin: f64,
+    /// Class-K gain γ of ḣ ≥ −γh (1/s): how fast a pair may use up its braking margin.
+    /// Default 2.0.
+    pub gamma: f64,
+    /// Fraction of a vessel's inscribed input acceleration it counts on for braking
+    /// (α = fraction × radius; dimensionless, in (0, 1]); the rest is left for the drift F.
+    /// Default 0.5.
+    pub braking_fraction: f64,
+    /// Braking capacity taken when a vessel's inputs are unlimited (m/s²). Default 1.0.
+    pub unlimited_braking: f64,
+    /// Bound on each axis of the observer's error F − F̂ (m/s²), the ESO bound (38) treated
+    /// as a disturbance. Default 0.05.
+    pub estimate_error: f64,
+    /// Neighbours farther than this are not constrained (m). Default 10.0.
+    pub range: f64,
+    /// Yaw rate above which no yaw moment may turn a vessel faster (rad/s); from half of it
+    /// the moment allowed in that sense tapers linearly to zero. It keeps the hand point's
+    /// drift F (whose centripetal terms u·r and L·r² grow with the yaw rate) within what
+    /// `braking_fraction` leaves for it. Default 1.0.
+    pub max_yaw_rate: f64,
+    /// Speed of the controlled point the filter keeps below (m/s), by ḣ ≥ −γh on
+    /// h = max_speed − ‖v‖: the hull's damping, part of the drift F, grows with speed.
+    /// Default 1.0.
+    pub max_speed: f64,
+    /// When a constraint acts, the nominal G·u is shifted this far to own starboard before
+    /// the projection (m/s²), so a choice between sides falls to starboard. Default 0.3.
+    pub starboard_bias: f64,
+}
+
+impl Default for CbfParams {
+    fn default() -> Self {
+        Self {
+            collision_distance: 1.0,
+            margin: 0.1,
+            gamma: 2.0,
+            braking_fraction: 0.5,
+            unlimited_braking: 1.0,
+            estimate_error: 0.05,
+            range: 10.0,
+            max_yaw_rate: 1.0,
+            max_speed: 1.0,
+            starboard_bias: 0.3,
+        }
+    }
+}
+
+/// A parameter out of its range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SafetyError {
+    /// A parameter that must be positive and finite is not.
+    #[error("{field} must be positive and finite, got {value}")]
+    NotPositive {
+        /// The parameter.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A parameter that must be non-negative and finite is not.
+    #[error("{field} must be non-negative and finite, got {value}")]
+    Negative {
+        /// The parameter.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The braking fraction is outside (0, 1].
+    #[error("braking_fraction must be in (0, 1], got {value}")]
+    BrakingFraction {
+        /// Its value.
+        value: f64,
+    },
+    /// The range does not reach beyond the safe distance.
+    #[error("range must exceed collision_distance + margin = {distance}, got {value}")]
+    RangeTooShort {
+        /// collision_distance + margin (m).
+        distance: f64,
+        /// The range (m).
+        value: f64,
+    },
+}
+
+impl SafetyError {
+    /// The parameter at fault.
+    pub fn field(&self) -> &'static str {
+        match self {
+            Self::NotPositive { field, .. } | Self::Negative { field, .. } => field,
+            Self::BrakingFraction { .. } => "braking_fraction",
+            Self::RangeTooShort { .. } => "range",
+        }
+    }
+}
+
+impl CbfParams {
+    /// Checks every parameter.
+    ///
+    /// # Errors
+    /// The first one out of range, by name.
+    pub fn validate(&self) -> Result<(), SafetyError> {
+        for (field, value) in [
+            ("collision_distance", self.collision_distance),
+            ("gamma", self.gamma),
+            ("unlimited_braking", self.unlimited_braking),
+            ("range", self.range),
+            ("max_yaw_rate", self.max_yaw_rate),
+            ("max_speed", self.max_speed),
+        ] {
+            if !(value > 0.0 && value.is_finite()) {
+                return Err(SafetyError::NotPositive { field, value });
+            }
+        }
+        for (field, value) in [
+            ("margin", self.margin),
+            ("estimate_error", self.estimate_error),
+            ("starboard_bias", self.starboard_bias),
+        ] {
+            if !(value >= 0.0 && value.is_finite()) {
+                return Err(SafetyError::Negative { field, value });
+            }
+        }
+        let f = self.braking_fraction;
+        if !(f > 0.0 && f <= 1.0) {
+            return Err(SafetyError::BrakingFraction { value: f });
+        }
+        let distance = self.safe_distance();
+        if self.range <= distance {
+            return Err(SafetyError::RangeTooShort {
+                distance,
+                value: self.range,
+            });
+        }
+        Ok(())
+    }
+
+    /// The barrier's safe distance D = collision distance + margin (m).
+    pub fn safe_distance(&self) -> f64 {
+        self.collision_distance + self.margin
+    }
+
+    /// The braking capacity α (m/s²) of a vessel whose deliverable G·u is `inputs`:
+    /// `braking_fraction` times the radius of the largest disc about 0 inside the set, or
+    /// `unlimited_braking` when an input is unlimited.
+    pub fn braking(&self, inputs: &InputSet) -> f64 {
+        let radius = inscribed_radius(inputs);
+        if radius.is_finite() {
+            self.braking_fraction * radius
+        } else {
+            self.unlimited_braking
+        }
+    }
+}
+
+/// The radius (m/s²) of the largest disc about 0 inside {G·u : |u_k| ≤ bound_k}: the least
+/// distance from 0 to an edge, bound_k / ‖row k of G⁻¹‖ (infinite when both are unlimited;
+/// 0 for a singular G).
+pub fn inscribed_radius(inputs: &InputSet) -> f64 {
+    let Some(inverse) = inputs.input_matrix.try_inverse() else {
+        return 0.0;
+    };
+    (0..2)
+        .map(|k| inputs.bound[k] / inverse.row(k).norm())
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Bounds shrink by this relative amount in the QP, so rounding in G⁻¹ cannot put the
+/// filtered input a hair over a limit.
+const INSIDE: f64 = 1e-9;
+
+/// The half-planes, with unit normals, of the G·u a vessel may command into `out`: two per
+/// limited input of {G·u : |u_k| ≤ bound_k} (none for an unlimited one), and the yaw-rate
+/// governor on the yaw moment u₁ = τ_r when the vessel turns at `yaw_rate` (rad/s).
+fn input_planes(inputs: &InputSet, yaw_rate: f64, max_yaw_rate: f64, out: &mut Vec<HalfPlane>) {
+    let Some(inverse) = inputs.input_matrix.try_inverse() else {
+        return;
+    };
+    let row = |k: usize| Vec2::new(inverse[(k, 0)], inverse[(k, 1)]);
+    for k in 0..2 {
+        let bound = inputs.bound[k] * (1.0 - INSIDE);
+        if !bound.is_finite() {
+            continue;
+        }
+        // |rowᵀw| ≤ bound as rowᵀw ≥ −bound and −rowᵀw ≥ −bound.
+        for sign in [1.0, -1.0] {
+            if let Some(p) = HalfPlane::new(row(k) * sign, -bound).normalised() {
+                out.push(p);
+            }
+        }
+    }
+    // sign(r)·τ_r ≤ cap: the full moment below r̄/2, none that turns faster at r̄, and above
+    // r̄ a moment against the turn (up to 90 % of the bound, so the set never collapses).
+    let cap = (2.0 * (max_yaw_rate - yaw_rate.abs()) / max_yaw_rate).clamp(-0.9, 1.0)
+        * inputs.bound[1]
+        * (1.0 - INSIDE);
+    if yaw_rate != 0.0 && cap.is_finite() {
+        if let Some(p) = HalfPlane::new(row(1) * -yaw_rate.signum(), -cap).normalised() {
+            out.push(p);
+        }
+    }
+}
+
+/// The filter for a team: each vessel's braking capacity, the parameters and a reused
+/// constraint buffer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CbfFilter {
+    params: CbfParams,
+    /// α per agent (m/s²); 0 for a neighbour that does not cooperate (own vessel then takes
+    /// the whole pair's responsibility).
+    braking: Vec<f64>,
+    planes: Vec<HalfPlane>,
+}
+
+impl CbfFilter {
+    /// A filter for agents with braking capacities `braking` (m/s², one per agent, indexed
+    /// like the controller's agents; see [`CbfParams::braking`]).
+    ///
+    /// # Errors
+    /// An invalid parameter, or a braking capacity that is negative or not finite.
+    pub fn new(params: CbfParams, braking: Vec<f64>) -> Result<Self, SafetyError> {
+        params.validate()?;
+        if let Some(&value) = braking.iter().find(|a| !(**a >= 0.0 && a.is_finite())) {
+            return Err(SafetyError::Negative {
+                field: "braking",
+                value,
+            });
+        }
+        Ok(Self {
+            params,
+            braking,
+            planes: Vec::new(),
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &CbfParams {
+        &self.params
+    }
+
+    /// Agent `i`'s braking capacity α (m/s²).
+    pub fn braking(&self, i: usize) -> f64 {
+        self.braking[i]
+    }
+}
+
+impl SafetyFilter for CbfFilter {
+    fn range(&self) -> f64 {
+        self.params.range
+    }
+
+    fn filter(&mut self, input: &SafetyInput<'_>) -> (Vec2, SafetyReport) {
+        let p = &self.params;
+        let own = input.own;
+        let alpha_own = self.braking[input.agent];
+        let distance = p.safe_distance();
+        self.planes.clear();
+        // The observer's error per axis moves nᵀa by at most ‖n‖₁ε ≤ √2ε.
+        let robust = std::f64::consts::SQRT_2 * p.estimate_error;
+        input_planes(
+            &input.inputs,
+            own.yaw_rate,
+            p.max_yaw_rate,
+            &mut self.planes,
+        );
+        // The hard constraints: the input set and the yaw-rate governor, never empty.
+        let hard = self.planes.len();
+        let mut report = SafetyReport::default();
+        // ‖v‖ ≤ v̄: d‖v‖/dt = v̂ᵀ(F̂ + w) ≤ γ(v̄ − ‖v‖), with the observer's error.
+        let speed = own.velocity.norm();
+        if speed > 0.0 {
+            let along = own.velocity / speed;
+            let offset =
+                along.dot(&input.lumped_estimate) + robust - p.gamma * (p.max_speed - speed);
+            self.planes.push(HalfPlane::new(-along, offset));
+        }
+        let barriers = self.planes.len();
+        for view in input.neighbours {
+            let alpha_other = self.braking[view.agent];
+            let alpha = alpha_own + alpha_other;
+            let barrier = PairBarrier::new(
+                own.position,
+                own.velocity,
+                view.position,
+                view.velocity,
+                alpha,
+                distance,
+            );
+            if barrier.value < report.min_barrier {
+                report.min_barrier = barrier.value;
+                report.closest = Some(view.agent);
+            }
+            // Own share of nᵀ(aᵢ − aⱼ) ≥ b, in proportion to braking capacity, on
+            // aᵢ = F̂ + w with F̂ off by at most the observer's error.
+            let share = alpha_own / alpha;
+            let offset = share * barrier.required(p.gamma) + robust
+                - barrier.normal.dot(&input.lumped_estimate);
+            self.planes.push(HalfPlane::new(barrier.normal, offset));
+            report.constraints += 1;
+        }
+        let nominal = input.nominal;
+        let solved = closest_point(nominal, &self.planes);
+        let command = match solved {
+            Ok(w) if w == nominal => w,
+            Ok(w) => {
+                report.active = true;
+                // Where a barrier presses, a choice between sides falls to starboard (−90°
+                // from the heading). The same constraints, so feasible again unless rounding
+                // says otherwise.
+                let pressed = self.planes[barriers..].iter().any(|h| h.slack(&w) <= 1e-9);
+                if pressed {
+                    let (s, c) = own.heading.sin_cos();
+                    let starboard = Vec2::new(s, -c) * p.starboard_bias;
+                    closest_point(nominal + starboard, &self.planes).unwrap_or(w)
+                } else {
+                    w
+                }
+            }
+            Err(_) => {
+                report.active = true;
+                report.infeasible = true;
+                // The most braking the limits allow: the deliverable G·u closest to stopping
+                // within one period. The hard set is a box less at most 90 % of one axis,
+                // never empty; 0 stands in should rounding ever claim otherwise.
+                let stop = -own.velocity / input.dt - input.lumped_estimate;
+                closest_point(stop, &self.planes[..hard]).unwrap_or_else(|_| Vec2::zeros())
+            }
+        };
+        (command, report)
+    }
+}

@@ -1,0 +1,93 @@
+//! The CBF safety filter in closed loop: each claim beside its twin, the same generator
+//! without the filter, which does collide, so the claim can fail.
+
+use petrel_sim::record::Detail;
+use petrel_sim::scenario::SafetyFilterKind;
+use petrel_sim::sweep::{RunStatus, SweepSpec, sweep};
+use petrel_sim::{Scenario, Simulation, Summary};
+
+/// The paper's study with |τ_u| ≤ 30 N and |τ_r| ≤ 10 N·m on every USV.
+fn limited_paper() -> String {
+    let text = Scenario::PAPER_TOML.replace(
+        "kind = \"usv\"\n",
+        "kind = \"usv\"\nlimits = { tau_u = 30.0, tau_r = 10.0 }\n",
+    );
+    assert_eq!(text.matches("tau_u = 30.0").count(), 4, "four USVs limited");
+    text
+}
+
+fn summary(scenario: &Scenario) -> Summary {
+    let rec = Simulation::new(scenario)
+        .run_recorded(Detail::Metrics, |_| {})
+        .unwrap();
+    Summary::of(&rec, "limited", "improved", scenario.duration())
+}
+
+/// Measured: without the filter USV1 and USV3 come to 0.604 m (2r₁ = 1 m); with it the
+/// closest pair stays 1.267 m apart, no step is infeasible, and every agent tracks its slot
+/// within 0.04 m over the last 10 s.
+#[test]
+fn the_filter_keeps_the_limited_paper_study_apart_and_in_formation() {
+    let base = Scenario::parse(&limited_paper()).unwrap();
+    let without = summary(&base);
+    assert!(
+        without.min_distance_m.unwrap() < 1.0 && !without.collisions.is_empty(),
+        "the twin must collide: {:?}",
+        without.min_distance_m
+    );
+    let with = summary(&base.with_safety(SafetyFilterKind::Cbf));
+    let closest = with.min_distance_m.unwrap();
+    assert!(closest >= with.collision_distance_m, "closest {closest} m");
+    assert!(with.collisions.is_empty());
+    assert_eq!(with.safety.filter, "cbf");
+    assert_eq!(with.safety.infeasible_steps, 0);
+    assert!(with.safety.min_barrier_m_s.unwrap() >= 0.0);
+    assert!(with.safety.active_fraction > 0.0, "the filter acted");
+    for (agent, e) in &with.tracking_error_last10s_m {
+        assert!(
+            *e <= 0.05,
+            "{agent}: tracking error {e} m over the last 10 s"
+        );
+    }
+}
+
+fn crossing_sweep(filter: &str, runs: usize) -> Vec<petrel_sim::sweep::RunRow> {
+    // Random crossing starts: every start moved by up to ±1 m per axis, every heading random,
+    // the paper's ω̄ = 0.3 (with which the APF alone lets some of them collide).
+    let text = Scenario::PAPER_TOML
+        .replacen("duration = 80.0", "duration = 20.0", 1)
+        .replacen("filter = \"none\"", &format!("filter = \"{filter}\""), 1);
+    assert!(text.contains(&format!("filter = \"{filter}\"")));
+    let spec = SweepSpec {
+        runs,
+        seed: 1,
+        vary: Vec::new(),
+        jitter: 1.0,
+        heading_jitter_deg: 180.0,
+    };
+    let rows = sweep(&text, &spec, None, 0, &|_, _| {}).unwrap();
+    assert!(rows.iter().all(|r| r.status == RunStatus::Ok));
+    rows
+}
+
+/// Over 300 random 20 s crossing starts the APF alone collides in some runs (measured: 11 of
+/// 300 here, and 4.3 % of
+/// 1000 80 s runs with `petrel sweep … --jitter 1.0 --heading-jitter 180`); with the filter
+/// in none (0 of the same 1000).
+#[test]
+fn the_filter_prevents_collisions_on_random_crossing_starts_that_collide_without_it() {
+    let runs = 300;
+    let without = crossing_sweep("none", runs);
+    let collided = without.iter().filter(|r| r.collisions > 0).count();
+    assert!(collided > 0, "the twin must collide in some run");
+    let with = crossing_sweep("cbf", runs);
+    let collided_with = with.iter().filter(|r| r.collisions > 0).count();
+    let smallest = with
+        .iter()
+        .map(|r| r.min_distance_m)
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(collided_with, 0, "smallest distance {smallest} m");
+    eprintln!(
+        "{collided} of {runs} runs collide without the filter, none with it (closest {smallest} m)"
+    );
+}
