@@ -40,7 +40,8 @@ pub fn measurements(sim: &Simulation) -> Vec<petrel_formation::AgentMeasurement>
         .collect()
 }
 
-/// A generated fleet of `usvs` USVs (random crossing starts, kNN graph with K = 4).
+/// A generated fleet of `usvs` USVs (random crossing starts, kNN graph with K = 4), without
+/// the safety filter.
 ///
 /// # Panics
 /// If generation fails (it does not for `usvs` ≥ 1).
@@ -50,7 +51,11 @@ pub fn fleet(usvs: usize, duration: f64) -> Scenario {
         duration,
         ..GenerateSpec::new(usvs, 0, Layout::Random, GraphShape::Knn(4), 7)
     };
-    Scenario::parse(&generate(&spec).expect("valid spec")).expect("generated scenarios are valid")
+    // Without the filter, so the step costs stay comparable across releases; the safety
+    // benchmarks turn it on.
+    Scenario::parse(&generate(&spec).expect("valid spec"))
+        .expect("generated scenarios are valid")
+        .with_safety(petrel_sim::scenario::SafetyFilterKind::None)
 }
 
 /// Everything one controller step of `sim` needs, frozen at its current time: a copy of the

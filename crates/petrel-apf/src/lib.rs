@@ -34,7 +34,7 @@ mod potential;
 pub use encounter::{Ring, Role, Situation, Zone};
 pub use geometry::PairGeometry;
 pub use neighbours::NeighbourGrid;
-pub use params::{ApfError, ApfParams};
+pub use params::{ApfError, ApfParams, GiveWayTurn};
 pub use potential::{ClassicApf, ImprovedApf, barrier, barrier_gradient, closing_potential};
 
 use petrel_core::Vec2;

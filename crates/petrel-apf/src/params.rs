@@ -33,6 +33,10 @@ pub struct ApfParams {
         serde(rename = "starboard_bias_deg", with = "degrees")
     )]
     pub starboard_bias: f64,
+    /// Which way a give-way vessel's negotiation force turns it. Default
+    /// [`GiveWayTurn::Rotated`], the reading of `docs/paper-deviations.md`. In files:
+    /// `give_way_turn = "rotated" | "starboard"`.
+    pub give_way_turn: GiveWayTurn,
     /// Gap above d_c (m) at which the barrier saturates: a pair closer than d_c + `min_gap`
     /// gets the force of d_c + `min_gap`, so the response stays finite. Default 0.02.
     pub min_gap: f64,
@@ -51,10 +55,33 @@ impl Default for ApfParams {
             negotiation_gain: 0.3,
             closing_gain: 0.3,
             starboard_bias: std::f64::consts::FRAC_PI_4,
+            give_way_turn: GiveWayTurn::Rotated,
             min_gap: 0.02,
             max_accel: 50.0,
         }
     }
+}
+
+/// The direction of a give-way vessel's negotiation force (14).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
+pub enum GiveWayTurn {
+    /// The repulsion rotated counter-clockwise by `starboard_bias` β. Head-on (other dead
+    /// ahead) it points to own starboard quarter, a turn to starboard; but with the other on
+    /// the starboard bow at bearing T it points at bearing T + 180° − β: straight astern at
+    /// T = β and to port beyond, so in a crossing from starboard the give-way vessel's first
+    /// move is to port, against Rules 15 and 16.
+    #[default]
+    Rotated,
+    /// As `Rotated`, but never further to port than bearing 180° − β (the starboard
+    /// quarter): whatever the bearing of the other, the give-way vessel slows and turns to
+    /// starboard, passing astern of a vessel crossing from starboard (Rules 15, 16).
+    /// Head-on, and for bearings just to port of the bow, the same as `Rotated`.
+    Starboard,
 }
 
 /// Invalid potential-field parameters.

@@ -2,10 +2,11 @@
 
 use crate::encounter::{Ring, Role, Zone, classify};
 use crate::geometry::PairGeometry;
-use crate::params::{ApfError, ApfParams};
+use crate::params::{ApfError, ApfParams, GiveWayTurn};
 use crate::{CollisionAvoidance, PairReport, VesselState};
 use nalgebra::Rotation2;
 use petrel_core::Vec2;
+use petrel_core::frames::relative_bearing;
 
 /// The barrier potential k (1/(d − d_c) − 1/(ρ₀ − d_c))² for d_c < d < ρ₀, 0 for d ≥ ρ₀,
 /// of the relative position `r` = p_i − p_j (m), d = ‖r‖. Singular at d_c, zero with zero
@@ -82,6 +83,19 @@ fn survey(p: &ApfParams, own: &VesselState, other: &VesselState) -> PairReport {
     )
 }
 
+/// `force` turned, where it points further to port than relative bearing π − β (clockwise
+/// from the bow of a vessel heading `heading`), to exactly that bearing: its magnitude kept.
+/// Bearings in (π − β, 2π) are to port of the starboard quarter (through astern).
+fn starboard_capped(force: Vec2, heading: f64, bias: f64) -> Vec2 {
+    let quarter = std::f64::consts::PI - bias;
+    if force == Vec2::zeros() || relative_bearing(heading, &force) <= quarter {
+        return force;
+    }
+    // Bearing b clockwise from the bow is the world angle ψ − b.
+    let (s, c) = (heading - quarter).sin_cos();
+    Vec2::new(c, s) * force.norm()
+}
+
 /// Caps the magnitude of `a` at `max` (m/s²).
 fn cap(a: Vec2, max: f64) -> Vec2 {
     let n = a.norm();
@@ -96,7 +110,8 @@ fn cap(a: Vec2, max: f64) -> Vec2 {
 /// * closing-speed term (15), while closing, ramped in from r₂: −∇_v ω̄_v s(d)(v_rel·û)²;
 /// * negotiation (14), only when own is the give-way vessel (zones A, B, C):
 ///   D · Rot(β) · (−∇_r ω̄_n (1/(d − d_c) − 1/(r₃ − d_c))²), D the danger index, β the
-///   starboard bias;
+///   starboard bias; with [`GiveWayTurn::Starboard`] turned, where that points to port of
+///   own starboard quarter, onto it;
 ///
 /// superposed (not switched at r₂, so the force is continuous), summed over neighbours,
 /// scaled by ω of (17) and capped at `max_accel`.
@@ -145,7 +160,12 @@ impl ImprovedApf {
         let role = zone.role();
         let danger = g.danger();
         let negotiation = if role == Role::GiveWay && danger > 0.0 {
-            self.bias * (-barrier_gradient(&r, p.negotiation_gain, d_c, p.r3)) * (danger * w)
+            let rotated =
+                self.bias * (-barrier_gradient(&r, p.negotiation_gain, d_c, p.r3)) * (danger * w);
+            match p.give_way_turn {
+                GiveWayTurn::Rotated => rotated,
+                GiveWayTurn::Starboard => starboard_capped(rotated, own.heading, p.starboard_bias),
+            }
         } else {
             Vec2::zeros()
         };

@@ -245,3 +245,51 @@ fn every_parameter_rule_has_its_error() {
             .contains("2*r1 < r2 < r3")
     );
 }
+
+/// The negotiation force's sense for a give-way vessel heading +x with the other closing from
+/// relative bearing T (clockwise from the bow): `Rotated` points to port for T beyond β = 45°
+/// (the port-first turn in a crossing from starboard); `Starboard` never does, and agrees
+/// with `Rotated` head-on.
+#[test]
+fn the_starboard_give_way_turn_never_points_to_port() {
+    let own = VesselState::new(Vec2::zeros(), Vec2::new(0.5, 0.0), 0.0);
+    let law = |turn| {
+        ImprovedApf::new(ApfParams {
+            give_way_turn: turn,
+            ..ApfParams::default()
+        })
+        .unwrap()
+    };
+    let (rotated, starboard) = (
+        law(petrel_apf::GiveWayTurn::Rotated),
+        law(petrel_apf::GiveWayTurn::Starboard),
+    );
+    for t_deg in [-4.0f64, 0.0, 3.0, 30.0, 45.0, 60.0, 90.0, 110.0] {
+        // Clockwise bearing T is the world angle −T; the other heads for own position.
+        let at = polar(1.8, -t_deg.to_radians());
+        let other = VesselState::new(at, -at.normalize() * 0.5, (-at).y.atan2(-at.x));
+        let (r, s) = (
+            rotated.pair(&own, &other).negotiation,
+            starboard.pair(&own, &other).negotiation,
+        );
+        assert!(r.norm() > 0.0, "T = {t_deg}°: own gives way");
+        assert!(
+            (r.norm() - s.norm()).abs() < 1e-12,
+            "T = {t_deg}°: same magnitude"
+        );
+        // +y is port for a vessel heading +x.
+        assert!(
+            s.y < 0.0,
+            "T = {t_deg}°: starboard turn points to port: {s:?}"
+        );
+        if t_deg > 45.0 {
+            assert!(
+                r.y > 0.0,
+                "T = {t_deg}°: the rotated force points to starboard: {r:?}"
+            );
+        }
+        if t_deg <= 0.0 {
+            assert!((r - s).norm() < 1e-12, "T = {t_deg}°: head-on unchanged");
+        }
+    }
+}

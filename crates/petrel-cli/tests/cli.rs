@@ -507,7 +507,8 @@ fn check_of_a_10000_agent_team_reports_extremes_and_verdicts() {
         "certified to relative width 1e-6",
         "Theorem 4: L + B is positive definite",
         "condition of (43)-(46)",
-        "not satisfied",
+        // Every generated agent hears the leader: L + B ≥ B = I, so the condition holds.
+        "-> satisfied",
     ] {
         assert!(text.contains(needle), "missing {needle:?} in\n{text}");
     }

@@ -2,8 +2,10 @@
 //! nominal law's, subject to one braking-distance barrier per neighbour within range.
 
 use crate::barrier::PairBarrier;
-use crate::qp::{HalfPlane, closest_point};
+use crate::qp::{HalfPlane, closest_point, least_violation};
+use petrel_apf::{Role, Zone};
 use petrel_core::Vec2;
+use petrel_core::frames::relative_bearing;
 use petrel_formation::{InputSet, SafetyFilter, SafetyInput, SafetyReport};
 
 /// The filter's parameters. Defaults: `docs/safety.md`.
@@ -41,7 +43,7 @@ pub struct CbfParams {
     pub max_yaw_rate: f64,
     /// Speed of the controlled point the filter keeps below (m/s), by ḣ ≥ −γh on
     /// h = max_speed − ‖v‖: the hull's damping, part of the drift F, grows with speed.
-    /// Default 1.0.
+    /// Default 0.8.
     pub max_speed: f64,
     /// When a constraint acts, the nominal G·u is shifted this far to own starboard before
     /// the projection (m/s²), so a choice between sides falls to starboard. Default 0.3.
@@ -59,7 +61,7 @@ impl Default for CbfParams {
             estimate_error: 0.05,
             range: 10.0,
             max_yaw_rate: 1.0,
-            max_speed: 1.0,
+            max_speed: 0.8,
             starboard_bias: 0.3,
         }
     }
@@ -227,6 +229,8 @@ pub struct CbfFilter {
     /// the whole pair's responsibility).
     braking: Vec<f64>,
     planes: Vec<HalfPlane>,
+    /// The loosened constraints of an infeasible step.
+    scratch: Vec<HalfPlane>,
 }
 
 impl CbfFilter {
@@ -243,10 +247,14 @@ impl CbfFilter {
                 value,
             });
         }
+        // At most every other agent plus the hard set and the speed: sized once, so no step
+        // ever allocates.
+        let most = braking.len() + 8;
         Ok(Self {
             params,
             braking,
-            planes: Vec::new(),
+            planes: Vec::with_capacity(most),
+            scratch: Vec::with_capacity(most),
         })
     }
 
@@ -283,18 +291,19 @@ impl SafetyFilter for CbfFilter {
         // The hard constraints: the input set and the yaw-rate governor, never empty.
         let hard = self.planes.len();
         let mut report = SafetyReport::default();
-        // ‖v‖ ≤ v̄: d‖v‖/dt = v̂ᵀ(F̂ + w) ≤ γ(v̄ − ‖v‖), with the observer's error.
-        let speed = own.velocity.norm();
-        if speed > 0.0 {
-            let along = own.velocity / speed;
-            let offset =
-                along.dot(&input.lumped_estimate) + robust - p.gamma * (p.max_speed - speed);
-            self.planes.push(HalfPlane::new(-along, offset));
-        }
-        let barriers = self.planes.len();
         for view in input.neighbours {
             let alpha_other = self.braking[view.agent];
-            let alpha = alpha_own + alpha_other;
+            // COLREGs roles by the APF's sectors: with the other ahead or to starboard (zones
+            // A–C) own gives way and takes the whole pair on its own braking (as against a
+            // vessel that does not cooperate); otherwise own stands on and keeps only its
+            // share of the pair's joint barrier, a backstop that binds later (Rule 17(b)).
+            let bearing = relative_bearing(own.heading, &(view.position - own.position));
+            let gives_way = Zone::of(bearing).role() == Role::GiveWay || alpha_other == 0.0;
+            let alpha = if gives_way {
+                alpha_own
+            } else {
+                alpha_own + alpha_other
+            };
             let barrier = PairBarrier::new(
                 own.position,
                 own.velocity,
@@ -309,11 +318,21 @@ impl SafetyFilter for CbfFilter {
             }
             // Own share of nᵀ(aᵢ − aⱼ) ≥ b, in proportion to braking capacity, on
             // aᵢ = F̂ + w with F̂ off by at most the observer's error.
-            let share = alpha_own / alpha;
+            let share = if gives_way { 1.0 } else { alpha_own / alpha };
             let offset = share * barrier.required(p.gamma) + robust
                 - barrier.normal.dot(&input.lumped_estimate);
             self.planes.push(HalfPlane::new(barrier.normal, offset));
             report.constraints += 1;
+        }
+        let barriers = self.planes.len();
+        // ‖v‖ ≤ v̄: d‖v‖/dt = v̂ᵀ(F̂ + w) ≤ γ(v̄ − ‖v‖), with the observer's error. Last, so
+        // that it is the first constraint given up.
+        let speed = own.velocity.norm();
+        if speed > 0.0 {
+            let along = own.velocity / speed;
+            let offset =
+                along.dot(&input.lumped_estimate) + robust - p.gamma * (p.max_speed - speed);
+            self.planes.push(HalfPlane::new(-along, offset));
         }
         let nominal = input.nominal;
         let solved = closest_point(nominal, &self.planes);
@@ -324,7 +343,9 @@ impl SafetyFilter for CbfFilter {
                 // Where a barrier presses, a choice between sides falls to starboard (−90°
                 // from the heading). The same constraints, so feasible again unless rounding
                 // says otherwise.
-                let pressed = self.planes[barriers..].iter().any(|h| h.slack(&w) <= 1e-9);
+                let pressed = self.planes[hard..barriers]
+                    .iter()
+                    .any(|h| h.slack(&w) <= 1e-9);
                 if pressed {
                     let (s, c) = own.heading.sin_cos();
                     let starboard = Vec2::new(s, -c) * p.starboard_bias;
@@ -335,12 +356,21 @@ impl SafetyFilter for CbfFilter {
             }
             Err(_) => {
                 report.active = true;
-                report.infeasible = true;
-                // The most braking the limits allow: the deliverable G·u closest to stopping
-                // within one period. The hard set is a box less at most 90 % of one axis,
-                // never empty; 0 stands in should rounding ever claim otherwise.
-                let stop = -own.velocity / input.dt - input.lumped_estimate;
-                closest_point(stop, &self.planes[..hard]).unwrap_or_else(|_| Vec2::zeros())
+                // The speed cap is given up first: it guards the drift's size, the barriers
+                // guard the separation.
+                if let Ok(w) = closest_point(nominal, &self.planes[..barriers]) {
+                    w
+                } else {
+                    report.infeasible = true;
+                    // Every barrier loosened by the least amount that makes them feasible
+                    // together, and of that set the G·u closest to stopping within one
+                    // period: the most braking the limits allow. The hard set is a box less
+                    // at most 90 % of one axis, never empty; 0 stands in should rounding ever
+                    // claim otherwise.
+                    let stop = -own.velocity / input.dt - input.lumped_estimate;
+                    least_violation(stop, &self.planes[..barriers], hard, &mut self.scratch)
+                        .map_or_else(|_| Vec2::zeros(), |(w, _)| w)
+                }
             }
         };
         (command, report)

@@ -4,8 +4,9 @@
 //! actuated double integrator, and with |u_k| ≤ ū_k the accelerations it can command form a
 //! parallelogram. For each pair within range the filter keeps a braking-distance barrier h ≥ 0
 //! ([`barrier`]: "braking at α stops the pair short of the safe distance") by the condition
-//! ḣ ≥ −γh, shared between cooperative vessels in proportion to their braking capacities. Each
-//! vessel solves
+//! ḣ ≥ −γh: a vessel that gives way (the other ahead or to starboard) takes the pair on its own
+//! braking, one that stands on keeps its share of the pair's joint barrier, in proportion to
+//! braking capacity. Each vessel solves
 //!
 //! ```text
 //! minimise ‖G·u − (G·u)_nominal‖²  subject to  one half-plane per neighbour, |u_k| ≤ ū_k
@@ -13,8 +14,8 @@
 //!
 //! exactly with [`qp::closest_point`]; where a constraint acts the nominal is first shifted to
 //! starboard, so a choice between sides falls the way COLREGs Rules 8, 14 and 15 turn. If the
-//! constraints cannot all be met the filter commands the most braking the limits allow and says
-//! so in its report. The derivation, the assumptions under which no collision is guaranteed,
+//! constraints cannot all be met the filter gives up its speed cap, then loosens the barriers
+//! as little as it can and brakes within that, and says so in its report. The derivation, the assumptions under which no collision is guaranteed,
 //! and every default are in `docs/safety.md`.
 //!
 //! ```
@@ -22,11 +23,11 @@
 //! use petrel_formation::{AgentMeasurement, InputSet, NeighbourView, SafetyFilter, SafetyInput};
 //! use petrel_safety::{CbfFilter, CbfParams};
 //!
-//! // Two vessels 3 m apart closing head-on at 2 m/s.
+//! // Two vessels 3 m apart closing head-on at 1.2 m/s.
 //! let g = Mat2::new(1.0 / 25.8, 0.0, 0.0, 0.5 / 2.76);
 //! let own = AgentMeasurement {
 //!     position: Vec2::zeros(),
-//!     velocity: Vec2::new(1.0, 0.0),
+//!     velocity: Vec2::new(0.6, 0.0),
 //!     heading: 0.0,
 //!     yaw_rate: 0.0,
 //!     input_matrix: g,
@@ -35,7 +36,7 @@
 //! let other = NeighbourView {
 //!     agent: 1,
 //!     position: Vec2::new(3.0, 0.0),
-//!     velocity: Vec2::new(-1.0, 0.0),
+//!     velocity: Vec2::new(-0.6, 0.0),
 //!     heading: std::f64::consts::PI,
 //!     age: 0.0,
 //! };
@@ -59,4 +60,4 @@ pub mod qp;
 
 pub use barrier::PairBarrier;
 pub use filter::{CbfFilter, CbfParams, SafetyError, inscribed_radius};
-pub use qp::{HalfPlane, Infeasible, closest_point};
+pub use qp::{HalfPlane, Infeasible, closest_point, least_violation};

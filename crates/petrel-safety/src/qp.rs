@@ -100,6 +100,59 @@ pub fn closest_point(target: Vec2, planes: &[HalfPlane]) -> Result<Vec2, Infeasi
     Ok(x)
 }
 
+/// The least-violation answer for constraints that have no common point: the smallest s ≥ 0
+/// such that `planes[..hard]` and every plane of `planes[hard..]` loosened by s (nᵀx ≥ c − s)
+/// have a common point, found by bisection to a relative 1e-12, and that set's point closest
+/// to `target`. `scratch` holds the loosened planes (reused: no allocation once sized).
+///
+/// # Errors
+/// [`Infeasible`] when `planes[..hard]` alone have no common point.
+pub fn least_violation(
+    target: Vec2,
+    planes: &[HalfPlane],
+    hard: usize,
+    scratch: &mut Vec<HalfPlane>,
+) -> Result<(Vec2, f64), Infeasible> {
+    let base = closest_point(target, &planes[..hard])?;
+    // Loosened by the worst violation at `base`, every plane holds there.
+    let mut high = planes[hard..]
+        .iter()
+        .fold(0.0, |s: f64, p| s.max(-p.slack(&base)));
+    let mut best = closest_point_loosened(target, planes, hard, high, scratch).unwrap_or(base);
+    let mut low = 0.0;
+    for _ in 0..60 {
+        if high - low <= 1e-12 * high.max(1e-300) {
+            break;
+        }
+        let mid = 0.5 * (low + high);
+        match closest_point_loosened(target, planes, hard, mid, scratch) {
+            Ok(x) => {
+                high = mid;
+                best = x;
+            }
+            Err(_) => low = mid,
+        }
+    }
+    Ok((best, high))
+}
+
+fn closest_point_loosened(
+    target: Vec2,
+    planes: &[HalfPlane],
+    hard: usize,
+    by: f64,
+    scratch: &mut Vec<HalfPlane>,
+) -> Result<Vec2, Infeasible> {
+    scratch.clear();
+    scratch.extend_from_slice(&planes[..hard]);
+    scratch.extend(
+        planes[hard..]
+            .iter()
+            .map(|p| HalfPlane::new(p.normal, p.offset - by)),
+    );
+    closest_point(target, scratch)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -136,6 +189,20 @@ mod tests {
         let planes = [plane(0.0, 1.0, 1.0), plane(-1.0, 0.0, -2.0)];
         let x = closest_point(Vec2::new(5.0, 0.0), &planes).unwrap();
         assert_relative_eq!(x, Vec2::new(2.0, 1.0), epsilon = 1e-15);
+    }
+
+    #[test]
+    fn the_least_violation_splits_two_opposed_planes() {
+        // x ≥ 1 and x ≤ −1 (soft) inside |y| ≤ 1 (hard): loosened by 1 they meet at x = 0.
+        let planes = [
+            plane(0.0, 1.0, -1.0),
+            plane(0.0, -1.0, -1.0),
+            plane(1.0, 0.0, 1.0),
+            plane(-1.0, 0.0, 1.0),
+        ];
+        let (x, s) = least_violation(Vec2::new(3.0, 5.0), &planes, 2, &mut Vec::new()).unwrap();
+        assert!((s - 1.0).abs() < 1e-9, "{s}");
+        assert!(x.x.abs() < 1e-9 && (x.y - 1.0).abs() < 1e-9, "{x:?}");
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! The filter's command on random states: always deliverable and finite, and where the
 //! constraints can be met, meeting every one of them.
 
+use petrel_apf::{Role, Zone};
+use petrel_core::frames::relative_bearing;
 use petrel_core::{Mat2, Vec2};
 use petrel_formation::{AgentMeasurement, InputSet, NeighbourView, SafetyFilter, SafetyInput};
 use petrel_safety::{CbfFilter, CbfParams, PairBarrier};
@@ -69,11 +71,16 @@ proptest! {
             // ḣ ≥ −γh for own share, with the worst observer error against it.
             let robust = std::f64::consts::SQRT_2 * params.estimate_error;
             for n in &neighbours {
+                // A give-way vessel (the other in zones A–C) takes the whole pair on its own
+                // braking; a stand-on vessel half of the joint barrier (equal capacities).
+                let bearing = relative_bearing(psi, &(n.position - own.position));
+                let gives_way = Zone::of(bearing).role() == Role::GiveWay;
+                let (pair_alpha, share) = if gives_way { (alpha, 1.0) } else { (2.0 * alpha, 0.5) };
                 let b = PairBarrier::new(
-                    own.position, own.velocity, n.position, n.velocity, 2.0 * alpha,
+                    own.position, own.velocity, n.position, n.velocity, pair_alpha,
                     params.safe_distance(),
                 );
-                let need = 0.5 * b.required(params.gamma) + robust;
+                let need = share * b.required(params.gamma) + robust;
                 prop_assert!(b.normal.dot(&(lumped + w)) >= need - 1e-9);
             }
         }

@@ -3,9 +3,14 @@
 //! The generated team keeps a lattice formation (spacing above r₃, so the formation itself
 //! is free of avoidance forces) around a leader moving along +x, and starts the vessels where
 //! they must cross each other to reach their slots. The graph is built on the formation
-//! offsets, made connected, and agent 0 hears the leader. Every vehicle gets actuator limits
+//! offsets and made connected, and every agent hears the leader (a broadcast reference): with
+//! the leader heard by agent 0 alone, L + B's smallest eigenvalue falls with the graph's
+//! depth: 100 USVs on a 4-nearest graph (random layout, seed 1), with no avoidance at all,
+//! are a median 13 m from their slots after 60 s and none is within 0.5 m. Pinned, a team
+//! converges as fast as avoidance lets it, which is what a crowd is generated to measure. Every vehicle gets actuator limits
 //! (see [`GenerateSpec::usv_limits`]): without them a large team's first commands are too
-//! big for the plants to integrate.
+//! big for the plants to integrate. Under those limits the APF alone lets a crowd collide, so
+//! the scenario turns the CBF safety filter on (`[safety] filter = "cbf"`, `docs/safety.md`).
 
 use petrel_apf::NeighbourGrid;
 use petrel_core::Vec2;
@@ -356,7 +361,7 @@ pub fn generate(spec: &GenerateSpec) -> Result<String, GenerateError> {
     let _ = writeln!(w, "[graph]");
     let _ = write!(w, "leader = [1.0");
     for _ in 1..n {
-        let _ = write!(w, ", 0.0");
+        let _ = write!(w, ", 1.0");
     }
     let _ = writeln!(w, "]\nlinks = [");
     for (i, j) in &edges {
@@ -364,6 +369,8 @@ pub fn generate(spec: &GenerateSpec) -> Result<String, GenerateError> {
     }
     let _ = writeln!(w, "]\n");
     let _ = writeln!(w, "[disturbance]\nkind = \"paper\"\n");
+    // A crowd under actuator limits needs the filter to stay apart (docs/safety.md).
+    let _ = writeln!(w, "[safety]\nfilter = \"cbf\"\n");
     for (m, d) in uav_offsets.iter().enumerate() {
         let p = leader + d;
         let _ = writeln!(
@@ -432,12 +439,14 @@ mod tests {
             Simulation::new(&Scenario::parse(text).unwrap()).run_recorded(Detail::Metrics, |_| {})
         };
         assert!(run(&text).is_ok(), "the generated scenario runs");
-        // The same team without limits: the first commands blow the hulls up.
+        // The same team without limits (and without the filter, whose speed cap would hold
+        // the hulls back): the first commands blow the hulls up.
         let unlimited = text
             .lines()
             .filter(|l| !l.starts_with("limits = "))
             .collect::<Vec<_>>()
-            .join("\n");
+            .join("\n")
+            .replace("filter = \"cbf\"", "filter = \"none\"");
         assert!(matches!(run(&unlimited), Err(SimError::Diverged { .. })));
     }
 

@@ -9,6 +9,8 @@ use std::collections::BTreeMap;
 pub const FINAL_WINDOW_S: f64 = 10.0;
 /// Observer transient excluded from the ESO error (s).
 pub const TRANSIENT_S: f64 = 10.0;
+/// An agent this close to its slot at the end has reached it (m).
+pub const SLOT_TOLERANCE_M: f64 = 0.5;
 
 /// A time interval during which a pair was at or inside the collision distance.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -81,6 +83,11 @@ pub struct Summary {
     pub tracking_error_last10s_m: BTreeMap<String, f64>,
     /// Mean ‖x₁ − x_l − δ‖ over the last 10 s, per agent (m).
     pub tracking_error_last10s_mean_m: BTreeMap<String, f64>,
+    /// ‖x₁ − x_l − δ‖ at the last sample, per agent (m).
+    pub final_tracking_error_m: BTreeMap<String, f64>,
+    /// Agents within [`SLOT_TOLERANCE_M`] of their slot at the last sample: a filter that
+    /// keeps a crowd apart by stopping it scores low here.
+    pub agents_at_slot: usize,
     /// Largest ‖x₂ − x_l2‖ over the last 10 s, per agent (m/s).
     pub velocity_error_last10s_m_s: BTreeMap<String, f64>,
     /// Largest ‖F − F̂‖ after the 10 s transient, per agent (m/s²).
@@ -110,6 +117,7 @@ pub struct Summary {
 struct AgentAcc {
     track_max: f64,
     track_sum: f64,
+    track_last: f64,
     window_samples: usize,
     velocity_max: f64,
     eso_max: f64,
@@ -193,8 +201,9 @@ impl Accumulator {
         let m = &mut self.agents[i];
         let c = &a.command;
         m.samples += 1;
+        m.track_last = a.error.norm();
         if t >= self.window_start {
-            let e = a.error.norm();
+            let e = m.track_last;
             m.track_max = m.track_max.max(e);
             m.track_sum += e;
             m.window_samples += 1;
@@ -350,6 +359,12 @@ impl Accumulator {
             tracking_error_last10s_mean_m: per_agent(&|a| {
                 a.track_sum / a.window_samples.max(1) as f64
             }),
+            final_tracking_error_m: per_agent(&|a| a.track_last),
+            agents_at_slot: m
+                .agents
+                .iter()
+                .filter(|a| a.samples > 0 && a.track_last <= SLOT_TOLERANCE_M)
+                .count(),
             velocity_error_last10s_m_s: per_agent(&|a| a.velocity_max),
             eso_error_max_m_s2: per_agent(&|a| a.eso_max),
             lumped_peak_after_transient_m_s2: per_agent(&|a| a.lumped_max),

@@ -178,6 +178,37 @@ fn every_bad_input_names_its_field() {
             "non-negative",
         ),
         (
+            with(&[(
+                "starboard_bias_deg = 45.0",
+                "starboard_bias_deg = 45.0\ngive_way_turn = \"port\"",
+            )]),
+            "avoidance.params.give_way_turn",
+            "rotated",
+        ),
+        (
+            with(&[("filter = \"none\"", "filter = \"cbff\"")]),
+            "safety.filter",
+            "did you mean `cbf`",
+        ),
+        (
+            with(&[(
+                "filter = \"none\"       # none | cbf\n",
+                "filter = \"none\"       # none | cbf\n[safety.params]\ngamma = -2.0\n",
+            )])
+            .at(89),
+            "safety.params.gamma",
+            "positive",
+        ),
+        (
+            with(&[(
+                "filter = \"none\"       # none | cbf\n",
+                "filter = \"none\"       # none | cbf\n[safety.params]\nrange = 1.0\n",
+            )])
+            .at(89),
+            "safety.params.range",
+            "must exceed",
+        ),
+        (
             with(&[("law = \"improved\"", "law = \"imporved\"")]),
             "avoidance.law",
             "did you mean `improved`",
@@ -289,7 +320,7 @@ fn every_bad_input_names_its_field() {
             "unclosed table",
         ),
     ];
-    assert_eq!(cases.len(), 41);
+    assert_eq!(cases.len(), 45);
     let mut failures = Vec::new();
     let mut seen = std::collections::BTreeSet::new();
     for (edited, path, word) in &cases {

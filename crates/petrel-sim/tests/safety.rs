@@ -91,3 +91,58 @@ fn the_filter_prevents_collisions_on_random_crossing_starts_that_collide_without
         "{collided} of {runs} runs collide without the filter, none with it (closest {smallest} m)"
     );
 }
+
+/// A generated crowd (random crossing starts, default limits 20 N and 10 N·m), with the
+/// filter as generated and with it turned off, for `seconds`.
+fn crowd(usvs: usize, seconds: f64) -> (Summary, Summary) {
+    use petrel_sim::generate::{GenerateSpec, GraphShape, Layout, generate};
+    let spec = GenerateSpec {
+        duration: seconds,
+        ..GenerateSpec::new(usvs, 0, Layout::Random, GraphShape::Knn(4), 1)
+    };
+    let with = Scenario::parse(&generate(&spec).unwrap()).unwrap();
+    assert_eq!(
+        with.safety_filter(),
+        SafetyFilterKind::Cbf,
+        "generated with the filter"
+    );
+    let without = with.clone().with_safety(SafetyFilterKind::None);
+    (summary(&with), summary(&without))
+}
+
+fn assert_apart_and_twin_collides(with: &Summary, without: &Summary) {
+    assert!(
+        without.collision_pairs > 0,
+        "the twin must collide: closest {:?} m",
+        without.min_distance_m
+    );
+    assert!(with.collisions.is_empty(), "{:?}", &with.collisions[..1]);
+    assert!(with.min_distance_m.unwrap() > with.collision_distance_m);
+}
+
+/// `petrel generate --usvs 100 --layout random --seed 1`, 60 s. Measured: the APF alone
+/// 693 collision episodes on 505 pairs (closest 0.006 m); with the filter none (closest
+/// 1.059 m).
+#[test]
+fn a_crowd_of_100_stays_apart_with_the_filter_and_collides_without() {
+    let (with, without) = crowd(100, 60.0);
+    assert_apart_and_twin_collides(&with, &without);
+}
+
+/// 1000 USVs, the first 20 s (the APF alone collides from 1.7 s on); the whole 60 s is the
+/// ignored test below.
+#[test]
+fn a_crowd_of_1000_stays_apart_with_the_filter_and_collides_without() {
+    let (with, without) = crowd(1000, 20.0);
+    assert_apart_and_twin_collides(&with, &without);
+}
+
+/// 1000 USVs for 60 s (`cargo test --release -- --ignored`, about a minute). Measured: the
+/// APF alone 14 959 episodes on 12 537 pairs (closest 0.001 m); with the filter none
+/// (closest 1.035 m).
+#[test]
+#[ignore = "a minute in release; the CI runs the first 20 s above"]
+fn a_crowd_of_1000_stays_apart_for_60_s() {
+    let (with, without) = crowd(1000, 60.0);
+    assert_apart_and_twin_collides(&with, &without);
+}

@@ -1,0 +1,192 @@
+//! Two-vessel COLREGs encounters in closed loop, with actuator limits (20 N, 10 N·m), the
+//! improved APF with the starboard give-way turn, and the CBF filter: head-on (Rule 14),
+//! crossing (Rules 15–17) and overtaking (Rule 13).
+
+use petrel_core::frames::wrap_pi;
+use petrel_sim::record::{Detail, Recording};
+use petrel_sim::{Scenario, Simulation};
+use std::fmt::Write as _;
+
+/// A vessel: start, heading (degrees), slot offset from a leader at the origin.
+struct Vessel {
+    start: [f64; 2],
+    heading_deg: f64,
+    offset: [f64; 2],
+}
+
+/// Runs two vessels, both hearing a leader moving at `leader_speed` along +x, not linked to
+/// each other (so each steers for its own slot), for `seconds`.
+fn encounter(
+    vessels: &[Vessel; 2],
+    leader_speed: f64,
+    give_way_turn: &str,
+    seconds: f64,
+) -> Recording {
+    let mut text = format!(
+        "name = \"encounter\"\n\
+         [simulation]\nduration = {seconds:?}\ncontrol_rate = 100.0\nsubsteps = 1\n\
+         [leader]\nkind = \"line\"\nstart = [0.0, 0.0]\nvelocity = [{leader_speed:?}, 0.0]\n\
+         [graph]\nleader = [1.0, 1.0]\nlinks = []\n\
+         [avoidance]\nlaw = \"improved\"\n[avoidance.params]\ngive_way_turn = \"{give_way_turn}\"\n\
+         [disturbance]\nkind = \"none\"\n\
+         [safety]\nfilter = \"cbf\"\n"
+    );
+    for (k, v) in vessels.iter().enumerate() {
+        let _ = write!(
+            text,
+            "[[agents]]\nkind = \"usv\"\nname = \"{}\"\nposition = [{:?}, {:?}]\n\
+             heading_deg = {:?}\noffset = [{:?}, {:?}]\nlimits = {{ tau_u = 20.0, tau_r = 10.0 }}\n",
+            ["A", "B"][k],
+            v.start[0],
+            v.start[1],
+            v.heading_deg,
+            v.offset[0],
+            v.offset[1]
+        );
+    }
+    let scenario = Scenario::parse(&text).unwrap();
+    Simulation::new(&scenario)
+        .run_recorded(Detail::Full, |_| {})
+        .unwrap()
+}
+
+const DT: f64 = 0.01;
+/// r₂ and r₃ of the default APF (m).
+const R2: f64 = 1.5;
+const R3: f64 = 2.0;
+
+fn range(rec: &Recording, k: usize) -> f64 {
+    (rec.agent(k, 0).position - rec.agent(k, 1).position).norm()
+}
+
+fn closest(rec: &Recording) -> f64 {
+    (0..rec.len())
+        .map(|k| range(rec, k))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Vessel `i`'s heading change from sample `from` to `k`, CCW positive (rad): a turn to
+/// starboard is negative.
+fn turn(rec: &Recording, i: usize, from: usize, k: usize) -> f64 {
+    wrap_pi(rec.agent(k, i).heading - rec.agent(from, i).heading)
+}
+
+/// The first sample at which the pair is within `r` (m).
+fn first_within(rec: &Recording, r: f64) -> usize {
+    (0..rec.len())
+        .find(|&k| range(rec, k) <= r)
+        .expect("the vessels meet")
+}
+
+/// The first sample at or after `from` at which vessel `i` has turned by more than 2° either
+/// way, and the sense (negative: starboard).
+fn first_turn(rec: &Recording, i: usize, from: usize) -> Option<(usize, f64)> {
+    (from..rec.len())
+        .map(|k| (k, turn(rec, i, from, k)))
+        .find(|(_, t)| t.abs() > 2f64.to_radians())
+}
+
+/// Reciprocal courses on one line, 16 m apart: both turn to starboard, pass port to port.
+#[test]
+fn head_on_both_turn_to_starboard_and_pass_port_to_port() {
+    let rec = encounter(
+        &[
+            Vessel {
+                start: [-8.0, 0.0],
+                heading_deg: 0.0,
+                offset: [8.0, 0.0],
+            },
+            Vessel {
+                start: [8.0, 0.0],
+                heading_deg: 180.0,
+                offset: [-8.0, 0.0],
+            },
+        ],
+        0.0,
+        "starboard",
+        30.0,
+    );
+    let enter = first_within(&rec, R3);
+    for i in 0..2 {
+        let (k, sense) = first_turn(&rec, i, enter).expect("both turn");
+        assert!(
+            sense < 0.0,
+            "vessel {i} turns to port first, at {} s",
+            k as f64 * DT
+        );
+    }
+    // Abeam (same x), A (eastbound) is south of B (westbound): each has the other to port.
+    let abeam = (0..rec.len())
+        .find(|&k| rec.agent(k, 0).position.x >= rec.agent(k, 1).position.x)
+        .expect("they pass");
+    assert!(rec.agent(abeam, 0).position.y < rec.agent(abeam, 1).position.y);
+    assert!(closest(&rec) > 1.0, "closest {} m", closest(&rec));
+}
+
+/// A heads east, B north from A's starboard side, both on course for the origin.
+fn crossing(give_way_turn: &str) -> Recording {
+    encounter(
+        &[
+            Vessel {
+                start: [-8.0, 0.0],
+                heading_deg: 0.0,
+                offset: [8.0, 0.0],
+            },
+            Vessel {
+                start: [0.0, -8.0],
+                heading_deg: 90.0,
+                offset: [0.0, 8.0],
+            },
+        ],
+        0.0,
+        give_way_turn,
+        30.0,
+    )
+}
+
+/// Rules 15–17. The stand-on vessel B holds its course (within 2°) until the pair is inside
+/// the emergency ring r₂: the filter leaves the pair to the give-way vessel A until then.
+/// (A's first turn is still to port, and it crosses ahead of B: see `docs/safety.md`,
+/// "Limits".)
+#[test]
+fn crossing_from_starboard_the_stand_on_vessel_holds_course_until_the_emergency_ring() {
+    let rec = crossing("starboard");
+    let emergency = first_within(&rec, R2);
+    for k in 0..emergency {
+        let t = turn(&rec, 1, 0, k);
+        assert!(
+            t.abs() <= 2f64.to_radians(),
+            "B turns {t} rad at {} s",
+            k as f64 * DT
+        );
+    }
+    assert!(closest(&rec) > 1.0, "closest {} m", closest(&rec));
+}
+
+/// Rule 13: A comes up from astern of B on the same line, faster, and passes clear.
+#[test]
+fn overtaking_passes_clear() {
+    let rec = encounter(
+        &[
+            Vessel {
+                start: [-8.0, 0.0],
+                heading_deg: 0.0,
+                offset: [8.0, 0.0],
+            },
+            Vessel {
+                start: [0.0, 0.0],
+                heading_deg: 0.0,
+                offset: [0.0, 0.0],
+            },
+        ],
+        0.3,
+        "starboard",
+        40.0,
+    );
+    let end = rec.len() - 1;
+    assert!(
+        rec.agent(end, 0).position.x > rec.agent(end, 1).position.x + 4.0,
+        "A is ahead at the end"
+    );
+    assert!(closest(&rec) > 1.0, "closest {} m", closest(&rec));
+}
