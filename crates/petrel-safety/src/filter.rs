@@ -45,8 +45,11 @@ pub struct CbfParams {
     /// h = max_speed − ‖v‖: the hull's damping, part of the drift F, grows with speed.
     /// Default 0.8.
     pub max_speed: f64,
-    /// When a constraint acts, the nominal G·u is shifted this far to own starboard before
-    /// the projection (m/s²), so a choice between sides falls to starboard. Default 0.3.
+    /// Where a barrier presses, the nominal G·u is shifted this far to own starboard before
+    /// the projection (m/s²), so a choice between sides falls to starboard: about the input
+    /// set's inscribed radius (0.78 m/s² at 20 N and 10 N·m), enough that a give-way vessel
+    /// pressed by a barrier toward port-astern brakes and turns to starboard instead (at
+    /// 0.6 m/s² it still turns to port first in `tests/encounters.rs`). Default 1.0.
     pub starboard_bias: f64,
 }
 
@@ -62,7 +65,7 @@ impl Default for CbfParams {
             range: 10.0,
             max_yaw_rate: 1.0,
             max_speed: 0.8,
-            starboard_bias: 0.3,
+            starboard_bias: 1.0,
         }
     }
 }
@@ -334,45 +337,47 @@ impl SafetyFilter for CbfFilter {
                 along.dot(&input.lumped_estimate) + robust - p.gamma * (p.max_speed - speed);
             self.planes.push(HalfPlane::new(-along, offset));
         }
-        let nominal = input.nominal;
-        let solved = closest_point(nominal, &self.planes);
-        let command = match solved {
-            Ok(w) if w == nominal => w,
-            Ok(w) => {
-                report.active = true;
-                // Where a barrier presses, a choice between sides falls to starboard (−90°
-                // from the heading). The same constraints, so feasible again unless rounding
-                // says otherwise.
-                let pressed = self.planes[hard..barriers]
-                    .iter()
-                    .any(|h| h.slack(&w) <= 1e-9);
-                if pressed {
-                    let (s, c) = own.heading.sin_cos();
-                    let starboard = Vec2::new(s, -c) * p.starboard_bias;
-                    closest_point(nominal + starboard, &self.planes).unwrap_or(w)
-                } else {
-                    w
-                }
+        // The nominal as the actuators would deliver it: a saturated nominal lies far outside
+        // the input set, and measured from there the least correction slides along a barrier
+        // to whichever side keeps the most of the unattainable command.
+        let nominal = closest_point(input.nominal, &self.planes[..hard]).unwrap_or(input.nominal);
+        // The speed cap is given up when not all can be met: it guards the drift's size, the
+        // barriers guard the separation.
+        let mut command = None;
+        for end in [self.planes.len(), barriers] {
+            let planes = &self.planes[..end];
+            let Ok(w) = closest_point(nominal, planes) else {
+                continue;
+            };
+            if w == nominal {
+                command = Some(w);
+                break;
             }
-            Err(_) => {
-                report.active = true;
-                // The speed cap is given up first: it guards the drift's size, the barriers
-                // guard the separation.
-                if let Ok(w) = closest_point(nominal, &self.planes[..barriers]) {
-                    w
-                } else {
-                    report.infeasible = true;
-                    // Every barrier loosened by the least amount that makes them feasible
-                    // together, and of that set the G·u closest to stopping within one
-                    // period: the most braking the limits allow. The hard set is a box less
-                    // at most 90 % of one axis, never empty; 0 stands in should rounding ever
-                    // claim otherwise.
-                    let stop = -own.velocity / input.dt - input.lumped_estimate;
-                    least_violation(stop, &self.planes[..barriers], hard, &mut self.scratch)
-                        .map_or_else(|_| Vec2::zeros(), |(w, _)| w)
-                }
-            }
-        };
+            report.active = true;
+            // Where a barrier presses, a choice between sides falls to starboard (−90° from
+            // the heading). The same constraints, so feasible again unless rounding says
+            // otherwise.
+            let pressed = planes[hard..barriers].iter().any(|h| h.slack(&w) <= 1e-9);
+            command = Some(if pressed {
+                let (s, c) = own.heading.sin_cos();
+                let starboard = Vec2::new(s, -c) * p.starboard_bias;
+                closest_point(nominal + starboard, planes).unwrap_or(w)
+            } else {
+                w
+            });
+            break;
+        }
+        let command = command.unwrap_or_else(|| {
+            report.active = true;
+            report.infeasible = true;
+            // Every barrier loosened by the least amount that makes them feasible together,
+            // and of that set the G·u closest to stopping within one period: the most braking
+            // the limits allow. The hard set is a box less at most 90 % of one axis, never
+            // empty; 0 stands in should rounding ever claim otherwise.
+            let stop = -own.velocity / input.dt - input.lumped_estimate;
+            least_violation(stop, &self.planes[..barriers], hard, &mut self.scratch)
+                .map_or_else(|_| Vec2::zeros(), |(w, _)| w)
+        });
         (command, report)
     }
 }

@@ -15,11 +15,12 @@ struct Vessel {
 }
 
 /// Runs two vessels, both hearing a leader moving at `leader_speed` along +x, not linked to
-/// each other (so each steers for its own slot), for `seconds`.
+/// each other (so each steers for its own slot), for `seconds`, with the filter's
+/// `starboard_bias` (m/s²; default 1.0).
 fn encounter(
     vessels: &[Vessel; 2],
     leader_speed: f64,
-    give_way_turn: &str,
+    starboard_bias: f64,
     seconds: f64,
 ) -> Recording {
     let mut text = format!(
@@ -27,9 +28,9 @@ fn encounter(
          [simulation]\nduration = {seconds:?}\ncontrol_rate = 100.0\nsubsteps = 1\n\
          [leader]\nkind = \"line\"\nstart = [0.0, 0.0]\nvelocity = [{leader_speed:?}, 0.0]\n\
          [graph]\nleader = [1.0, 1.0]\nlinks = []\n\
-         [avoidance]\nlaw = \"improved\"\n[avoidance.params]\ngive_way_turn = \"{give_way_turn}\"\n\
+         [avoidance]\nlaw = \"improved\"\n[avoidance.params]\ngive_way_turn = \"starboard\"\n\
          [disturbance]\nkind = \"none\"\n\
-         [safety]\nfilter = \"cbf\"\n"
+         [safety]\nfilter = \"cbf\"\n[safety.params]\nstarboard_bias = {starboard_bias:?}\n"
     );
     for (k, v) in vessels.iter().enumerate() {
         let _ = write!(
@@ -51,6 +52,8 @@ fn encounter(
 }
 
 const DT: f64 = 0.01;
+/// The filter's default starboard bias (m/s²).
+const DEFAULT_BIAS: f64 = 1.0;
 /// r₂ and r₃ of the default APF (m).
 const R2: f64 = 1.5;
 const R3: f64 = 2.0;
@@ -103,12 +106,11 @@ fn head_on_both_turn_to_starboard_and_pass_port_to_port() {
             },
         ],
         0.0,
-        "starboard",
+        DEFAULT_BIAS,
         30.0,
     );
-    let enter = first_within(&rec, R3);
     for i in 0..2 {
-        let (k, sense) = first_turn(&rec, i, enter).expect("both turn");
+        let (k, sense) = first_turn(&rec, i, 0).expect("both turn");
         assert!(
             sense < 0.0,
             "vessel {i} turns to port first, at {} s",
@@ -124,7 +126,7 @@ fn head_on_both_turn_to_starboard_and_pass_port_to_port() {
 }
 
 /// A heads east, B north from A's starboard side, both on course for the origin.
-fn crossing(give_way_turn: &str) -> Recording {
+fn crossing(starboard_bias: f64) -> Recording {
     encounter(
         &[
             Vessel {
@@ -139,18 +141,34 @@ fn crossing(give_way_turn: &str) -> Recording {
             },
         ],
         0.0,
-        give_way_turn,
+        starboard_bias,
         30.0,
     )
 }
 
-/// Rules 15–17. The stand-on vessel B holds its course (within 2°) until the pair is inside
-/// the emergency ring r₂: the filter leaves the pair to the give-way vessel A until then.
-/// (A's first turn is still to port, and it crosses ahead of B: see `docs/safety.md`,
-/// "Limits".)
+/// Rules 15–17. The give-way vessel A's first turn is to starboard, no later than 1 s after
+/// the pair comes within r₃, and it passes astern of B; the stand-on vessel B holds its course
+/// (within 2°) until the pair is inside the emergency ring r₂.
 #[test]
-fn crossing_from_starboard_the_stand_on_vessel_holds_course_until_the_emergency_ring() {
-    let rec = crossing("starboard");
+fn crossing_from_starboard_the_give_way_vessel_turns_to_starboard_and_passes_astern() {
+    let rec = crossing(DEFAULT_BIAS);
+    let enter = first_within(&rec, R3);
+    let (k, sense) = first_turn(&rec, 0, 0).expect("A gives way");
+    assert!(
+        sense < 0.0,
+        "A's first turn is to port, at {} s",
+        k as f64 * DT
+    );
+    assert!(
+        k <= enter + 100,
+        "A turns {} s after r3",
+        (k as f64 - enter as f64) * DT
+    );
+    // Where A crosses B's track (x = B's x), B is already north of A: A passed astern.
+    let across = (0..rec.len())
+        .find(|&k| rec.agent(k, 0).position.x >= rec.agent(k, 1).position.x)
+        .expect("A crosses B's track");
+    assert!(rec.agent(across, 1).position.y > rec.agent(across, 0).position.y);
     let emergency = first_within(&rec, R2);
     for k in 0..emergency {
         let t = turn(&rec, 1, 0, k);
@@ -161,6 +179,15 @@ fn crossing_from_starboard_the_stand_on_vessel_holds_course_until_the_emergency_
         );
     }
     assert!(closest(&rec) > 1.0, "closest {} m", closest(&rec));
+}
+
+/// The twin: with the starboard shift at 0.3 m/s² the least correction of the radial barrier
+/// (away from B, to port-astern) wins, and the same give-way vessel's first turn is to port.
+#[test]
+fn crossing_from_starboard_with_a_small_starboard_bias_turns_to_port_first() {
+    let rec = crossing(0.3);
+    let (_, sense) = first_turn(&rec, 0, 0).expect("A gives way");
+    assert!(sense > 0.0, "A's first turn is to starboard");
 }
 
 /// Rule 13: A comes up from astern of B on the same line, faster, and passes clear.
@@ -180,7 +207,7 @@ fn overtaking_passes_clear() {
             },
         ],
         0.3,
-        "starboard",
+        DEFAULT_BIAS,
         40.0,
     );
     let end = rec.len() - 1;

@@ -24,8 +24,8 @@ fn summary(scenario: &Scenario) -> Summary {
 }
 
 /// Measured: without the filter USV1 and USV3 come to 0.604 m (2r₁ = 1 m); with it the
-/// closest pair stays 1.267 m apart, no step is infeasible, and every agent tracks its slot
-/// within 0.04 m over the last 10 s.
+/// closest pair stays 1.292 m apart, no step is infeasible, and every agent tracks its slot
+/// within 0.033 m over the last 10 s.
 #[test]
 fn the_filter_keeps_the_limited_paper_study_apart_and_in_formation() {
     let base = Scenario::parse(&limited_paper()).unwrap();
@@ -122,7 +122,7 @@ fn assert_apart_and_twin_collides(with: &Summary, without: &Summary) {
 
 /// `petrel generate --usvs 100 --layout random --seed 1`, 60 s. Measured: the APF alone
 /// 693 collision episodes on 505 pairs (closest 0.006 m); with the filter none (closest
-/// 1.059 m).
+/// 1.041 m).
 #[test]
 fn a_crowd_of_100_stays_apart_with_the_filter_and_collides_without() {
     let (with, without) = crowd(100, 60.0);
@@ -139,7 +139,7 @@ fn a_crowd_of_1000_stays_apart_with_the_filter_and_collides_without() {
 
 /// 1000 USVs for 60 s (`cargo test --release -- --ignored`, about a minute). Measured: the
 /// APF alone 14 959 episodes on 12 537 pairs (closest 0.001 m); with the filter none
-/// (closest 1.035 m).
+/// (closest 1.072 m).
 #[test]
 #[ignore = "a minute in release; the CI runs the first 20 s above"]
 fn a_crowd_of_1000_stays_apart_for_60_s() {
