@@ -16,7 +16,7 @@
 //! The controller is generic over the three laws, so the paper's set (ESO, improved APF,
 //! adaptive altitude), the baselines (no observer, classic APF, PD) and a user's own law are
 //! all drop-in, and over the two [`stages`] around them: a [`NeighbourChannel`] (what each
-//! agent knows of the others) and a [`SafetyFilter`] (which corrects a vessel's nominal G·u
+//! agent knows of the others) and a [`SafetyFilter`] (which corrects an agent's nominal G·u
 //! inside what its actuators deliver), both `()` by default. A control step allocates
 //! nothing: every buffer is sized at construction.
 
@@ -123,7 +123,8 @@ pub struct AgentSpec<O, H> {
     /// The altitude law (UAVs; ignored for USVs).
     pub altitude: Option<H>,
     /// Largest |u_k| per x-y input component, for the safety filter's [`InputSet`]
-    /// ([τ_u (N), τ_r (N·m)] for a USV); infinite when unlimited.
+    /// ([τ_u (N), τ_r (N·m)] for a USV, the horizontal force per axis (N) for a UAV);
+    /// infinite when unlimited.
     pub input_bound: Vec2,
 }
 
@@ -477,7 +478,7 @@ where
     }
 
     /// Computes every agent's command for the sample at time `t` (s) into `out` (the law
-    /// (26), then the safety filter for the USVs), without updating the observers: call
+    /// (26), then the safety filter), without updating the observers: call
     /// [`Self::observe`] with the input actually applied.
     ///
     /// # Errors
@@ -508,6 +509,7 @@ where
             );
         }
         self.avoid(measurements);
+        self.uav_views(measurements);
         let leader = (&leader.position, &leader.velocity);
         for i in 0..n {
             let m = &measurements[i];
@@ -531,7 +533,9 @@ where
             let avoidance = self.avoidance_acc[i];
             let f_hat = self.observers[i].lumped();
             let nominal = -f_hat - (e1 + e2) * self.gains[i] + avoidance;
-            let (wanted, safety) = if !S::PASS_THROUGH && self.kinds[i] == AgentKind::Usv {
+            let (wanted, safety) = if S::PASS_THROUGH {
+                (nominal, SafetyReport::default())
+            } else {
                 let (start, end) = self.view_ranges[i];
                 self.filter.filter(&SafetyInput {
                     agent: i,
@@ -545,8 +549,6 @@ where
                     neighbours: &self.views[start..end],
                     dt,
                 })
-            } else {
-                (nominal, SafetyReport::default())
             };
             let det = m.input_matrix.determinant();
             let g_inv = m
@@ -665,6 +667,38 @@ where
             });
             found.sort_unstable_by_key(|&(j, _)| j);
             serve(i, &own, found);
+        }
+    }
+
+    /// Every UAV's neighbours for the safety filter into `views`: the other UAVs within its
+    /// range in the x-y plane, whatever their altitudes (so horizontal separation keeps them
+    /// apart in 3-D too), seen through the channel. All pairs: teams carry few UAVs.
+    fn uav_views(&mut self, measurements: &[AgentMeasurement]) {
+        let range = self.filter.range();
+        if S::PASS_THROUGH || range <= 0.0 {
+            return;
+        }
+        let Self {
+            kinds,
+            channel,
+            views,
+            view_ranges,
+            ..
+        } = self;
+        let uavs = || (0..kinds.len()).filter(|&i| kinds[i] == AgentKind::Uav);
+        for i in uavs() {
+            let start = views.len();
+            for j in uavs().filter(|&j| j != i) {
+                let gap = measurements[j].position - measurements[i].position;
+                if gap.norm_squared() <= range * range {
+                    views.push(if C::IDEAL {
+                        NeighbourView::current(j, &measurements[j])
+                    } else {
+                        channel.view(i, j, &measurements[j])
+                    });
+                }
+            }
+            view_ranges[i] = (start, views.len());
         }
     }
 

@@ -143,8 +143,8 @@ impl Default for SafetyReport {
     }
 }
 
-/// Stage 3: sees a vessel's nominal G·u and returns the one actually commanded. USVs only:
-/// the UAVs fly above the vessels.
+/// Stage 3: sees an agent's nominal G·u and returns the one actually commanded. A USV's
+/// neighbours are the other USVs, a UAV's the other UAVs (the UAVs fly above the vessels).
 pub trait SafetyFilter {
     /// Whether the filter always returns the nominal command unchanged. The controller then
     /// skips it, so having no filter costs nothing.

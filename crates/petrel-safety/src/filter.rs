@@ -45,11 +45,13 @@ pub struct CbfParams {
     /// h = max_speed − ‖v‖: the hull's damping, part of the drift F, grows with speed.
     /// Default 0.8.
     pub max_speed: f64,
-    /// Where a barrier presses, the nominal G·u is shifted this far to own starboard before
-    /// the projection (m/s²), so a choice between sides falls to starboard: about the input
-    /// set's inscribed radius (0.78 m/s² at 20 N and 10 N·m), enough that a give-way vessel
-    /// pressed by a barrier toward port-astern brakes and turns to starboard instead (at
-    /// 0.6 m/s² it still turns to port first in `tests/encounters.rs`). Default 1.0.
+    /// Where a barrier presses, the nominal G·u is shifted to own starboard by this many times
+    /// own braking capacity α before the projection (dimensionless), so a choice between sides
+    /// falls to starboard, and the shift keeps its weight against what the agent can deliver
+    /// (1.0 m/s² for a USV at 20 N and 10 N·m, 6.3 m/s² for the generated UAVs). Enough that a
+    /// give-way vessel pressed by a barrier toward port-astern brakes and turns to starboard
+    /// instead (at 1.5 it still turns to port first, `tests/encounters.rs`), and that UAVs
+    /// swapping across a circle circulate instead of jamming (`tests/safety.rs`). Default 2.6.
     pub starboard_bias: f64,
 }
 
@@ -65,7 +67,7 @@ impl Default for CbfParams {
             range: 10.0,
             max_yaw_rate: 1.0,
             max_speed: 0.8,
-            starboard_bias: 1.0,
+            starboard_bias: 2.6,
         }
     }
 }
@@ -95,6 +97,14 @@ pub enum SafetyError {
         /// Its value.
         value: f64,
     },
+    /// A per-agent list of the wrong length.
+    #[error("expected one flag per agent ({expected}), got {given}")]
+    AgentCount {
+        /// Agents.
+        expected: usize,
+        /// Flags given.
+        given: usize,
+    },
     /// The range does not reach beyond the safe distance.
     #[error("range must exceed collision_distance + margin = {distance}, got {value}")]
     RangeTooShort {
@@ -112,6 +122,7 @@ impl SafetyError {
             Self::NotPositive { field, .. } | Self::Negative { field, .. } => field,
             Self::BrakingFraction { .. } => "braking_fraction",
             Self::RangeTooShort { .. } => "range",
+            Self::AgentCount { .. } => "colregs",
         }
     }
 }
@@ -231,6 +242,9 @@ pub struct CbfFilter {
     /// α per agent (m/s²); 0 for a neighbour that does not cooperate (own vessel then takes
     /// the whole pair's responsibility).
     braking: Vec<f64>,
+    /// Per agent, whether it keeps the COLREGs roles (vessels) or shares every pair by
+    /// braking capacity (UAVs).
+    colregs: Vec<bool>,
     planes: Vec<HalfPlane>,
     /// The loosened constraints of an infeasible step.
     scratch: Vec<HalfPlane>,
@@ -255,10 +269,28 @@ impl CbfFilter {
         let most = braking.len() + 8;
         Ok(Self {
             params,
+            colregs: vec![true; braking.len()],
             braking,
             planes: Vec::with_capacity(most),
             scratch: Vec::with_capacity(most),
         })
+    }
+
+    /// The filter with per-agent COLREGs flags: `false` for an agent (a UAV) that shares every
+    /// pair in proportion to braking capacity instead of by give-way and stand-on roles.
+    /// Without this call every agent keeps the roles.
+    ///
+    /// # Errors
+    /// [`SafetyError::AgentCount`] when `colregs` has not one flag per agent.
+    pub fn with_colregs(mut self, colregs: Vec<bool>) -> Result<Self, SafetyError> {
+        if colregs.len() != self.braking.len() {
+            return Err(SafetyError::AgentCount {
+                expected: self.braking.len(),
+                given: colregs.len(),
+            });
+        }
+        self.colregs = colregs;
+        Ok(self)
     }
 
     /// The parameters.
@@ -300,8 +332,15 @@ impl SafetyFilter for CbfFilter {
             // A–C) own gives way and takes the whole pair on its own braking (as against a
             // vessel that does not cooperate); otherwise own stands on and keeps only its
             // share of the pair's joint barrier, a backstop that binds later (Rule 17(b)).
-            let bearing = relative_bearing(own.heading, &(view.position - own.position));
-            let gives_way = Zone::of(bearing).role() == Role::GiveWay || alpha_other == 0.0;
+            // An agent without the rules (a UAV) keeps its share of every pair.
+            let gives_way = alpha_other == 0.0
+                || (self.colregs[input.agent]
+                    && Zone::of(relative_bearing(
+                        own.heading,
+                        &(view.position - own.position),
+                    ))
+                    .role()
+                        == Role::GiveWay);
             let alpha = if gives_way {
                 alpha_own
             } else {
@@ -359,8 +398,17 @@ impl SafetyFilter for CbfFilter {
             // otherwise.
             let pressed = planes[hard..barriers].iter().any(|h| h.slack(&w) <= 1e-9);
             command = Some(if pressed {
-                let (s, c) = own.heading.sin_cos();
-                let starboard = Vec2::new(s, -c) * p.starboard_bias;
+                // Starboard of the bow, or for an agent without a bow to steer by (a UAV) of
+                // its course, or of the course it wants when it has stopped: the same sense
+                // of turn for every agent, a roundabout rather than a stand-off.
+                let forward = if self.colregs[input.agent] {
+                    Vec2::new(own.heading.cos(), own.heading.sin())
+                } else if own.velocity.norm() > 1e-3 {
+                    own.velocity.normalize()
+                } else {
+                    nominal.try_normalize(1e-12).unwrap_or_else(Vec2::zeros)
+                };
+                let starboard = Vec2::new(forward.y, -forward.x) * (p.starboard_bias * alpha_own);
                 closest_point(nominal + starboard, planes).unwrap_or(w)
             } else {
                 w

@@ -52,6 +52,21 @@ impl Limits {
         )
     }
 
+    /// The bound on |u_k| of a UAV's horizontal force [u_x, u_y] (N, infinite where
+    /// unlimited), for the safety filter, at hover (vertical force `weight` = m·g, N): the
+    /// horizontal force the tilt cone allows, weight·tan(tilt), and the thrust allows,
+    /// √(thrust² − weight²), the smaller of the two, as the square inscribed in that disc
+    /// (so each axis gets 1/√2 of it). Zero for a thrust that cannot hold the weight.
+    pub fn uav_input_bound(&self, weight: f64) -> Vec2 {
+        let tilt = self
+            .tilt_deg
+            .map_or(f64::INFINITY, |t| weight * t.to_radians().tan());
+        let thrust = self
+            .thrust
+            .map_or(f64::INFINITY, |t| (t * t - weight * weight).max(0.0).sqrt());
+        Vec2::repeat(tilt.min(thrust) / std::f64::consts::SQRT_2)
+    }
+
     fn clamp(&self, is_uav: bool, xy: Vec2, vertical: f64) -> (Vec2, f64, bool) {
         if !is_uav {
             let mut limited = false;

@@ -97,11 +97,7 @@ impl Simulation {
                 offset: a.offset(),
                 observer: scenario.observer(),
                 altitude: a.is_uav().then(|| scenario.altitude_law()),
-                input_bound: if a.is_uav() {
-                    Vec2::repeat(f64::INFINITY)
-                } else {
-                    a.limits().usv_input_bound()
-                },
+                input_bound: a.input_bound(),
             })
             .collect();
         let search = match scenario.neighbour_search() {

@@ -85,7 +85,7 @@ impl Crossing {
 }
 
 /// 500 crossings from one deterministic generator. Measured: without the filter (the APF
-/// alone) 225 of 500 collide, closest 0.017 m; with it none, closest 1.196 m.
+/// alone) 225 of 500 collide, closest 0.017 m; with it none, closest 1.184 m.
 #[test]
 fn random_crossings_stay_apart_with_the_filter_and_some_collide_without() {
     let mut runner = TestRunner::deterministic();

@@ -16,7 +16,7 @@ struct Vessel {
 
 /// Runs two vessels, both hearing a leader moving at `leader_speed` along +x, not linked to
 /// each other (so each steers for its own slot), for `seconds`, with the filter's
-/// `starboard_bias` (m/s²; default 1.0).
+/// `starboard_bias` (times own braking capacity α = 0.39 m/s²; default 2.6).
 fn encounter(
     vessels: &[Vessel; 2],
     leader_speed: f64,
@@ -52,8 +52,8 @@ fn encounter(
 }
 
 const DT: f64 = 0.01;
-/// The filter's default starboard bias (m/s²).
-const DEFAULT_BIAS: f64 = 1.0;
+/// The filter's default starboard bias (times own braking capacity).
+const DEFAULT_BIAS: f64 = 2.6;
 /// r₂ and r₃ of the default APF (m).
 const R2: f64 = 1.5;
 const R3: f64 = 2.0;
@@ -181,11 +181,12 @@ fn crossing_from_starboard_the_give_way_vessel_turns_to_starboard_and_passes_ast
     assert!(closest(&rec) > 1.0, "closest {} m", closest(&rec));
 }
 
-/// The twin: with the starboard shift at 0.3 m/s² the least correction of the radial barrier
-/// (away from B, to port-astern) wins, and the same give-way vessel's first turn is to port.
+/// The twin: with the starboard shift at 1.5 α (0.58 m/s²) the least correction of the radial
+/// barrier (away from B, to port-astern) wins, and the same give-way vessel's first turn is
+/// to port.
 #[test]
 fn crossing_from_starboard_with_a_small_starboard_bias_turns_to_port_first() {
-    let rec = crossing(0.3);
+    let rec = crossing(1.5);
     let (_, sense) = first_turn(&rec, 0, 0).expect("A gives way");
     assert!(sense > 0.0, "A's first turn is to starboard");
 }

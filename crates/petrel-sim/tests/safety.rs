@@ -24,8 +24,8 @@ fn summary(scenario: &Scenario) -> Summary {
 }
 
 /// Measured: without the filter USV1 and USV3 come to 0.604 m (2r₁ = 1 m); with it the
-/// closest pair stays 1.292 m apart, no step is infeasible, and every agent tracks its slot
-/// within 0.033 m over the last 10 s.
+/// closest pair stays 1.264 m apart, no step is infeasible, and every agent tracks its slot
+/// within 0.034 m over the last 10 s.
 #[test]
 fn the_filter_keeps_the_limited_paper_study_apart_and_in_formation() {
     let base = Scenario::parse(&limited_paper()).unwrap();
@@ -122,7 +122,7 @@ fn assert_apart_and_twin_collides(with: &Summary, without: &Summary) {
 
 /// `petrel generate --usvs 100 --layout random --seed 1`, 60 s. Measured: the APF alone
 /// 693 collision episodes on 505 pairs (closest 0.006 m); with the filter none (closest
-/// 1.041 m).
+/// 1.056 m).
 #[test]
 fn a_crowd_of_100_stays_apart_with_the_filter_and_collides_without() {
     let (with, without) = crowd(100, 60.0);
@@ -139,10 +139,77 @@ fn a_crowd_of_1000_stays_apart_with_the_filter_and_collides_without() {
 
 /// 1000 USVs for 60 s (`cargo test --release -- --ignored`, about a minute). Measured: the
 /// APF alone 14 959 episodes on 12 537 pairs (closest 0.001 m); with the filter none
-/// (closest 1.072 m).
+/// (closest 1.015 m).
 #[test]
 #[ignore = "a minute in release; the CI runs the first 20 s above"]
 fn a_crowd_of_1000_stays_apart_for_60_s() {
     let (with, without) = crowd(1000, 60.0);
     assert_apart_and_twin_collides(&with, &without);
+}
+
+/// `n` UAVs on a circle of radius `radius` (m) at 10 m, each sent to the antipode, with the
+/// generated fleets' limits (thrust 39.2 N, tilt 35°) and the filter `filter`, for 30 s: the
+/// smallest 3-D distance between two UAVs over the run (m), and how many end within 0.5 m
+/// of their slots.
+fn uav_swap(n: usize, radius: f64, filter: &str) -> (f64, usize) {
+    use std::fmt::Write as _;
+    let mut text = format!(
+        "name = \"uav-swap\"\n\
+         [simulation]\nduration = 30.0\ncontrol_rate = 100.0\nsubsteps = 1\n\
+         [leader]\nkind = \"line\"\nstart = [0.0, 0.0]\nvelocity = [0.0, 0.0]\n\
+         [graph]\nleader = [{}]\nlinks = []\n\
+         [disturbance]\nkind = \"paper\"\n\
+         [safety]\nfilter = \"{filter}\"\n",
+        vec!["1.0"; n].join(", ")
+    );
+    for k in 0..n {
+        let a = std::f64::consts::TAU * k as f64 / n as f64;
+        let (x, y) = (radius * a.cos(), radius * a.sin());
+        let _ = write!(
+            text,
+            "[[agents]]\nkind = \"uav\"\nname = \"UAV{}\"\nposition = [{x:?}, {y:?}, 10.0]\n\
+             offset = [{:?}, {:?}]\nlimits = {{ thrust = 39.2, tilt_deg = 35.0 }}\n",
+            k + 1,
+            -x,
+            -y
+        );
+    }
+    let scenario = Scenario::parse(&text).unwrap();
+    let rec = Simulation::new(&scenario)
+        .run_recorded(Detail::Full, |_| {})
+        .unwrap();
+    let last = rec.len() - 1;
+    let arrived = (0..n)
+        .filter(|&i| rec.agent(last, i).error.norm() <= 0.5)
+        .count();
+    let mut closest = f64::INFINITY;
+    for k in 0..rec.len() {
+        for i in 0..n {
+            for j in i + 1..n {
+                let (a, b) = (rec.agent(k, i), rec.agent(k, j));
+                let d = ((a.position - b.position).norm_squared() + (a.z - b.z).powi(2)).sqrt();
+                closest = closest.min(d);
+            }
+        }
+    }
+    (closest, arrived)
+}
+
+/// UAVs at one altitude swapping across a circle meet in its centre. Without the filter they
+/// come within 2r₁ = 1 m; with it, within their thrust and tilt, they stay apart and, the
+/// starboard shift turning them all one way round, still arrive. Measured: 4 UAVs on a 4 m
+/// circle come to 0.011 m without the filter, 1.100 m with it; 6 on a 5 m circle 0.012 m and
+/// 1.101 m; all arrive either way.
+#[test]
+fn the_filter_keeps_uavs_apart_within_thrust_and_tilt() {
+    for (n, radius) in [(4, 4.0), (6, 5.0)] {
+        let (without, _) = uav_swap(n, radius, "none");
+        assert!(
+            without < 1.0,
+            "{n} UAVs: the twin must collide, closest {without} m"
+        );
+        let (with, arrived) = uav_swap(n, radius, "cbf");
+        assert!(with > 1.0, "{n} UAVs: closest {with} m with the filter");
+        assert_eq!(arrived, n, "{n} UAVs: {arrived} at their slots after 30 s");
+    }
 }

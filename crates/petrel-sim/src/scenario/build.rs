@@ -31,8 +31,9 @@ impl Scenario {
         }
     }
 
-    /// The safety filter, built: the CBF filter gets each USV's braking capacity from its
-    /// actuator limits (UAVs, which it does not filter, get 0).
+    /// The safety filter, built: the CBF filter gets each agent's braking capacity from its
+    /// actuator limits (a UAV's at hover, within its thrust and tilt), and the COLREGs roles
+    /// for the USVs only.
     ///
     /// # Panics
     /// Never: the parameters were validated.
@@ -46,17 +47,19 @@ impl Scenario {
                     .iter()
                     .enumerate()
                     .map(|(i, a)| {
-                        if a.is_uav() {
-                            return 0.0;
-                        }
-                        let body = self.initial_body(i);
                         spec.params.braking(&InputSet {
-                            input_matrix: body.input_matrix(),
-                            bound: a.limits().usv_input_bound(),
+                            input_matrix: self.initial_body(i).input_matrix(),
+                            bound: a.input_bound(),
                         })
                     })
                     .collect();
-                Safety::Cbf(CbfFilter::new(spec.params, braking).expect("validated"))
+                // The COLREGs bind vessels; UAVs share every pair by braking capacity.
+                let colregs = self.agents.iter().map(|a| !a.is_uav()).collect();
+                Safety::Cbf(
+                    CbfFilter::new(spec.params, braking)
+                        .and_then(|f| f.with_colregs(colregs))
+                        .expect("validated"),
+                )
             }
         }
     }

@@ -125,6 +125,16 @@ impl AgentConfig {
     pub fn limits(&self) -> Limits {
         self.file.limits()
     }
+
+    /// The bound on each x-y input component the safety filter may command (infinite where
+    /// unlimited): a USV's |τ_u| (N) and |τ_r| (N·m); a UAV's horizontal force per axis (N)
+    /// at hover, within its thrust and tilt ([`Limits::uav_input_bound`]).
+    pub fn input_bound(&self) -> Vec2 {
+        match &self.file {
+            AgentFile::Uav { limits, params, .. } => limits.uav_input_bound(params.m * params.g),
+            AgentFile::Usv { limits, .. } => limits.usv_input_bound(),
+        }
+    }
 }
 
 /// A validated scenario, ready to run. Built only by validation, and changed only through
