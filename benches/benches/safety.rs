@@ -46,9 +46,15 @@ fn crowd_step(c: &mut Criterion) {
     let mut filtered = FrozenStep::of(&sim);
     filtered.step();
     let constraints: u32 = filtered.out.iter().map(|o| o.safety.constraints).sum();
+    let count = |f: fn(&petrel_formation::SafetyReport) -> bool| {
+        filtered.out.iter().filter(|o| f(&o.safety)).count()
+    };
     eprintln!(
-        "usvs_1000_cbf: {:.2} neighbours within the filter's range per vessel",
-        f64::from(constraints) / 1000.0
+        "usvs_1000_cbf: {:.2} neighbours within the filter's range per vessel; {} vessels \
+         corrected, {} infeasible",
+        f64::from(constraints) / 1000.0,
+        count(|r| r.active),
+        count(|r| r.infeasible)
     );
     let mut plain = FrozenStep::of(&sim);
     plain.controller = plain.controller.with_safety_filter(Safety::None);

@@ -15,6 +15,7 @@
 //! A as the ±5° head-on sector (Rule 14's "ahead or nearly ahead").
 
 use crate::geometry::PairGeometry;
+use petrel_core::Vec2;
 use petrel_core::frames::{deg, relative_bearing, wrap_pi};
 
 /// Lower edge of zone A (rad): 355°.
@@ -63,6 +64,30 @@ impl Zone {
         } else {
             Role::GiveWay
         }
+    }
+}
+
+/// (cos, sin) of 355°, [`ZONE_A_START`].
+const EDGE_355: (f64, f64) = (0.996_194_698_091_745_5, -0.087_155_742_747_658_17);
+/// (cos, sin) of 112.5°, [`ZONE_C_END`].
+const EDGE_112_5: (f64, f64) = (-0.382_683_432_365_089_8, 0.923_879_532_511_286_7);
+
+/// Own role toward a vessel at line of sight `los` (from own position to it), for own bow
+/// along `bow` (cos ψ, sin ψ): the role of [`Zone::of`] its relative bearing, without the
+/// arctangent. Give-way bearings, [355°, 112.5°] clockwise, span less than 180°, so `los` is
+/// among them iff it lies clockwise of the 355° edge and counter-clockwise of the 112.5° one:
+/// two cross products.
+pub fn role_toward(bow: Vec2, los: &Vec2) -> Role {
+    // (ahead, to starboard) components of a direction at clockwise bearing t: (cos t, sin t).
+    let ahead = los.dot(&bow);
+    let starboard = los.x * bow.y - los.y * bow.x;
+    // cross(edge, los) in the (ahead, starboard) plane, clockwise positive, for the edges'
+    // (cos, sin): 355° and 112.5°.
+    let past = |(c, s): (f64, f64)| c * starboard - s * ahead;
+    if past(EDGE_355) >= 0.0 && past(EDGE_112_5) <= 0.0 {
+        Role::GiveWay
+    } else {
+        Role::StandOn
     }
 }
 

@@ -31,7 +31,7 @@ pub mod neighbours;
 mod params;
 mod potential;
 
-pub use encounter::{Ring, Role, Situation, Zone};
+pub use encounter::{Ring, Role, Situation, Zone, role_toward};
 pub use geometry::PairGeometry;
 pub use neighbours::NeighbourGrid;
 pub use params::{ApfError, ApfParams, GiveWayTurn};

@@ -208,3 +208,37 @@ fn crossing_from_starboard_own_gives_way_other_stands_on() {
     assert!(!other_negotiated, "the stand-on vessel must not negotiate");
     assert!(min_range > 1.0, "no collision: closest {min_range} m");
 }
+
+proptest::proptest! {
+    /// The arctangent-free role agrees with the zone of the relative bearing, away from the
+    /// sector edges (where the two roundings may differ by an ulp).
+    #[test]
+    fn role_toward_agrees_with_the_zone(heading in -7.0..7.0f64, x in -10.0..10.0f64, y in -10.0..10.0f64) {
+        let los = Vec2::new(x, y);
+        let t = petrel_core::frames::relative_bearing(heading, &los);
+        let near_edge = [355.0f64, 112.5].iter().any(|e| {
+            petrel_core::frames::wrap_pi(t - e.to_radians()).abs() < 1e-9
+        });
+        proptest::prop_assume!(!near_edge && los.norm() > 1e-9);
+        let bow = Vec2::new(heading.cos(), heading.sin());
+        proptest::prop_assert_eq!(petrel_apf::role_toward(bow, &los), Zone::of(t).role());
+    }
+}
+
+#[test]
+fn role_toward_at_the_sector_edges() {
+    let bow = Vec2::new(1.0, 0.0);
+    // Clockwise bearing t is the world direction (cos t, −sin t) for a bow along +x.
+    let at = |t: f64| Vec2::new(deg(t).cos(), -deg(t).sin());
+    for (t, role) in [
+        (0.0, Role::GiveWay),
+        (354.0, Role::StandOn),
+        (356.0, Role::GiveWay),
+        (112.0, Role::GiveWay),
+        (113.0, Role::StandOn),
+        (180.0, Role::StandOn),
+        (270.0, Role::StandOn),
+    ] {
+        assert_eq!(petrel_apf::role_toward(bow, &at(t)), role, "T_r = {t}°");
+    }
+}

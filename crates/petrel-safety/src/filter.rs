@@ -3,9 +3,8 @@
 
 use crate::barrier::PairBarrier;
 use crate::qp::{HalfPlane, closest_point, least_violation};
-use petrel_apf::{Role, Zone};
+use petrel_apf::{Role, role_toward};
 use petrel_core::Vec2;
-use petrel_core::frames::relative_bearing;
 use petrel_formation::{InputSet, SafetyFilter, SafetyInput, SafetyReport};
 
 /// The filter's parameters. Defaults: `docs/safety.md`.
@@ -326,6 +325,7 @@ impl SafetyFilter for CbfFilter {
         // The hard constraints: the input set and the yaw-rate governor, never empty.
         let hard = self.planes.len();
         let mut report = SafetyReport::default();
+        let bow = Vec2::new(own.heading.cos(), own.heading.sin());
         for view in input.neighbours {
             let alpha_other = self.braking[view.agent];
             // COLREGs roles by the APF's sectors: with the other ahead or to starboard (zones
@@ -335,12 +335,7 @@ impl SafetyFilter for CbfFilter {
             // An agent without the rules (a UAV) keeps its share of every pair.
             let gives_way = alpha_other == 0.0
                 || (self.colregs[input.agent]
-                    && Zone::of(relative_bearing(
-                        own.heading,
-                        &(view.position - own.position),
-                    ))
-                    .role()
-                        == Role::GiveWay);
+                    && role_toward(bow, &(view.position - own.position)) == Role::GiveWay);
             let alpha = if gives_way {
                 alpha_own
             } else {
@@ -402,7 +397,7 @@ impl SafetyFilter for CbfFilter {
                 // its course, or of the course it wants when it has stopped: the same sense
                 // of turn for every agent, a roundabout rather than a stand-off.
                 let forward = if self.colregs[input.agent] {
-                    Vec2::new(own.heading.cos(), own.heading.sin())
+                    bow
                 } else if own.velocity.norm() > 1e-3 {
                     own.velocity.normalize()
                 } else {
