@@ -55,6 +55,41 @@ const MUTANTS: &[Mutant] = &[
         to: "self.line = Some(l + 1);",
         test: &["-p", "petrel-sim", "--test", "bad_inputs"],
     },
+    Mutant {
+        name: "the safety filter leaves out the observer's error",
+        file: "crates/petrel-safety/src/filter.rs",
+        from: "let robust = std::f64::consts::SQRT_2 * p.estimate_error;",
+        to: "let robust = 0.0 * p.estimate_error;",
+        test: &["-p", "petrel-safety", "--test", "filter"],
+    },
+    Mutant {
+        name: "the safety filter ignores the COLREGs roles",
+        file: "crates/petrel-safety/src/filter.rs",
+        from: "|| (self.colregs[input.agent]",
+        to: "|| (false && self.colregs[input.agent]",
+        test: &["-p", "petrel-sim", "--test", "encounters"],
+    },
+    Mutant {
+        name: "the safety filter's side preference is port",
+        file: "crates/petrel-safety/src/filter.rs",
+        from: "Vec2::new(forward.y, -forward.x)",
+        to: "Vec2::new(-forward.y, forward.x)",
+        test: &["-p", "petrel-sim", "--test", "encounters"],
+    },
+    Mutant {
+        name: "a UAV sees no other UAV in the safety filter",
+        file: "crates/petrel-formation/src/lib.rs",
+        from: "if gap.norm_squared() <= range * range {",
+        to: "if gap.norm_squared() <= 0.0 * range {",
+        test: &[
+            "-p",
+            "petrel-sim",
+            "--test",
+            "safety",
+            "--",
+            "the_filter_keeps_uavs",
+        ],
+    },
 ];
 
 /// Runs every mutant; fails naming each one that no test caught.
