@@ -38,7 +38,7 @@ fn whole_run(c: &mut Criterion) {
         b.iter(|| {
             let mut sim = Simulation::new(black_box(&fleet));
             let rec = sim.run_recorded(Detail::Metrics, |_| {}).unwrap();
-            black_box(rec.events.len())
+            black_box(rec.event_count())
         });
     });
     group.finish();

@@ -85,3 +85,23 @@ fn a_control_step_of_a_100_agent_fleet_does_not_allocate() {
         "{during} heap allocations in 100 control steps of 100 agents"
     );
 }
+
+/// The path campaigns take: the step with the metrics recorder attached (`Detail::Metrics`:
+/// no time series, every summary metric updated in place), in the paper's study from its
+/// encounter phase on, where pairs come and go from r₃ and the event log grows.
+#[test]
+fn a_recorded_step_keeping_only_metrics_does_not_allocate() {
+    use petrel_sim::record::{Detail, Recording};
+    let scenario = petrel_benches::paper();
+    let mut sim = petrel_sim::Simulation::new(&scenario);
+    let mut rec = Recording::new(&scenario, Detail::Metrics);
+    for _ in 0..50 {
+        sim.step(&mut rec).unwrap();
+    }
+    let before = allocations();
+    for _ in 0..100 {
+        sim.step(&mut rec).unwrap();
+    }
+    let during = allocations() - before;
+    assert_eq!(during, 0, "{during} heap allocations in 100 recorded steps");
+}

@@ -10,7 +10,6 @@ use petrel_apf::{
     ImprovedApf, NeighbourGrid, PairReport, Ring, Role, Situation, VesselState, Zone,
 };
 use petrel_core::Vec3;
-use std::collections::BTreeMap;
 use std::io::{self, Write};
 
 pub use crate::sample::AgentSample;
@@ -88,8 +87,10 @@ pub struct Recording {
     pub distances: Vec<f64>,
     /// `times.len() × pairs.len()` hull-centre distances (m).
     pub centre_distances: Vec<f64>,
-    /// Encounter events.
+    /// Encounter events ([`Detail::Full`] only; [`Self::event_count`] counts them either way).
     pub events: Vec<Event>,
+    /// How many encounter events were logged.
+    event_count: usize,
     /// Collision distance d_c = 2r₁ (m).
     pub collision_distance: f64,
     /// The metrics, accumulated at every sample.
@@ -98,8 +99,13 @@ pub struct Recording {
     classifier: ImprovedApf,
     /// USV agent indices by position.
     grid: NeighbourGrid<usize>,
-    last: BTreeMap<(usize, usize), (Ring, Situation)>,
+    /// Pairs inside r₃ at the last sample with their ring and situation, sorted by pair: a
+    /// vector rather than a map, so that pairs coming and going reuse its room and a
+    /// recorded step allocates nothing once the crowd has formed.
+    last: Vec<((usize, usize), (Ring, Situation))>,
     seen: Vec<(usize, usize)>,
+    /// Pairs that left r₃ this sample.
+    gone: Vec<(usize, usize)>,
     /// Every body's x₁, x₂, ψ at the current sample, as measured for the controller: the
     /// hand point costs a sine and a cosine, and a crowded sample would otherwise recompute it
     /// for every pair.
@@ -111,7 +117,7 @@ impl Summary {
     /// logged.
     pub fn of(rec: &Recording, scenario: &str, avoidance: &str, duration: f64) -> Self {
         rec.metrics
-            .summary(rec.events.len(), scenario, avoidance, duration)
+            .summary(rec.event_count, scenario, avoidance, duration)
     }
 }
 
@@ -140,6 +146,17 @@ impl Recording {
             0
         };
         let params = scenario.avoidance_params();
+        // Room for every ordered pair a sample can see inside r₃: all of them in a small
+        // fleet; in a large one as many per vessel as fit within r₃ of it with no pair closer
+        // than d_c (discs of d_c/2 inside one of r₃ + d_c/2: 24 at the defaults). A crowd
+        // that collides may still grow it.
+        let half = params.collision_distance() / 2.0;
+        let around = (((params.r3 + half) / half).powi(2) as usize).saturating_sub(1);
+        let tracked = if usvs.len() <= ALL_PAIRS_MAX {
+            usvs.len() * usvs.len().saturating_sub(1)
+        } else {
+            around * usvs.len()
+        };
         Self {
             agents: Vec::with_capacity(steps * names.len()),
             distances: Vec::with_capacity(steps * pairs.len()),
@@ -147,13 +164,15 @@ impl Recording {
             times: Vec::with_capacity(steps),
             leader: Vec::with_capacity(steps),
             events: Vec::new(),
+            event_count: 0,
             collision_distance: scenario.avoidance_params().collision_distance(),
             metrics: Accumulator::new(scenario),
             detail,
             classifier: scenario.classifier(),
             grid: NeighbourGrid::new(params.r3),
-            last: BTreeMap::new(),
-            seen: Vec::new(),
+            last: Vec::with_capacity(tracked),
+            seen: Vec::with_capacity(tracked),
+            gone: Vec::with_capacity(tracked),
             states: Vec::with_capacity(scenario.agents().len()),
             names,
             is_uav,
@@ -292,33 +311,51 @@ impl Recording {
             }
             let r = self.classifier.pair(own, other);
             let now = (r.ring, r.situation);
-            let before = self.last.get(&(i, j)).copied();
+            let at = self.last.binary_search_by_key(&(i, j), |e| e.0);
+            let before = at.ok().map(|k| self.last[k].1);
             // Pairs that come into view already safe are not news.
             if before != Some(now) && !(before.is_none() && r.ring == Ring::Safe) {
-                self.events.push(Event::new(t, i, j, &r));
+                self.event_count += 1;
+                if self.detail == Detail::Full {
+                    self.events.push(Event::new(t, i, j, &r));
+                }
             }
-            if r.ring == Ring::Safe {
-                self.last.remove(&(i, j));
-            } else {
-                self.last.insert((i, j), now);
+            match (at, r.ring == Ring::Safe) {
+                (Ok(k), true) => {
+                    self.last.remove(k);
+                }
+                (Ok(k), false) => self.last[k].1 = now,
+                (Err(k), false) => self.last.insert(k, ((i, j), now)),
+                (Err(_), true) => {}
             }
         }
         // Pairs tracked before but out of range now have left the detection radius.
         if !small {
             let seen = &self.seen;
-            let gone: Vec<(usize, usize)> = self
-                .last
-                .keys()
-                .filter(|k| seen.binary_search(k).is_err())
-                .copied()
-                .collect();
-            for (i, j) in gone {
-                self.last.remove(&(i, j));
+            self.gone.clear();
+            self.gone.extend(
+                self.last
+                    .iter()
+                    .map(|e| e.0)
+                    .filter(|k| seen.binary_search(k).is_err()),
+            );
+            self.last.retain(|e| seen.binary_search(&e.0).is_ok());
+            for k in 0..self.gone.len() {
+                let (i, j) = self.gone[k];
                 let r = self.classifier.pair(&states[i], &states[j]);
-                self.events.push(Event::new(t, i, j, &r));
+                self.event_count += 1;
+                if self.detail == Detail::Full {
+                    self.events.push(Event::new(t, i, j, &r));
+                }
             }
         }
         self.metrics.end_sample();
+    }
+
+    /// How many encounter events were logged (also with [`Detail::Metrics`], which keeps
+    /// none).
+    pub fn event_count(&self) -> usize {
+        self.event_count
     }
 
     /// The CSV header: every column with its unit.

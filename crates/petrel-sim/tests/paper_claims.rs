@@ -145,6 +145,11 @@ proptest! {
 }
 
 fn crossings(law: &str, runs: usize) -> Vec<petrel_sim::sweep::RunRow> {
+    crossings_with_gain(law, runs, 3.0)
+}
+
+/// `runs` random crossing starts of 20 s with emergency barrier gain ω̄ = `gain`.
+fn crossings_with_gain(law: &str, runs: usize, gain: f64) -> Vec<petrel_sim::sweep::RunRow> {
     // Random crossing starts: every start moved by up to ±1 m per axis, every heading random.
     let text = edit(
         &paper_text(),
@@ -158,7 +163,7 @@ fn crossings(law: &str, runs: usize) -> Vec<petrel_sim::sweep::RunRow> {
         seed: 2026,
         // Part C asks for a barrier gain "large enough": ω̄ = 3 on the emergency barrier.
         vary: vec![
-            "avoidance.params.emergency_gain=3..3"
+            format!("avoidance.params.emergency_gain={gain}..{gain}")
                 .parse::<Vary>()
                 .unwrap(),
         ],
@@ -185,12 +190,31 @@ fn avoidance_prevents_collisions_on_random_crossing_starts_and_its_absence_does_
         .fold(f64::INFINITY, f64::min);
     let collided = with.iter().filter(|r| r.collisions > 0).count();
     assert_eq!(collided, 0, "smallest distance {smallest} m");
-    assert!(smallest > 1.0, "smallest distance {smallest} m");
-    eprintln!("smallest distance over 200 crossing starts with avoidance: {smallest} m");
+    // Pinned to the millimetre: a change to the law or the sweep that moves it says so.
+    assert!(
+        (smallest - 1.038).abs() < 1e-3,
+        "smallest distance {smallest} m, pinned 1.038 m"
+    );
     let without = crossings("none", 200);
     let collided = without.iter().filter(|r| r.collisions > 0).count();
     assert!(
         collided >= 100,
         "only {collided} of 200 runs collided without avoidance"
+    );
+}
+
+/// The twin of the claim above: the same 200 starts with the paper's ω̄ = 0.3 do collide, so
+/// ω̄ = 3 is what keeps them apart. Measured: 8 of 200 collide, closest 0.929 m.
+#[test]
+fn the_papers_barrier_gain_lets_the_same_crossing_starts_collide() {
+    let rows = crossings_with_gain("improved", 200, 0.3);
+    let collided = rows.iter().filter(|r| r.collisions > 0).count();
+    let smallest = rows
+        .iter()
+        .map(|r| r.min_distance_m)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        collided > 0 && smallest < 1.0,
+        "{collided} of 200 collided, smallest {smallest} m"
     );
 }

@@ -54,6 +54,16 @@ fn with_avoidance_no_pair_comes_within_collision_distance() {
         s.min_distance_pair
     );
     assert!(s.collisions.is_empty() && s.first_collision_s.is_none());
+    // The README's figures: 1.185 m, USV1–USV3, at 0.84 s.
+    assert!(
+        (min - 1.185).abs() < 1e-3,
+        "closest {min} m, README 1.185 m"
+    );
+    assert_eq!(
+        s.min_distance_pair,
+        Some(["USV1".to_string(), "USV3".to_string()])
+    );
+    assert!((s.min_distance_t_s.unwrap() - 0.84).abs() < 0.01);
     assert_tracks_and_estimates(&s, "with avoidance");
     // The encounters were classified and logged.
     assert!(
@@ -64,11 +74,17 @@ fn with_avoidance_no_pair_comes_within_collision_distance() {
 }
 
 #[test]
-fn without_avoidance_a_pair_collides_in_the_first_five_seconds() {
+fn without_avoidance_usv1_and_usv4_collide_at_0_87_s() {
     let (_, s) = run(AvoidanceLaw::None);
     let first = s.first_collision_s.expect("a collision without avoidance");
-    assert!(first < 5.0, "first collision at {first} s");
-    assert!(s.min_distance_m.unwrap() < 1.0);
+    // The README's figures: USV1 and USV4 collide at 0.87 s and come to 0.69 m (0.693 m).
+    assert!((first - 0.87).abs() < 0.01, "first collision at {first} s");
+    let min = s.min_distance_m.unwrap();
+    assert!((min - 0.693).abs() < 1e-3, "closest {min} m, README 0.69 m");
+    assert_eq!(
+        s.min_distance_pair,
+        Some(["USV1".to_string(), "USV4".to_string()])
+    );
     assert!(
         s.collisions
             .iter()
