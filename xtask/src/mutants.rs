@@ -56,6 +56,20 @@ const MUTANTS: &[Mutant] = &[
         test: &["-p", "petrel-sim", "--test", "bad_inputs"],
     },
     Mutant {
+        name: "the ESO's bandwidth gains are (3, 3, 0.5), not (3, 3, 1)",
+        file: "crates/petrel-observer/src/eso.rs",
+        from: "            alpha3: 1.0,\n",
+        to: "            alpha3: 0.5,\n",
+        test: &[
+            "-p",
+            "petrel-sim",
+            "--test",
+            "paper_claims",
+            "--",
+            "eso_error",
+        ],
+    },
+    Mutant {
         name: "the safety filter leaves out the observer's error",
         file: "crates/petrel-safety/src/filter.rs",
         from: "let robust = std::f64::consts::SQRT_2 * p.estimate_error;",

@@ -71,22 +71,33 @@ proptest! {
                 let f = |k: usize| rec.agent(k, i).lumped[axis];
                 let g = |k: usize| applied_accel(&rec, k, i)[axis];
                 let rate = |h: &dyn Fn(usize) -> f64| (start..rec.len() - 1).map(|k| ((h(k + 1) - h(k - 1)) / (2.0 * dt)).abs()).fold(0.0, f64::max);
-                let limit = bound.sampled(rate(&f), rate(&g), dt);
+                let (f_rate, g_rate) = (rate(&f), rate(&g));
+                let limit = bound.sampled(f_rate, g_rate, dt);
                 let worst = (start..rec.len()).map(|k| (f(k) - rec.agent(k, i).command.lumped_estimate[axis]).abs()).fold(0.0, f64::max);
                 prop_assert!(worst <= limit, "{} axis {axis}: |F - F^| = {worst} > bound {limit}", rec.names[i]);
+                // The rigorous bound is about 13 times the real error at omega_o = 40: only a
+                // badly broken observer fails it. The tight figure: for the bandwidth gains
+                // (3, 3, 1) a ramp in F leaves F^ behind by 3 |F'| / omega_o, plus Euler's
+                // offset of the sampled observer. Wrong gains fail it.
+                let tight = 1.3 * (3.0 * f_rate / 40.0 + 0.5 * dt * (f_rate + g_rate));
+                prop_assert!(worst <= tight, "{} axis {axis}: |F - F^| = {worst} > tight {tight} (rigorous {limit})", rec.names[i]);
             }
         }
     }
 }
 
-/// The paper's team with a gain that satisfies the condition of (43)–(46), no avoidance (the
-/// proof sets the APF term to zero), and starts jittered by ±1 m.
+/// The paper's team with gains that satisfy the condition of (43)–(46) with room to spare,
+/// no avoidance (the proof sets the APF term to zero), and starts jittered by ±1 m. Every
+/// agent hears the leader and k = 8: the decay rate is then 0.068 1/s, against 0.005 1/s
+/// for the paper's graph at k = 16, so over 50 s the envelope falls by e^{−3.4} and the test
+/// checks a decay, not only that V₁ does not rise.
 fn stiff_team(r: usize) -> (Scenario, Recording) {
     let text = edit(
         &paper_text(),
         &[
-            ("duration = 80.0", "duration = 40.0"),
-            ("gain = 2.0 ", "gain = 16.0 "),
+            ("duration = 80.0", "duration = 50.0"),
+            ("gain = 2.0 ", "gain = 8.0 "),
+            ("leader = [0, 0, 0, 0, 1]", "leader = [1, 1, 1, 1, 1]"),
             ("law = \"improved\"", "law = \"none\""),
         ],
     );
@@ -110,15 +121,17 @@ proptest! {
 
     /// (b) V₁ of (40) is ultimately bounded as (47) says. The ESO residual ε = F − F̂ plays the
     /// role of the unknown leader acceleration in (43) (the leader itself moves straight), so
-    /// Δ = Σ α_i²/(4ζ_i) with α_i = max‖ε_i‖ after a 1 s observer transient t₁; then for t ≥ t₁
-    /// V₁(t) ≤ V₁(t₁)e^{−𝔖(t−t₁)} + (Δ/𝔖)(1 − e^{−𝔖(t−t₁)}).
+    /// Δ = Σ α_i²/(4ζ_i) with α_i = max‖ε_i‖ after a 2 s observer transient t₁ (the ESO
+    /// test's) and the Young constants ζ_i = k_i/4 of `petrel check`; then for t ≥ t₁
+    /// V₁(t) ≤ V₁(t₁)e^{−𝔖(t−t₁)} + (Δ/𝔖)(1 − e^{−𝔖(t−t₁)}). Over 24 starts the envelope
+    /// at T came to at most 0.047 V₁(t₁) (0.22 with ζ = 1 and t₁ = 1 s).
     #[test]
     fn v1_stays_under_the_envelope_of_47(r in 0usize..1_000_000) {
         let (s, rec) = stiff_team(r);
         let n = rec.names.len();
         let k: Vec<f64> = s.agents().iter().map(petrel_sim::scenario::AgentConfig::gain).collect();
-        let zeta = vec![1.0; n];
-        let t1 = (1.0 / s.dt()) as usize;
+        let zeta: Vec<f64> = k.iter().map(|k| k / 4.0).collect();
+        let t1 = (2.0 / s.dt()) as usize;
         let alpha: Vec<f64> = (0..n)
             .map(|i| (t1..rec.len()).map(|k| (rec.agent(k, i).lumped - rec.agent(k, i).command.lumped_estimate).norm()).fold(0.0, f64::max))
             .collect();
@@ -139,7 +152,11 @@ proptest! {
             let envelope = v0 * (-rate * t).exp() + delta / rate * (1.0 - (-rate * t).exp());
             prop_assert!(v1(kk) <= envelope * (1.0 + 1e-9), "t = {}: V1 = {} > {envelope}", rec.times[kk], v1(kk));
         }
-        // And V1 did fall: the team converged.
+        // The envelope itself decays over the run (rate × T ≥ 3), and V1 with it.
+        let horizon = (rec.len() - 1 - t1) as f64 * s.dt();
+        prop_assert!(rate * horizon >= 3.0, "rate {rate} over {horizon} s");
+        let end = v0 * (-rate * horizon).exp() + delta / rate * (1.0 - (-rate * horizon).exp());
+        prop_assert!(end < 0.2 * v0, "envelope at T {end} against V1(t1) {v0}");
         prop_assert!(v1(rec.len() - 1) < 0.1 * v0);
     }
 }
