@@ -56,6 +56,13 @@ const MUTANTS: &[Mutant] = &[
         test: &["-p", "petrel-sim", "--test", "bad_inputs"],
     },
     Mutant {
+        name: "the APF's emergency barrier pulls instead of pushing",
+        file: "crates/petrel-apf/src/potential.rs",
+        from: "let emergency = -barrier_gradient(",
+        to: "let emergency = barrier_gradient(",
+        test: &["-p", "petrel-apf", "--test", "encounters"],
+    },
+    Mutant {
         name: "the ESO's bandwidth gains are (3, 3, 0.5), not (3, 3, 1)",
         file: "crates/petrel-observer/src/eso.rs",
         from: "            alpha3: 1.0,\n",
