@@ -119,7 +119,8 @@ pub struct SafetyInput<'a> {
 /// What a safety filter did at one step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SafetyReport {
-    /// Whether the command was changed.
+    /// Whether a constraint changed the command beyond what the actuators' limits alone do
+    /// to it (a filter may return the nominal already brought inside its input set).
     pub active: bool,
     /// The smallest barrier value over the constraints considered (+∞ when none).
     pub min_barrier: f64,

@@ -353,8 +353,8 @@ impl SafetyFilter for CbfFilter {
                 report.min_barrier = barrier.value;
                 report.closest = Some(view.agent);
             }
-            // Own share of nᵀ(aᵢ − aⱼ) ≥ b, in proportion to braking capacity, on
-            // aᵢ = F̂ + w with F̂ off by at most the observer's error.
+            // Own share of nᵀ(aᵢ − aⱼ) ≥ b (all of it when giving way, else in proportion to
+            // braking capacity), on aᵢ = F̂ + w with F̂ off by at most the observer's error.
             let share = if gives_way { 1.0 } else { alpha_own / alpha };
             let offset = share * barrier.required(p.gamma) + robust
                 - barrier.normal.dot(&input.lumped_estimate);

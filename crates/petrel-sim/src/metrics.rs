@@ -32,7 +32,8 @@ pub struct Collision {
 pub struct SafetySummary {
     /// The filter in force (`none` or `cbf`).
     pub filter: String,
-    /// Fraction of control steps at which the filter changed at least one vessel's command.
+    /// Fraction of control steps at which a constraint of the filter (a barrier, the speed
+    /// cap) changed at least one agent's command beyond what its actuator limits do.
     pub active_fraction: f64,
     /// Vessel-steps at which the constraints could not all be met (the filter braked).
     pub infeasible_steps: usize,
