@@ -65,6 +65,10 @@ pub fn path_at(text: &str, offset: usize) -> Option<String> {
                 walk(t, offset, here, out);
             }
             DeValue::Array(items) => {
+                // A value that is an array where a number belongs is reported at its '['.
+                if v.span().contains(&offset) {
+                    *out = Some(here.to_string());
+                }
                 for (i, item) in items.iter().enumerate() {
                     let at = format!("{here}[{i}]");
                     if item.span().contains(&offset) {

@@ -1,5 +1,6 @@
-//! Fuzzing parse → validate → a one-second run: arbitrary text, and random mutations of the
-//! paper's scenario. Nothing may panic; a run either completes or stops with its error.
+//! Fuzzing parse → validate → a one-second run: arbitrary text, random mutations of the
+//! paper's scenario, and structured scenarios (every section in the schema's shape, values
+//! mostly in their domains). Nothing may panic; a run either completes or stops with its error.
 //! The number of cases is `PETREL_FUZZ_CASES` (default 300 each, for CI); set it to 100000
 //! for a long local campaign.
 
@@ -7,6 +8,7 @@ use petrel_sim::record::Detail;
 use petrel_sim::{Scenario, Simulation};
 use proptest::prelude::*;
 use proptest::test_runner::Config;
+use std::fmt::Write as _;
 
 fn cases() -> u32 {
     std::env::var("PETREL_FUZZ_CASES")
@@ -90,4 +92,144 @@ proptest! {
         }
         exercise(&lines.join("\n"));
     }
+}
+
+/// A number drawn from its domain, one time in 41 one of [`value`]'s stressors instead.
+fn number(lo: f64, hi: f64) -> impl Strategy<Value = String> {
+    prop_oneof![
+        40 => (lo..hi).prop_map(|x| format!("{x:?}")),
+        1 => value(),
+    ]
+}
+
+/// One agent's `[[agents]]` table: a UAV or a USV, with or without limits.
+fn agent() -> impl Strategy<Value = String> {
+    let usv = (
+        (number(-20.0, 20.0), number(-20.0, 20.0)),
+        number(-180.0, 180.0),
+        (number(-8.0, 8.0), number(-8.0, 8.0)),
+        proptest::option::of((number(1.0, 60.0), number(0.5, 20.0))),
+    )
+        .prop_map(|((x, y), h, (ox, oy), limits)| {
+            let limits = limits.map_or(String::new(), |(u, r)| {
+                format!("limits = {{ tau_u = {u}, tau_r = {r} }}\n")
+            });
+            format!(
+                "kind = \"usv\"\nposition = [{x}, {y}]\nheading_deg = {h}\noffset = [{ox}, {oy}]\n{limits}"
+            )
+        });
+    let uav = (
+        (number(-20.0, 20.0), number(-20.0, 20.0), number(0.0, 15.0)),
+        (number(-8.0, 8.0), number(-8.0, 8.0)),
+        proptest::option::of((number(10.0, 60.0), number(5.0, 60.0))),
+    )
+        .prop_map(|((x, y, z), (ox, oy), limits)| {
+            let limits = limits.map_or(String::new(), |(t, tilt)| {
+                format!("limits = {{ thrust = {t}, tilt_deg = {tilt} }}\n")
+            });
+            format!("kind = \"uav\"\nposition = [{x}, {y}, {z}]\noffset = [{ox}, {oy}]\n{limits}")
+        });
+    prop_oneof![3 => usv, 1 => uav]
+}
+
+/// A whole scenario in the schema's shape: every section present with its real keys, values
+/// mostly in their domains, so that validation and the run, not the TOML parser, are fuzzed.
+fn structured() -> impl Strategy<Value = String> {
+    (
+        proptest::collection::vec(agent(), 1..7),
+        proptest::collection::vec((0usize..7, 0usize..7, number(0.1, 3.0)), 0..8),
+        proptest::collection::vec(prop_oneof![9 => Just("1.0"), 1 => Just("0.0")], 7),
+        (number(0.2, 5.0), (number(-1.0, 1.0), number(-1.0, 1.0))),
+        (
+            prop_oneof![Just("improved"), Just("classic"), Just("none")],
+            number(0.1, 0.6),
+        ),
+        prop_oneof![
+            Just("kind = \"none\"".to_string()),
+            Just("kind = \"paper\"".to_string()),
+            (number(0.0, 3.0), number(0.0, 1.0)).prop_map(|(u, a)| format!(
+                "kind = \"gust\"\nusv_force_rms = {u}\nuav_accel_rms = {a}"
+            )),
+        ],
+        (
+            prop_oneof![Just("none"), Just("cbf")],
+            number(0.5, 5.0),
+            number(0.3, 1.5),
+            number(0.0, 4.0),
+        ),
+    )
+        .prop_map(
+            |(agents, links, pins, (duration, (vx, vy)), (law, r1), disturbance, safety)| {
+                let n = agents.len();
+                // Two distinct agents per link (a self-loop is an error the mutation fuzzer
+                // already makes often).
+                let links: Vec<String> = links
+                    .iter()
+                    .filter(|_| n > 1)
+                    .map(|(i, j, w)| {
+                        let (i, j) = (i % n, (i % n + 1 + j % (n - 1)) % n);
+                        format!("[{i}, {j}, {w}]")
+                    })
+                    .collect();
+                let (filter, gamma, max_speed, bias) = safety;
+                let mut text = format!(
+                    "name = \"fuzz\"\n[simulation]\nduration = {duration}\ncontrol_rate = 100.0\n\
+                     [leader]\nkind = \"line\"\nstart = [0.0, 0.0]\nvelocity = [{vx}, {vy}]\n\
+                     [graph]\nleader = [{}]\nlinks = [{}]\n\
+                     [avoidance]\nlaw = \"{law}\"\n[avoidance.params]\nr1 = {r1}\n\
+                     [disturbance]\n{disturbance}\n\
+                     [safety]\nfilter = \"{filter}\"\n[safety.params]\ngamma = {gamma}\n\
+                     max_speed = {max_speed}\nstarboard_bias = {bias}\n",
+                    pins[..n].join(", "),
+                    links.join(", ")
+                );
+                for (k, a) in agents.iter().enumerate() {
+                    let _ = write!(text, "[[agents]]\nname = \"A{k}\"\n{a}");
+                }
+                text
+            },
+        )
+}
+
+proptest! {
+    #![proptest_config(Config { cases: cases(), failure_persistence: None, ..Config::default() })]
+
+    /// Structured scenarios: nothing panics, and what validation lets through runs to its end
+    /// or stops with its error (one second of it).
+    #[test]
+    fn structured_scenarios_never_panic(text in structured()) {
+        exercise(&text);
+    }
+}
+
+/// The structured generator reaches validation and the run: a good share of its scenarios
+/// are valid (measured: 185 of 300), and every error of the rest names its field. (It found
+/// that a number given as an array, `gamma = [1.0]`, was reported at "scenario" rather than
+/// at `safety.params.gamma`.)
+#[test]
+fn structured_scenarios_are_often_valid_and_errors_name_a_field() {
+    use proptest::strategy::ValueTree;
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let strategy = structured();
+    let mut valid = 0;
+    for _ in 0..300 {
+        let text = strategy.new_tree(&mut runner).unwrap().current();
+        match Scenario::parse(&text) {
+            Ok(_) => valid += 1,
+            Err(e) => {
+                // Every error found names its field: a path, then where, then what.
+                for line in e.to_string().lines() {
+                    let path = line.split(" (line").next().unwrap_or_default();
+                    assert!(
+                        !path.is_empty() && path != "scenario" && line.contains(": "),
+                        "an error without its field: {line}\n{text}"
+                    );
+                }
+            }
+        }
+    }
+    assert!(
+        valid >= 120,
+        "only {valid} of 300 structured scenarios are valid"
+    );
 }
