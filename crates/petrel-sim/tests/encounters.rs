@@ -14,10 +14,20 @@ struct Vessel {
     offset: [f64; 2],
 }
 
+fn vessel(start: [f64; 2], heading_deg: f64, offset: [f64; 2]) -> Vessel {
+    Vessel {
+        start,
+        heading_deg,
+        offset,
+    }
+}
+
 /// Runs two vessels, both hearing a leader moving at `leader_speed` along +x, not linked to
-/// each other (so each steers for its own slot), for `seconds`, with the filter's
-/// `starboard_bias` (times own braking capacity α = 0.39 m/s²; default 2.6).
+/// each other (so each steers for its own slot), for `seconds`, with the safety filter
+/// `filter` (`cbf`, or `none` for the twins) and its `starboard_bias` (times own braking
+/// capacity α = 0.39 m/s²; default 2.6).
 fn encounter(
+    filter: &str,
     vessels: &[Vessel; 2],
     leader_speed: f64,
     starboard_bias: f64,
@@ -30,7 +40,7 @@ fn encounter(
          [graph]\nleader = [1.0, 1.0]\nlinks = []\n\
          [avoidance]\nlaw = \"improved\"\n[avoidance.params]\ngive_way_turn = \"starboard\"\n\
          [disturbance]\nkind = \"none\"\n\
-         [safety]\nfilter = \"cbf\"\n[safety.params]\nstarboard_bias = {starboard_bias:?}\n"
+         [safety]\nfilter = \"{filter}\"\n[safety.params]\nstarboard_bias = {starboard_bias:?}\n"
     );
     for (k, v) in vessels.iter().enumerate() {
         let _ = write!(
@@ -52,6 +62,7 @@ fn encounter(
 }
 
 const DT: f64 = 0.01;
+
 /// The filter's default starboard bias (times own braking capacity).
 const DEFAULT_BIAS: f64 = 2.6;
 /// r₂ and r₃ of the default APF (m).
@@ -89,26 +100,24 @@ fn first_turn(rec: &Recording, i: usize, from: usize) -> Option<(usize, f64)> {
         .find(|(_, t)| t.abs() > 2f64.to_radians())
 }
 
-/// Reciprocal courses on one line, 16 m apart: both turn to starboard, pass port to port.
-#[test]
-fn head_on_both_turn_to_starboard_and_pass_port_to_port() {
-    let rec = encounter(
+/// Reciprocal courses on one line, 16 m apart.
+fn head_on(filter: &str) -> Recording {
+    encounter(
+        filter,
         &[
-            Vessel {
-                start: [-8.0, 0.0],
-                heading_deg: 0.0,
-                offset: [8.0, 0.0],
-            },
-            Vessel {
-                start: [8.0, 0.0],
-                heading_deg: 180.0,
-                offset: [-8.0, 0.0],
-            },
+            vessel([-8.0, 0.0], 0.0, [8.0, 0.0]),
+            vessel([8.0, 0.0], 180.0, [-8.0, 0.0]),
         ],
         0.0,
         DEFAULT_BIAS,
         30.0,
-    );
+    )
+}
+
+/// Head-on: both turn to starboard, pass port to port.
+#[test]
+fn head_on_both_turn_to_starboard_and_pass_port_to_port() {
+    let rec = head_on("cbf");
     for i in 0..2 {
         let (k, sense) = first_turn(&rec, i, 0).expect("both turn");
         assert!(
@@ -126,19 +135,12 @@ fn head_on_both_turn_to_starboard_and_pass_port_to_port() {
 }
 
 /// A heads east, B north from A's starboard side, both on course for the origin.
-fn crossing(starboard_bias: f64) -> Recording {
+fn crossing(filter: &str, starboard_bias: f64) -> Recording {
     encounter(
+        filter,
         &[
-            Vessel {
-                start: [-8.0, 0.0],
-                heading_deg: 0.0,
-                offset: [8.0, 0.0],
-            },
-            Vessel {
-                start: [0.0, -8.0],
-                heading_deg: 90.0,
-                offset: [0.0, 8.0],
-            },
+            vessel([-8.0, 0.0], 0.0, [8.0, 0.0]),
+            vessel([0.0, -8.0], 90.0, [0.0, 8.0]),
         ],
         0.0,
         starboard_bias,
@@ -151,7 +153,7 @@ fn crossing(starboard_bias: f64) -> Recording {
 /// (within 2°) until the pair is inside the emergency ring r₂.
 #[test]
 fn crossing_from_starboard_the_give_way_vessel_turns_to_starboard_and_passes_astern() {
-    let rec = crossing(DEFAULT_BIAS);
+    let rec = crossing("cbf", DEFAULT_BIAS);
     let enter = first_within(&rec, R3);
     let (k, sense) = first_turn(&rec, 0, 0).expect("A gives way");
     assert!(
@@ -186,35 +188,48 @@ fn crossing_from_starboard_the_give_way_vessel_turns_to_starboard_and_passes_ast
 /// to port.
 #[test]
 fn crossing_from_starboard_with_a_small_starboard_bias_turns_to_port_first() {
-    let rec = crossing(1.5);
+    let rec = crossing("cbf", 1.5);
     let (_, sense) = first_turn(&rec, 0, 0).expect("A gives way");
     assert!(sense > 0.0, "A's first turn is to starboard");
 }
 
-/// Rule 13: A comes up from astern of B on the same line, faster, and passes clear.
-#[test]
-fn overtaking_passes_clear() {
-    let rec = encounter(
+/// A comes up from astern of B on the same line, faster.
+fn overtaking(filter: &str) -> Recording {
+    encounter(
+        filter,
         &[
-            Vessel {
-                start: [-8.0, 0.0],
-                heading_deg: 0.0,
-                offset: [8.0, 0.0],
-            },
-            Vessel {
-                start: [0.0, 0.0],
-                heading_deg: 0.0,
-                offset: [0.0, 0.0],
-            },
+            vessel([-8.0, 0.0], 0.0, [8.0, 0.0]),
+            vessel([0.0, 0.0], 0.0, [0.0, 0.0]),
         ],
         0.3,
         DEFAULT_BIAS,
         40.0,
-    );
+    )
+}
+
+/// Rule 13: the overtaking vessel passes clear.
+#[test]
+fn overtaking_passes_clear() {
+    let rec = overtaking("cbf");
     let end = rec.len() - 1;
     assert!(
         rec.agent(end, 0).position.x > rec.agent(end, 1).position.x + 4.0,
         "A is ahead at the end"
     );
     assert!(closest(&rec) > 1.0, "closest {} m", closest(&rec));
+}
+
+/// The twins of the "no collision" claims above: the same three encounters under the same
+/// limits, with the APF alone, do collide. Measured: head-on 0.191 m, crossing 0.161 m,
+/// overtaking 0.692 m.
+#[test]
+fn without_the_filter_the_same_encounters_collide() {
+    for (name, rec) in [
+        ("head-on", head_on("none")),
+        ("crossing", crossing("none", DEFAULT_BIAS)),
+        ("overtaking", overtaking("none")),
+    ] {
+        let d = closest(&rec);
+        assert!(d < 1.0, "{name}: closest {d} m without the filter");
+    }
 }
