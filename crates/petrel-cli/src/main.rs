@@ -66,7 +66,7 @@ enum Command {
         /// Short for `--avoidance none` (the paper's Fig. 5 case).
         #[arg(long, conflicts_with = "avoidance")]
         no_avoidance: bool,
-        /// The USVs' safety filter, overriding the scenario's: none or cbf.
+        /// The safety filter (USVs and UAVs), overriding the scenario's: none or cbf.
         #[arg(long, value_name = "FILTER")]
         safety: Option<SafetyFilterKind>,
         /// Skip the figures.
@@ -151,7 +151,7 @@ enum Command {
         /// Short for `--avoidance none`.
         #[arg(long, conflicts_with = "avoidance")]
         no_avoidance: bool,
-        /// The USVs' safety filter in every run, overriding the scenario's: none or cbf.
+        /// The safety filter (USVs and UAVs) in every run, overriding the scenario's: none or cbf.
         #[arg(long, value_name = "FILTER")]
         safety: Option<SafetyFilterKind>,
         /// Output directory.

@@ -88,7 +88,7 @@ impl CollisionAvoidance for Avoidance {
     }
 }
 
-/// The USVs' safety filter.
+/// The safety filter of the USVs and UAVs.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Safety {
     /// None: the nominal command passes (the paper).

@@ -331,15 +331,15 @@ impl Recording {
         }
         // Pairs tracked before but out of range now have left the detection radius.
         if !small {
-            let seen = &self.seen;
-            self.gone.clear();
-            self.gone.extend(
-                self.last
-                    .iter()
-                    .map(|e| e.0)
-                    .filter(|k| seen.binary_search(k).is_err()),
-            );
-            self.last.retain(|e| seen.binary_search(&e.0).is_ok());
+            let (seen, gone) = (&self.seen, &mut self.gone);
+            gone.clear();
+            self.last.retain(|e| {
+                let kept = seen.binary_search(&e.0).is_ok();
+                if !kept {
+                    gone.push(e.0);
+                }
+                kept
+            });
             for k in 0..self.gone.len() {
                 let (i, j) = self.gone[k];
                 let r = self.classifier.pair(&states[i], &states[j]);
