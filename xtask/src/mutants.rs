@@ -98,6 +98,13 @@ const MUTANTS: &[Mutant] = &[
         test: &["-p", "petrel-sim", "--test", "encounters"],
     },
     Mutant {
+        name: "the safety filter leaves out barriers that the input set does not satisfy",
+        file: "crates/petrel-safety/src/filter.rs",
+        from: "<= offset + 1e-9 * offset.abs().max(1.0)",
+        to: "<= offset - 0.3",
+        test: &["-p", "petrel-safety", "--test", "filter"],
+    },
+    Mutant {
         name: "a UAV sees no other UAV in the safety filter",
         file: "crates/petrel-formation/src/lib.rs",
         from: "if gap.norm_squared() <= range * range {",

@@ -77,6 +77,7 @@ const EDGE_112_5: (f64, f64) = (-0.382_683_432_365_089_8, 0.923_879_532_511_286_
 /// arctangent. Give-way bearings, [355°, 112.5°] clockwise, span less than 180°, so `los` is
 /// among them iff it lies clockwise of the 355° edge and counter-clockwise of the 112.5° one:
 /// two cross products.
+#[inline]
 pub fn role_toward(bow: Vec2, los: &Vec2) -> Role {
     // (ahead, to starboard) components of a direction at clockwise bearing t: (cos t, sin t).
     let ahead = los.dot(&bow);

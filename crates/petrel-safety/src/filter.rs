@@ -33,7 +33,10 @@ pub struct CbfParams {
     /// Bound on each axis of the observer's error F − F̂ (m/s²), the ESO bound (38) treated
     /// as a disturbance. Default 0.05.
     pub estimate_error: f64,
-    /// Neighbours farther than this are not constrained (m). Default 10.0.
+    /// Neighbours farther than this are not constrained (m). It must exceed
+    /// D + v_close²/(2α), the farthest a pair closing at v_close can be with h < 0: 4.4 m
+    /// for two USVs at 20 N and 10 N·m (α = 0.385 m/s², the give-way vessel's own) closing at
+    /// twice `max_speed`. Default 5.0.
     pub range: f64,
     /// Yaw rate above which no yaw moment may turn a vessel faster (rad/s); from half of it
     /// the moment allowed in that sense tapers linearly to zero. It keeps the hand point's
@@ -63,7 +66,7 @@ impl Default for CbfParams {
             braking_fraction: 0.5,
             unlimited_braking: 1.0,
             estimate_error: 0.05,
-            range: 10.0,
+            range: 5.0,
             max_yaw_rate: 1.0,
             max_speed: 0.8,
             starboard_bias: 2.6,
@@ -195,6 +198,22 @@ pub fn inscribed_radius(inputs: &InputSet) -> f64 {
     (0..2)
         .map(|k| inputs.bound[k] / inverse.row(k).norm())
         .fold(f64::INFINITY, f64::min)
+}
+
+/// The least nᵀw over the deliverable set {G·u : |u_k| ≤ bound_k}, a parallelogram:
+/// −Σ_k bound_k·|nᵀg_k| for the columns g_k of G (−∞ along an unlimited input).
+fn least_along(inputs: &InputSet, n: &Vec2) -> f64 {
+    let g = &inputs.input_matrix;
+    let reach = |k: usize| {
+        let along = (n.x * g[(0, k)] + n.y * g[(1, k)]).abs();
+        // An input that does not move along n reaches nothing along it, limited or not.
+        if along == 0.0 {
+            0.0
+        } else {
+            inputs.bound[k] * along
+        }
+    };
+    -(reach(0) + reach(1))
 }
 
 /// Bounds shrink by this relative amount in the QP, so rounding in G⁻¹ cannot put the
@@ -358,8 +377,13 @@ impl SafetyFilter for CbfFilter {
             let share = if gives_way { 1.0 } else { alpha_own / alpha };
             let offset = share * barrier.required(p.gamma) + robust
                 - barrier.normal.dot(&input.lumped_estimate);
-            self.planes.push(HalfPlane::new(barrier.normal, offset));
             report.constraints += 1;
+            // A plane the whole input set satisfies, by a margin above the QP's tolerance,
+            // changes no solution: it is left out, which keeps the QPs short in a crowd.
+            if least_along(&input.inputs, &barrier.normal) <= offset + 1e-9 * offset.abs().max(1.0)
+            {
+                self.planes.push(HalfPlane::new(barrier.normal, offset));
+            }
         }
         let barriers = self.planes.len();
         // ‖v‖ ≤ v̄: d‖v‖/dt = v̂ᵀ(F̂ + w) ≤ γ(v̄ − ‖v‖), with the observer's error. Last, so

@@ -122,11 +122,15 @@ fn assert_apart_and_twin_collides(with: &Summary, without: &Summary) {
 
 /// `petrel generate --usvs 100 --layout random --seed 1`, 60 s. Measured: the APF alone
 /// 693 collision episodes on 505 pairs (closest 0.006 m); with the filter none (closest
-/// 1.056 m).
+/// 1.042 m, 11 392 infeasible vessel-steps). Both figures are pinned: a change that moves
+/// them changes what the filter does, and docs/safety.md must say so.
 #[test]
 fn a_crowd_of_100_stays_apart_with_the_filter_and_collides_without() {
     let (with, without) = crowd(100, 60.0);
     assert_apart_and_twin_collides(&with, &without);
+    let closest = with.min_distance_m.unwrap();
+    assert!((closest - 1.042_368).abs() < 1e-6, "closest {closest} m");
+    assert_eq!(with.safety.infeasible_steps, 11_392);
 }
 
 /// 1000 USVs, the first 20 s (the APF alone collides from 1.7 s on); the whole 60 s is the
@@ -139,7 +143,7 @@ fn a_crowd_of_1000_stays_apart_with_the_filter_and_collides_without() {
 
 /// 1000 USVs for 60 s (`cargo test --release -- --ignored`, about a minute). Measured: the
 /// APF alone 14 959 episodes on 12 537 pairs (closest 0.001 m); with the filter none
-/// (closest 1.015 m).
+/// (closest 1.042 m).
 #[test]
 #[ignore = "a minute in release; the CI runs the first 20 s above"]
 fn a_crowd_of_1000_stays_apart_for_60_s() {
