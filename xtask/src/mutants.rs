@@ -98,6 +98,20 @@ const MUTANTS: &[Mutant] = &[
         test: &["-p", "petrel-sim", "--test", "encounters"],
     },
     Mutant {
+        name: "an output file is written in place, not through a temporary renamed when done",
+        file: "crates/petrel-cli/src/main.rs",
+        from: "let tmp = path.with_extension(\"partial\");",
+        to: "let tmp = path.to_path_buf();",
+        test: &["-p", "petrel-cli", "--test", "cli", "--", "killed"],
+    },
+    Mutant {
+        name: "an interrupt is not noticed between output files",
+        file: "crates/petrel-cli/src/main.rs",
+        from: "    if flag.load(Ordering::Relaxed) {\n        Err(Failure {",
+        to: "    if false && flag.load(Ordering::Relaxed) {\n        Err(Failure {",
+        test: &["-p", "petrel-cli", "--test", "cli", "--", "interrupted"],
+    },
+    Mutant {
         name: "the safety filter leaves out barriers that the input set does not satisfy",
         file: "crates/petrel-safety/src/filter.rs",
         from: "<= offset + 1e-9 * offset.abs().max(1.0)",

@@ -378,6 +378,7 @@ pub fn write_all(
         for ext in ["png", "svg"] {
             let final_path = dir.join(format!("{}.{ext}", fig.file));
             let tmp = dir.join(format!(".{}.partial.{ext}", fig.file));
+            phase!("drawing {}", final_path.display());
             let result = if ext == "png" {
                 draw(
                     &BitMapBackend::new(&tmp, fig.size).into_drawing_area(),

@@ -13,13 +13,23 @@
 //! Exit status: 0 on success, 2 on an invalid scenario or command line, 1 when a run fails
 //! (divergence, I/O), 130 when interrupted (SIGINT/SIGTERM). Every output file is written to a
 //! temporary name and renamed when complete, and an interrupt stops output between files, so
-//! an interrupted run leaves complete files or none.
+//! an interrupted run leaves complete files or none. Each phase is announced on stderr, one
+//! line each: `simulating SCENARIO`, `writing FILE`, `drawing FILE`.
 
 /// `println!` that ignores a closed stdout (`petrel check … | head` must not panic).
 macro_rules! say {
     ($($t:tt)*) => {{
         use std::io::Write as _;
         let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+
+/// One line on stderr per phase of a run (`simulating …`, `writing …`, `drawing …`), so whoever
+/// interrupts it knows what was under way; a closed stderr is ignored.
+macro_rules! phase {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($t)*);
     }};
 }
 
@@ -386,6 +396,7 @@ fn run(
         .progress_chars("=> "),
     );
     let started = std::time::Instant::now();
+    phase!("simulating {}", path.display());
     let rec = Simulation::new(&scenario)
         .run_recorded_until(
             if metrics_only {
@@ -444,6 +455,7 @@ fn write_atomic(
     let tmp = path.with_extension("partial");
     let io = |e: std::io::Error| failure(format!("cannot write {}: {e}", path.display()));
     let file = std::fs::File::create(&tmp).map_err(io)?;
+    phase!("writing {}", path.display());
     let mut w = std::io::BufWriter::new(file);
     body(&mut w).map_err(io)?;
     w.into_inner()

@@ -373,15 +373,133 @@ fn merging_three_shards_writes_exactly_what_one_sweep_writes() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Interrupts `petrel run` at several moments (simulating, writing the CSV, drawing) and checks
-/// that whatever is left is complete: no temporary file, a `summary.json` that parses, a
-/// `timeseries.csv` with every row, PNGs that decode to their full size.
+/// Runs `petrel run scenario --out out` and sends it `signal` (`INT` or `KILL`) as soon as a
+/// line of its stderr starts with `marker` (the phase lines: `simulating`, `writing`,
+/// `drawing`). Returns its exit status and whether the marker appeared.
+fn signal_at(
+    scenario: &Path,
+    out: &Path,
+    marker: &str,
+    signal: &str,
+) -> (std::process::ExitStatus, bool) {
+    use std::io::BufRead as _;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_petrel"))
+        .args([
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+    let mut seen = false;
+    // Read to the end whatever happens, so the child never blocks on a full pipe.
+    for line in stderr.lines().map_while(Result::ok) {
+        if !seen && line.starts_with(marker) {
+            seen = true;
+            let sent = Command::new("kill")
+                .args([&format!("-{signal}"), &child.id().to_string()])
+                .status()
+                .unwrap();
+            assert!(sent.success(), "kill -{signal} failed");
+        }
+    }
+    (child.wait().unwrap(), seen)
+}
+
+/// The number of comma-separated fields of a CSV line, commas inside quotes not counted.
+fn csv_fields(line: &str) -> usize {
+    let mut quoted = false;
+    1 + line
+        .chars()
+        .filter(|&c| {
+            if c == '"' {
+                quoted = !quoted;
+            }
+            c == ',' && !quoted
+        })
+        .count()
+}
+
+/// Checks that every file under `out` is complete, by decoding it: `summary.json` parses,
+/// each CSV has a header and rows of the header's width ending in a newline (`timeseries.csv`
+/// with all `steps` rows, every field a number), each PNG decodes to its full image, each SVG
+/// closes. Temporary files (`partial` in the name) fail the check unless `temporaries` allows
+/// them. Returns the number of complete files.
+fn assert_complete(out: &Path, steps: usize, temporaries: bool) -> usize {
+    let mut complete = 0;
+    let files = if out.exists() { walk(out) } else { Vec::new() };
+    for file in files {
+        let name = file.to_string_lossy().to_string();
+        if name.contains("partial") {
+            assert!(temporaries, "temporary file left: {name}");
+            continue;
+        }
+        let ext = file.extension().map(|e| e.to_string_lossy().to_lowercase());
+        match ext.as_deref() {
+            Some("json") => {
+                let text = std::fs::read_to_string(&file).unwrap();
+                serde_json::from_str::<serde_json::Value>(&text)
+                    .unwrap_or_else(|e| panic!("{name} does not parse: {e}"));
+            }
+            Some("csv") => {
+                let text = std::fs::read_to_string(&file).unwrap();
+                assert!(text.ends_with('\n'), "{name} does not end with a newline");
+                let mut lines = text.lines();
+                let width = csv_fields(lines.next().expect("a header"));
+                let mut rows = 0;
+                for (k, line) in lines.enumerate() {
+                    assert_eq!(csv_fields(line), width, "{name}: row {} is cut", k + 1);
+                    rows += 1;
+                }
+                if name.ends_with("timeseries.csv") {
+                    assert_eq!(rows, steps, "{name} has {rows} of {steps} rows");
+                    let last = text.lines().last().unwrap();
+                    for field in last.split(',') {
+                        assert!(
+                            field.parse::<f64>().is_ok(),
+                            "{name}: last row has {field:?}"
+                        );
+                    }
+                }
+            }
+            Some("png") => {
+                let decoder = png::Decoder::new(std::fs::File::open(&file).unwrap());
+                let mut reader = decoder
+                    .read_info()
+                    .unwrap_or_else(|e| panic!("{name} has no PNG header: {e}"));
+                let mut pixels = vec![0; reader.output_buffer_size()];
+                let frame = reader
+                    .next_frame(&mut pixels)
+                    .unwrap_or_else(|e| panic!("{name} does not decode: {e}"));
+                assert!(frame.width > 0 && frame.height > 0, "{name} is empty");
+                reader
+                    .finish()
+                    .unwrap_or_else(|e| panic!("{name} is cut after its image: {e}"));
+            }
+            Some("svg") => {
+                let text = std::fs::read_to_string(&file).unwrap();
+                assert!(text.trim_end().ends_with("</svg>"), "{name} is cut");
+            }
+            _ => panic!("unexpected file {name}"),
+        }
+        complete += 1;
+    }
+    complete
+}
+
+/// Interrupts `petrel run` (SIGINT) in each phase, as its phase line appears: while
+/// simulating, when writing the first file, when drawing the first figure. Each run must exit
+/// 130 and leave only complete files: none when stopped simulating, some in the later two.
 #[test]
-fn an_interrupted_run_leaves_complete_files_or_none() {
+fn an_interrupted_run_leaves_complete_files() {
     let dir = scratch("sigint");
     std::fs::create_dir_all(&dir).unwrap();
     let scenario = dir.join("long.toml");
-    // A bigger team and a longer run, so that writing takes a while.
+    // A team and a run long enough that each phase takes a while (a 150 MB time series).
     let o = petrel(&[
         "generate",
         "--usvs",
@@ -395,63 +513,60 @@ fn an_interrupted_run_leaves_complete_files_or_none() {
     ]);
     assert!(o.status.success());
     let steps = 12_000;
-    let mut interrupted = 0;
-    for (k, delay_ms) in [50u64, 300, 600, 900, 1200, 1600, 2200, 3000]
-        .into_iter()
-        .enumerate()
-    {
-        let out = dir.join(format!("run{k}"));
-        let mut child = Command::new(env!("CARGO_BIN_EXE_petrel"))
-            .args([
-                "run",
-                scenario.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-            ])
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::null())
-            .spawn()
-            .unwrap();
-        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
-        let _ = Command::new("kill")
-            .args(["-INT", &child.id().to_string()])
-            .status();
-        let status = child.wait().unwrap();
-        if status.code() == Some(130) {
-            interrupted += 1;
-        }
-        if !out.exists() {
-            continue;
-        }
-        for file in walk(&out) {
-            let name = file.to_string_lossy().to_string();
-            assert!(!name.contains("partial"), "temporary file left: {name}");
-            if name.ends_with("summary.json") {
-                let text = std::fs::read_to_string(&file).unwrap();
-                serde_json::from_str::<serde_json::Value>(&text)
-                    .unwrap_or_else(|e| panic!("truncated summary.json: {e}"));
-            } else if name.ends_with("timeseries.csv") {
-                let text = std::fs::read_to_string(&file).unwrap();
-                assert_eq!(text.lines().count(), steps + 1, "truncated timeseries.csv");
-                assert!(text.ends_with('\n'));
-            } else if file
-                .extension()
-                .is_some_and(|e| e.eq_ignore_ascii_case("svg"))
-            {
-                assert!(
-                    std::fs::read_to_string(&file)
-                        .unwrap()
-                        .trim_end()
-                        .ends_with("</svg>"),
-                    "truncated {name}"
-                );
-            }
+    for (marker, at_least) in [("simulating", 0), ("writing", 1), ("drawing", 4)] {
+        let out = dir.join(marker);
+        let (status, seen) = signal_at(&scenario, &out, marker, "INT");
+        assert!(seen, "no {marker:?} line on stderr");
+        assert_eq!(status.code(), Some(130), "interrupted while {marker}");
+        let complete = assert_complete(&out, steps, false);
+        assert!(
+            complete >= at_least,
+            "interrupted while {marker}: {complete} files, expected at least {at_least}"
+        );
+        match marker {
+            "simulating" => assert!(!out.exists(), "an interrupted simulation wrote {out:?}"),
+            "drawing" => assert!(out.join("figures").exists(), "no figure was drawn"),
+            _ => {}
         }
     }
-    assert!(
-        interrupted >= 3,
-        "only {interrupted} runs were interrupted: the test did not test"
-    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Kills `petrel run` (SIGKILL, which it cannot handle) while it writes the time series and
+/// while it draws: a file may be left under its temporary name, but none under its own name
+/// unless complete. The kill while writing lands mid-file: its temporary is there, and
+/// `timeseries.csv` is not.
+#[test]
+fn a_killed_run_leaves_no_truncated_file_under_its_own_name() {
+    let dir = scratch("sigkill");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = dir.join("long.toml");
+    let o = petrel(&[
+        "generate",
+        "--usvs",
+        "24",
+        "--uavs",
+        "1",
+        "--duration",
+        "120",
+        "--out",
+        scenario.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let steps = 12_000;
+    for marker in ["writing", "drawing"] {
+        let out = dir.join(marker);
+        let (status, seen) = signal_at(&scenario, &out, marker, "KILL");
+        assert!(seen, "no {marker:?} line on stderr");
+        assert_eq!(status.code(), None, "killed while {marker}: {status}");
+        assert_complete(&out, steps, true);
+        if marker == "writing" {
+            assert!(
+                out.join("timeseries.partial").exists() && !out.join("timeseries.csv").exists(),
+                "the kill did not land inside the time series' write"
+            );
+        }
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 
