@@ -47,8 +47,10 @@ pub fn measurements(sim: &Simulation) -> Vec<petrel_formation::AgentMeasurement>
 /// If generation fails (it does not for `usvs` ≥ 1).
 pub fn fleet(usvs: usize, duration: f64) -> Scenario {
     use petrel_sim::generate::{GenerateSpec, GraphShape, Layout, generate};
+    // Judged by hand points: the filter benchmarks measure the paper's criterion.
     let spec = GenerateSpec {
         duration,
+        criterion: petrel_sim::scenario::CollisionCriterion::HandPoint,
         ..GenerateSpec::new(usvs, 0, Layout::Random, GraphShape::Knn(4), 7)
     };
     // Without the filter, so the step costs stay comparable across releases; the safety

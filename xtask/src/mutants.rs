@@ -119,6 +119,20 @@ const MUTANTS: &[Mutant] = &[
         test: &["-p", "petrel-safety", "--test", "filter"],
     },
     Mutant {
+        name: "two overlapping boxes report a positive clearance",
+        file: "crates/petrel-core/src/footprint.rs",
+        from: "    -depth\n}",
+        to: "    depth\n}",
+        test: &["-p", "petrel-core", "--test", "footprint"],
+    },
+    Mutant {
+        name: "the safety filter guards hand points whatever the criterion",
+        file: "crates/petrel-safety/src/filter.rs",
+        from: "reach_own + self.reach[view.agent] + p.margin",
+        to: "p.collision_distance + p.margin",
+        test: &["-p", "petrel-sim", "--test", "safety", "--", "hulls_apart"],
+    },
+    Mutant {
         name: "a UAV sees no other UAV in the safety filter",
         file: "crates/petrel-formation/src/lib.rs",
         from: "if gap.norm_squared() <= range * range {",

@@ -298,31 +298,42 @@ fn effort_figures(rec: &Recording, label: &str, figs: &mut Vec<Figure>) {
     }
 }
 
-/// Figs. 10–11: pairwise distances with the collision line 2r₁.
+/// Figs. 10–11: pairwise hand-point distances with the collision line 2r₁, and beside them
+/// the clearance between the same pairs' hull footprints, with the contact line 0.
 fn distance_figure(rec: &Recording, label: &str, figs: &mut Vec<Figure>) {
+    let pairs = |value: &dyn Fn(usize, usize) -> f64| {
+        rec.pairs
+            .iter()
+            .enumerate()
+            .map(|(p, &(i, j))| Series {
+                name: format!("{}–{}", rec.names[i], rec.names[j]),
+                colour: PALETTE[p % PALETTE.len()],
+                width: 2,
+                points: time_points(rec, 0, |k| value(k, p)),
+            })
+            .collect()
+    };
     let mut d = time_panel(
         "Hand-point distance between USVs",
         "distance (m)",
-        Vec::new(),
+        pairs(&|k, p| rec.distance(k, p)),
     );
-    for (p, &(i, j)) in rec.pairs.iter().enumerate() {
-        d.series.push(Series {
-            name: format!("{}–{}", rec.names[i], rec.names[j]),
-            colour: PALETTE[p % PALETTE.len()],
-            width: 2,
-            points: time_points(rec, 0, |k| rec.distance(k, p)),
-        });
-    }
     d.hlines.push((
         rec.collision_distance,
         format!("collision distance 2r₁ = {} m", rec.collision_distance),
     ));
+    let mut hulls = time_panel(
+        "Clearance between the USVs' hulls",
+        "clearance (m)",
+        pairs(&|k, p| rec.clearance_at(k, p)),
+    );
+    hulls.hlines.push((0.0, "hulls touch".into()));
     figs.push(Figure {
         file: "distances",
         title: format!("Distances between USVs ({label}) — Figs. 10/11"),
         cols: 1,
-        size: (1200, 700),
-        panels: vec![d],
+        size: (1200, 1100),
+        panels: vec![d, hulls],
     });
 }
 

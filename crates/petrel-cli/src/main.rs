@@ -41,7 +41,7 @@ use petrel_consensus::GraphKind;
 use petrel_consensus::spectral::{GainBounds, Interval, Method, Strategy, TOLERANCE, Verdict};
 use petrel_sim::generate::{GenerateError, GenerateSpec, GraphShape, Layout, generate};
 use petrel_sim::record::Detail;
-use petrel_sim::scenario::{AgentConfig, AvoidanceLaw, SafetyFilterKind};
+use petrel_sim::scenario::{AgentConfig, AvoidanceLaw, CollisionCriterion, SafetyFilterKind};
 use petrel_sim::sweep::{Shard, SweepError, SweepSpec, Vary};
 use petrel_sim::{Recording, Scenario, ScenarioError, SimError, Simulation, Summary};
 use std::io::Write;
@@ -122,6 +122,10 @@ enum Command {
         /// Every USV's yaw moment limit |τ_r| (N·m).
         #[arg(long, default_value_t = 10.0)]
         tau_r: f64,
+        /// What counts as a collision: hull (the footprints touching) or hand_point (the
+        /// paper's 2r₁ between hand points).
+        #[arg(long, default_value = "hull")]
+        collision_criterion: CollisionCriterion,
         /// Output scenario file.
         #[arg(long)]
         out: PathBuf,
@@ -271,11 +275,13 @@ fn main() -> ExitCode {
             duration,
             tau_u,
             tau_r,
+            collision_criterion,
             out,
         } => {
             let mut spec = GenerateSpec::new(usvs, uavs, layout, graph, seed);
             spec.duration = duration;
             spec.usv_limits = (tau_u, tau_r);
+            spec.criterion = collision_criterion;
             generate(&spec).map_err(Failure::from).and_then(|text| {
                 write_atomic(&out, |w| w.write_all(text.as_bytes()))?;
                 say!("wrote {} ({} USVs, {} UAVs)", out.display(), usvs, uavs);
@@ -488,13 +494,28 @@ fn print_table(s: &Summary, rec: &Recording, out: &Path) {
         "  min USV distance       {}{pair}",
         opt(s.min_distance_m, "m")
     );
+    let hull_pair = s
+        .min_hull_clearance_pair
+        .as_ref()
+        .map_or_else(String::new, |p| {
+            format!(
+                " ({}–{} at {:.2} s)",
+                p[0],
+                p[1],
+                s.min_hull_clearance_t_s.unwrap_or(0.0)
+            )
+        });
     say!(
-        "  min hull distance      {}",
-        opt(s.min_hull_distance_m, "m")
+        "  min hull clearance     {}{hull_pair}",
+        opt(s.min_hull_clearance_m, "m")
     );
+    let criterion = if s.collision_criterion == "hull" {
+        "hulls touching".to_string()
+    } else {
+        format!("d ≤ {} m", s.collision_distance_m)
+    };
     say!(
-        "  collisions (d ≤ {} m)  {}{}",
-        s.collision_distance_m,
+        "  collisions ({criterion})  {}{}",
         s.collisions.len(),
         s.first_collision_s
             .map_or_else(String::new, |t| format!(", first at {t:.2} s"))

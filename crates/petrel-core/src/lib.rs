@@ -3,6 +3,7 @@
 //! * [`Vec2`], [`Vec3`], [`Mat2`]: the fixed-size `nalgebra` types every law uses.
 //! * [`frames`]: the one place where nautical bearings (clockwise from the bow, degrees at the
 //!   file boundary) meet mathematical angles (counter-clockwise from +x, radians inside).
+//! * [`footprint`]: hull footprints (capsules, boxes) and the signed clearance between two.
 //! * [`integrate`]: a fixed-step classical Runge–Kutta (RK4) step over fixed-size state vectors.
 //! * [`rng`]: a tiny deterministic generator (SplitMix64) so seeded models do not pull in a
 //!   random-number crate.
@@ -11,6 +12,7 @@
 //! SI units throughout: m, s, kg, N, N·m, rad. The Earth-fixed frame is x-y in the horizontal
 //! plane with z up (the UAV's altitude). Headings ψ are measured counter-clockwise from +x.
 
+pub mod footprint;
 pub mod frames;
 pub mod integrate;
 pub mod rng;

@@ -100,15 +100,19 @@ pub enum SafetyError {
         value: f64,
     },
     /// A per-agent list of the wrong length.
-    #[error("expected one flag per agent ({expected}), got {given}")]
+    #[error("{field}: expected one value per agent ({expected}), got {given}")]
     AgentCount {
+        /// The list.
+        field: &'static str,
         /// Agents.
         expected: usize,
         /// Flags given.
         given: usize,
     },
     /// The range does not reach beyond the safe distance.
-    #[error("range must exceed collision_distance + margin = {distance}, got {value}")]
+    #[error(
+        "range must exceed the safe distance {distance} m (collision_distance, or two reaches, plus margin), got {value}"
+    )]
     RangeTooShort {
         /// collision_distance + margin (m).
         distance: f64,
@@ -121,10 +125,11 @@ impl SafetyError {
     /// The parameter at fault.
     pub fn field(&self) -> &'static str {
         match self {
-            Self::NotPositive { field, .. } | Self::Negative { field, .. } => field,
+            Self::NotPositive { field, .. }
+            | Self::Negative { field, .. }
+            | Self::AgentCount { field, .. } => field,
             Self::BrakingFraction { .. } => "braking_fraction",
             Self::RangeTooShort { .. } => "range",
-            Self::AgentCount { .. } => "colregs",
         }
     }
 }
@@ -263,6 +268,9 @@ pub struct CbfFilter {
     /// Per agent, whether it keeps the COLREGs roles (vessels) or shares every pair by
     /// braking capacity (UAVs).
     colregs: Vec<bool>,
+    /// Per agent, the radius about its controlled point that must stay clear (m): a pair's
+    /// barrier keeps the two points reach_i + reach_j + margin apart.
+    reach: Vec<f64>,
     planes: Vec<HalfPlane>,
     /// The loosened constraints of an infeasible step.
     scratch: Vec<HalfPlane>,
@@ -288,6 +296,7 @@ impl CbfFilter {
         Ok(Self {
             params,
             colregs: vec![true; braking.len()],
+            reach: vec![0.5 * params.collision_distance; braking.len()],
             braking,
             planes: Vec::with_capacity(most),
             scratch: Vec::with_capacity(most),
@@ -303,11 +312,46 @@ impl CbfFilter {
     pub fn with_colregs(mut self, colregs: Vec<bool>) -> Result<Self, SafetyError> {
         if colregs.len() != self.braking.len() {
             return Err(SafetyError::AgentCount {
+                field: "colregs",
                 expected: self.braking.len(),
                 given: colregs.len(),
             });
         }
         self.colregs = colregs;
+        Ok(self)
+    }
+
+    /// The filter with per-agent reaches (m): the radius about each agent's controlled point
+    /// that must stay clear of any other's, such as how far its hull extends from its hand
+    /// point (`petrel_vehicles::hull::Hull::reach`). Without this call every agent reaches
+    /// `collision_distance` / 2.
+    ///
+    /// # Errors
+    /// [`SafetyError::AgentCount`] when `reach` has not one value per agent; a reach that is
+    /// negative or not finite; [`SafetyError::RangeTooShort`] when two reaches and the margin
+    /// exceed the range.
+    pub fn with_reach(mut self, reach: Vec<f64>) -> Result<Self, SafetyError> {
+        if reach.len() != self.braking.len() {
+            return Err(SafetyError::AgentCount {
+                field: "reach",
+                expected: self.braking.len(),
+                given: reach.len(),
+            });
+        }
+        if let Some(&value) = reach.iter().find(|r| !(**r >= 0.0 && r.is_finite())) {
+            return Err(SafetyError::Negative {
+                field: "reach",
+                value,
+            });
+        }
+        let distance = 2.0 * reach.iter().fold(0.0, |m: f64, r| m.max(*r)) + self.params.margin;
+        if self.params.range <= distance {
+            return Err(SafetyError::RangeTooShort {
+                distance,
+                value: self.params.range,
+            });
+        }
+        self.reach = reach;
         Ok(self)
     }
 
@@ -331,7 +375,7 @@ impl SafetyFilter for CbfFilter {
         let p = &self.params;
         let own = input.own;
         let alpha_own = self.braking[input.agent];
-        let distance = p.safe_distance();
+        let reach_own = self.reach[input.agent];
         self.planes.clear();
         // The observer's error per axis moves nᵀa by at most ‖n‖₁ε ≤ √2ε.
         let robust = std::f64::consts::SQRT_2 * p.estimate_error;
@@ -366,7 +410,7 @@ impl SafetyFilter for CbfFilter {
                 view.position,
                 view.velocity,
                 alpha,
-                distance,
+                reach_own + self.reach[view.agent] + p.margin,
             );
             if barrier.value < report.min_barrier {
                 report.min_barrier = barrier.value;

@@ -10,8 +10,11 @@
 //! converges as fast as avoidance lets it, which is what a crowd is generated to measure. Every vehicle gets actuator limits
 //! (see [`GenerateSpec::usv_limits`]): without them a large team's first commands are too
 //! big for the plants to integrate. Under those limits the APF alone lets a crowd collide, so
-//! the scenario turns the CBF safety filter on (`[safety] filter = "cbf"`, `docs/safety.md`).
+//! the scenario turns the CBF safety filter on (`[safety] filter = "cbf"`, `docs/safety.md`),
+//! and judges collisions by the hulls' footprints (`collision_criterion = "hull"`,
+//! `docs/hulls.md`) unless [`GenerateSpec::criterion`] says otherwise.
 
+use crate::scenario::CollisionCriterion;
 use petrel_apf::NeighbourGrid;
 use petrel_core::Vec2;
 use petrel_core::rng::SplitMix64;
@@ -103,7 +106,15 @@ pub struct GenerateSpec {
     /// 1000 USVs on a ring); above about 20 m/s of surge the hull's cubic damping makes the
     /// plant too stiff for RK4 at 100 Hz and the run diverges within a second.
     pub usv_limits: (f64, f64),
+    /// What counts as a collision. Default `Hull`: the footprints touching, which the filter
+    /// then guards with a range of [`HULL_RANGE_M`].
+    pub criterion: CollisionCriterion,
 }
+
+/// The filter's range the generated hull-criterion scenarios use (m): above the 5.7 m at
+/// which a pair closing at twice the speed cap can first have h < 0, with two CyberShip II
+/// hulls' reach of 1.1275 m each from their hand points (docs/safety.md, assumption 6).
+pub const HULL_RANGE_M: f64 = 6.0;
 
 /// Every UAV's limits: collective thrust (N), twice the default 2 kg quadrotor's weight, and
 /// tilt from vertical (degrees).
@@ -121,6 +132,7 @@ impl GenerateSpec {
             spacing: 3.0,
             duration: 60.0,
             usv_limits: (20.0, 10.0),
+            criterion: CollisionCriterion::Hull,
         }
     }
 }
@@ -370,7 +382,13 @@ pub fn generate(spec: &GenerateSpec) -> Result<String, GenerateError> {
     let _ = writeln!(w, "]\n");
     let _ = writeln!(w, "[disturbance]\nkind = \"paper\"\n");
     // A crowd under actuator limits needs the filter to stay apart (docs/safety.md).
-    let _ = writeln!(w, "[safety]\nfilter = \"cbf\"\n");
+    let _ = match spec.criterion {
+        CollisionCriterion::HandPoint => writeln!(w, "[safety]\nfilter = \"cbf\"\n"),
+        CollisionCriterion::Hull => writeln!(
+            w,
+            "[safety]\nfilter = \"cbf\"\ncollision_criterion = \"hull\"\nparams = {{ range = {HULL_RANGE_M:?} }}\n"
+        ),
+    };
     for (m, d) in uav_offsets.iter().enumerate() {
         let p = leader + d;
         let _ = writeln!(

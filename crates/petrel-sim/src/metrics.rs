@@ -1,7 +1,7 @@
 //! Metrics of a recorded run, written as `summary.json`.
 
 use crate::sample::AgentSample;
-use crate::scenario::{AgentConfig, Scenario};
+use crate::scenario::{AgentConfig, CollisionCriterion, Scenario};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -12,7 +12,8 @@ pub const TRANSIENT_S: f64 = 10.0;
 /// An agent this close to its slot at the end has reached it (m).
 pub const SLOT_TOLERANCE_M: f64 = 0.5;
 
-/// A time interval during which a pair was at or inside the collision distance.
+/// A time interval during which a pair collided: hand points at or inside the collision
+/// distance, or hull footprints touching, by the criterion it was judged by.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Collision {
     /// The two USVs.
@@ -21,10 +22,85 @@ pub struct Collision {
     pub start_s: f64,
     /// Last sample inside (s).
     pub end_s: f64,
-    /// Smallest hand-point distance during the event (m).
+    /// Smallest hand-point distance (m), or hull clearance (m, ≤ 0), during the event.
     pub min_distance_m: f64,
-    /// How far inside d_c the pair came: d_c − min distance (m).
+    /// How far inside the pair came: d_c − the smallest hand-point distance, or minus the
+    /// smallest hull clearance (m).
     pub depth_m: f64,
+}
+
+/// Collision episodes by pair under one criterion: a pair is inside while its value (a
+/// distance or a clearance) is at most `threshold`.
+#[derive(Debug, Clone, PartialEq)]
+struct Episodes {
+    threshold: f64,
+    /// Open episodes by pair, and the last sample time each was seen inside.
+    open: BTreeMap<(usize, usize), (Collision, f64)>,
+    closed: Vec<Collision>,
+}
+
+impl Episodes {
+    fn new(threshold: f64) -> Self {
+        Self {
+            threshold,
+            open: BTreeMap::new(),
+            closed: Vec::new(),
+        }
+    }
+
+    /// Pair (i, j) at `value` at time `t`.
+    fn sample(&mut self, t: f64, (i, j): (usize, usize), value: f64, names: &[String]) {
+        if value > self.threshold {
+            return;
+        }
+        let (c, last) = self.open.entry((i, j)).or_insert_with(|| {
+            (
+                Collision {
+                    pair: [names[i].clone(), names[j].clone()],
+                    start_s: t,
+                    end_s: t,
+                    min_distance_m: value,
+                    depth_m: 0.0,
+                },
+                t,
+            )
+        });
+        c.end_s = t;
+        *last = t;
+        c.min_distance_m = c.min_distance_m.min(value);
+        c.depth_m = self.threshold - c.min_distance_m;
+    }
+
+    /// Closes the episodes of pairs not seen inside at time `t`.
+    fn end_sample(&mut self, t: f64) {
+        let ended: Vec<(usize, usize)> = self
+            .open
+            .iter()
+            .filter(|(_, (_, last))| *last < t)
+            .map(|(k, _)| *k)
+            .collect();
+        for k in ended {
+            if let Some((c, _)) = self.open.remove(&k) {
+                self.closed.push(c);
+            }
+        }
+    }
+
+    /// Every episode, in order of start.
+    fn all(&self) -> Vec<Collision> {
+        let mut all: Vec<Collision> = self
+            .closed
+            .iter()
+            .cloned()
+            .chain(self.open.values().map(|(c, _)| c.clone()))
+            .collect();
+        all.sort_by(|a, b| {
+            a.start_s
+                .total_cmp(&b.start_s)
+                .then_with(|| a.pair.cmp(&b.pair))
+        });
+        all
+    }
 }
 
 /// What the safety filter did over a run.
@@ -67,17 +143,27 @@ pub struct Summary {
     pub min_distance_pair: Option<[String; 2]>,
     /// When it happened (s).
     pub min_distance_t_s: Option<f64>,
-    /// Smallest hull-centre distance between two USVs (m).
-    pub min_hull_distance_m: Option<f64>,
-    /// The pair at the smallest hull-centre distance.
-    pub min_hull_distance_pair: Option<[String; 2]>,
+    /// Smallest clearance between two USVs' hull footprints (m; ≤ 0 when they touched), over
+    /// every pair within reach of touching. Null with fewer than two USVs.
+    pub min_hull_clearance_m: Option<f64>,
+    /// The pair at the smallest hull clearance.
+    pub min_hull_clearance_pair: Option<[String; 2]>,
+    /// When it happened (s).
+    pub min_hull_clearance_t_s: Option<f64>,
+    /// What counts as a collision in `collisions`: `hand_point` (hand points within d_c, the
+    /// paper's) or `hull` (footprints touching).
+    pub collision_criterion: String,
     /// Start of the first collision (s), null when none.
     pub first_collision_s: Option<f64>,
-    /// Every collision episode, in order of start: a pair that touches, parts and touches
-    /// again has two.
+    /// Every collision episode by the criterion, in order of start: a pair that touches,
+    /// parts and touches again has two.
     pub collisions: Vec<Collision>,
     /// How many distinct pairs collided at least once.
     pub collision_pairs: usize,
+    /// Episodes of hand points within d_c, whatever the criterion.
+    pub hand_point_collision_episodes: usize,
+    /// Episodes of hull footprints touching, whatever the criterion.
+    pub hull_contact_episodes: usize,
     /// What the safety filter did.
     pub safety: SafetySummary,
     /// Largest ‖x₁ − x_l − δ‖ over the last 10 s, per agent (m).
@@ -141,13 +227,13 @@ pub struct Accumulator {
     agents: Vec<AgentAcc>,
     /// (distance, t, i, j) of the closest hand points.
     closest: Option<(f64, f64, usize, usize)>,
-    /// (distance, i, j) of the closest hull centres.
-    closest_hull: Option<(f64, usize, usize)>,
-    /// Open collisions by pair, and the last sample time each was seen inside.
-    open: BTreeMap<(usize, usize), (Collision, f64)>,
-    /// Pairs found inside d_c at the current sample.
-    inside: Vec<(usize, usize)>,
-    closed: Vec<Collision>,
+    /// (clearance, t, i, j) of the closest hulls.
+    closest_hull: Option<(f64, f64, usize, usize)>,
+    /// Hand points within d_c.
+    hand_points: Episodes,
+    /// Hulls touching.
+    hulls: Episodes,
+    criterion: CollisionCriterion,
     names: Vec<String>,
     is_uav: Vec<bool>,
     t: f64,
@@ -172,9 +258,9 @@ impl Accumulator {
             agents: vec![AgentAcc::default(); scenario.agents().len()],
             closest: None,
             closest_hull: None,
-            open: BTreeMap::new(),
-            inside: Vec::new(),
-            closed: Vec::new(),
+            hand_points: Episodes::new(scenario.avoidance_params().collision_distance()),
+            hulls: Episodes::new(0.0),
+            criterion: scenario.collision_criterion(),
             names: scenario
                 .agents()
                 .iter()
@@ -193,7 +279,6 @@ impl Accumulator {
 
     pub(crate) fn begin_sample(&mut self, t: f64) {
         self.t = t;
-        self.inside.clear();
         self.safety_acting = false;
         self.samples += 1;
     }
@@ -241,49 +326,25 @@ impl Accumulator {
         }
     }
 
-    /// USV pair (i < j) at hand-point distance `d` and hull-centre distance `dc` (m).
-    pub(crate) fn pair(&mut self, t: f64, i: usize, j: usize, d: f64, dc: f64) {
+    /// USV pair (i < j) at hand-point distance `d` (m).
+    pub(crate) fn pair(&mut self, t: f64, i: usize, j: usize, d: f64) {
         if self.closest.is_none_or(|c| d < c.0) {
             self.closest = Some((d, t, i, j));
         }
-        if self.closest_hull.is_none_or(|c| dc < c.0) {
-            self.closest_hull = Some((dc, i, j));
+        self.hand_points.sample(t, (i, j), d, &self.names);
+    }
+
+    /// USV pair (i < j) at hull clearance `clearance` (m).
+    pub(crate) fn hulls(&mut self, t: f64, i: usize, j: usize, clearance: f64) {
+        if self.closest_hull.is_none_or(|c| clearance < c.0) {
+            self.closest_hull = Some((clearance, t, i, j));
         }
-        if d <= self.collision_distance {
-            let pair = [self.names[i].clone(), self.names[j].clone()];
-            let (c, last) = self.open.entry((i, j)).or_insert_with(|| {
-                (
-                    Collision {
-                        pair,
-                        start_s: t,
-                        end_s: t,
-                        min_distance_m: d,
-                        depth_m: 0.0,
-                    },
-                    t,
-                )
-            });
-            c.end_s = t;
-            *last = t;
-            c.min_distance_m = c.min_distance_m.min(d);
-            c.depth_m = self.collision_distance - c.min_distance_m;
-            self.inside.push((i, j));
-        }
+        self.hulls.sample(t, (i, j), clearance, &self.names);
     }
 
     pub(crate) fn end_sample(&mut self) {
-        let t = self.t;
-        let ended: Vec<(usize, usize)> = self
-            .open
-            .iter()
-            .filter(|(_, (_, last))| *last < t)
-            .map(|(k, _)| *k)
-            .collect();
-        for k in ended {
-            if let Some((c, _)) = self.open.remove(&k) {
-                self.closed.push(c);
-            }
-        }
+        self.hand_points.end_sample(self.t);
+        self.hulls.end_sample(self.t);
     }
 }
 
@@ -318,17 +379,10 @@ impl Accumulator {
                 .fold(0.0, f64::max)
         };
         let uavs = || (0..m.agents.len()).filter(|&i| m.is_uav[i]);
-        let mut collisions: Vec<Collision> = m
-            .closed
-            .iter()
-            .cloned()
-            .chain(m.open.values().map(|(c, _)| c.clone()))
-            .collect();
-        collisions.sort_by(|a, b| {
-            a.start_s
-                .total_cmp(&b.start_s)
-                .then_with(|| a.pair.cmp(&b.pair))
-        });
+        let collisions = match m.criterion {
+            CollisionCriterion::HandPoint => m.hand_points.all(),
+            CollisionCriterion::Hull => m.hulls.all(),
+        };
         let names = |i: usize, j: usize| [m.names[i].clone(), m.names[j].clone()];
         Summary {
             scenario: scenario.to_string(),
@@ -339,8 +393,10 @@ impl Accumulator {
             min_distance_m: m.closest.map(|c| c.0),
             min_distance_pair: m.closest.map(|c| names(c.2, c.3)),
             min_distance_t_s: m.closest.map(|c| c.1),
-            min_hull_distance_m: m.closest_hull.map(|c| c.0),
-            min_hull_distance_pair: m.closest_hull.map(|c| names(c.1, c.2)),
+            min_hull_clearance_m: m.closest_hull.map(|c| c.0),
+            min_hull_clearance_pair: m.closest_hull.map(|c| names(c.2, c.3)),
+            min_hull_clearance_t_s: m.closest_hull.map(|c| c.1),
+            collision_criterion: m.criterion.name().to_string(),
             first_collision_s: collisions.first().map(|c| c.start_s),
             collision_pairs: collisions
                 .iter()
@@ -348,6 +404,8 @@ impl Accumulator {
                 .collect::<std::collections::BTreeSet<_>>()
                 .len(),
             collisions,
+            hand_point_collision_episodes: m.hand_points.open.len() + m.hand_points.closed.len(),
+            hull_contact_episodes: m.hulls.open.len() + m.hulls.closed.len(),
             safety: SafetySummary {
                 filter: m.safety_filter.to_string(),
                 active_fraction: m.safety_active_samples as f64 / m.samples.max(1) as f64,

@@ -1,7 +1,6 @@
 //! The recorder: one sample per control step, pairwise USV distances and encounter events,
 //! and the CSV time series.
 
-use crate::body::Body;
 use crate::leader::LeaderSample;
 use crate::metrics::{Accumulator, Summary};
 use crate::observe::{StepContext, StepObserver};
@@ -10,13 +9,40 @@ use petrel_apf::{
     ImprovedApf, NeighbourGrid, PairReport, Ring, Role, Situation, VesselState, Zone,
 };
 use petrel_core::Vec3;
+use petrel_core::footprint::Footprint;
+use petrel_vehicles::hull::Hull;
 use std::io::{self, Write};
 
 pub use crate::sample::AgentSample;
 
-/// A change of ring or situation in an ordered pair of USVs.
+/// What an [`Event`] records.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EventKind {
+    /// A change of ring or situation in an ordered pair.
+    Encounter,
+    /// The pair's hulls came to touch (clearance ≤ 0): a contact episode begins.
+    HullContact,
+    /// The pair's hulls are apart again: the episode ends.
+    HullClear,
+}
+
+impl EventKind {
+    /// The name in `events.csv`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Encounter => "encounter",
+            Self::HullContact => "hull_contact",
+            Self::HullClear => "hull_clear",
+        }
+    }
+}
+
+/// A change in a pair of USVs: of the encounter's ring or situation (an ordered pair), or of
+/// hull contact (own < other).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Event {
+    /// What changed.
+    pub kind: EventKind,
     /// Time (s).
     pub t: f64,
     /// Own vessel (agent index).
@@ -25,6 +51,8 @@ pub struct Event {
     pub other: usize,
     /// Range (m).
     pub range: f64,
+    /// Clearance between the two hulls (m; ≤ 0 when touching).
+    pub clearance: f64,
     /// Zone of the other vessel.
     pub zone: Zone,
     /// Ring.
@@ -50,13 +78,22 @@ pub enum Detail {
 }
 
 impl Event {
-    /// The event of `report`, for own vessel `own` and the other `other` at time `t`.
-    fn new(t: f64, own: usize, other: usize, report: &PairReport) -> Self {
+    /// The event of `kind` with the encounter `report` and hull `clearance` (m), for own
+    /// vessel `own` and the other `other` at time `t`.
+    fn new(
+        kind: EventKind,
+        t: f64,
+        (own, other): (usize, usize),
+        report: &PairReport,
+        clearance: f64,
+    ) -> Self {
         Self {
+            kind,
             t,
             own,
             other,
             range: report.geometry.range,
+            clearance,
             zone: report.zone,
             ring: report.ring,
             role: report.role,
@@ -85,9 +122,10 @@ pub struct Recording {
     pub agents: Vec<AgentSample>,
     /// `times.len() × pairs.len()` hand-point distances (m).
     pub distances: Vec<f64>,
-    /// `times.len() × pairs.len()` hull-centre distances (m).
-    pub centre_distances: Vec<f64>,
-    /// Encounter events ([`Detail::Full`] only; [`Self::event_count`] counts them either way).
+    /// `times.len() × pairs.len()` hull clearances (m; ≤ 0 when touching).
+    pub clearances: Vec<f64>,
+    /// Encounter and hull contact events ([`Detail::Full`] only; [`Self::event_count`] counts
+    /// the encounter events either way).
     pub events: Vec<Event>,
     /// How many encounter events were logged.
     event_count: usize,
@@ -97,8 +135,22 @@ pub struct Recording {
     pub metrics: Accumulator,
     detail: Detail,
     classifier: ImprovedApf,
-    /// USV agent indices by position.
+    /// USV agent indices by position, in cells of the larger of r₃ and `hull_range`.
     grid: NeighbourGrid<usize>,
+    /// Each agent's hull (`None` for a UAV).
+    hulls: Vec<Option<Hull>>,
+    /// Each USV's footprint at the current sample.
+    footprints: Vec<Option<Footprint>>,
+    /// Hand points farther apart than this (m) cannot belong to touching hulls: twice the
+    /// largest reach of a hull from its hand point.
+    hull_range: f64,
+    /// Pairs (i < j) within `hull_range` at the current sample.
+    near: Vec<(usize, usize)>,
+    /// Pairs (i < j) whose hulls touched at the last sample, sorted ([`Detail::Full`] only,
+    /// for the contact events).
+    touching: Vec<(usize, usize)>,
+    /// The same at the current sample.
+    touching_now: Vec<(usize, usize)>,
     /// Pairs inside r₃ at the last sample with their ring and situation, sorted by pair: a
     /// vector rather than a map, so that pairs coming and going reuse its room and a
     /// recorded step allocates nothing once the crowd has formed.
@@ -146,12 +198,26 @@ impl Recording {
             0
         };
         let params = scenario.avoidance_params();
-        // Room for every ordered pair a sample can see inside r₃: all of them in a small
-        // fleet; in a large one as many per vessel as fit within r₃ of it with no pair closer
-        // than d_c (discs of d_c/2 inside one of r₃ + d_c/2: 24 at the defaults). A crowd
-        // that collides may still grow it.
+        let hulls: Vec<Option<Hull>> = scenario
+            .agents()
+            .iter()
+            .map(|a| a.hull().map(|(hull, _)| hull))
+            .collect();
+        let hull_range = 2.0
+            * scenario
+                .agents()
+                .iter()
+                .filter_map(AgentConfig::hull)
+                .map(|(hull, l)| hull.reach(l))
+                .fold(0.0, f64::max);
+        // Room for every ordered pair a sample can see inside r₃ or within reach of touching
+        // hulls: all of them in a small fleet; in a large one as many per vessel as fit
+        // within the larger range R of it with no pair closer than d_c (discs of d_c/2 inside
+        // one of R + d_c/2: 29 at the defaults, R = 2.255 m). A crowd that collides may still
+        // grow it.
         let half = params.collision_distance() / 2.0;
-        let around = (((params.r3 + half) / half).powi(2) as usize).saturating_sub(1);
+        let around =
+            (((params.r3.max(hull_range) + half) / half).powi(2) as usize).saturating_sub(1);
         let tracked = if usvs.len() <= ALL_PAIRS_MAX {
             usvs.len() * usvs.len().saturating_sub(1)
         } else {
@@ -160,7 +226,7 @@ impl Recording {
         Self {
             agents: Vec::with_capacity(steps * names.len()),
             distances: Vec::with_capacity(steps * pairs.len()),
-            centre_distances: Vec::with_capacity(steps * pairs.len()),
+            clearances: Vec::with_capacity(steps * pairs.len()),
             times: Vec::with_capacity(steps),
             leader: Vec::with_capacity(steps),
             events: Vec::new(),
@@ -169,7 +235,13 @@ impl Recording {
             metrics: Accumulator::new(scenario),
             detail,
             classifier: scenario.classifier(),
-            grid: NeighbourGrid::new(params.r3),
+            grid: NeighbourGrid::new(params.r3.max(hull_range)),
+            hulls,
+            footprints: Vec::with_capacity(scenario.agents().len()),
+            hull_range,
+            near: Vec::with_capacity(tracked),
+            touching: Vec::new(),
+            touching_now: Vec::new(),
             last: Vec::with_capacity(tracked),
             seen: Vec::with_capacity(tracked),
             gone: Vec::with_capacity(tracked),
@@ -199,6 +271,11 @@ impl Recording {
     /// Pair `p`'s hand-point distance at sample `k` (m).
     pub fn distance(&self, k: usize, p: usize) -> f64 {
         self.distances[k * self.pairs.len() + p]
+    }
+
+    /// Pair `p`'s hull clearance at sample `k` (m; ≤ 0 when touching).
+    pub fn clearance_at(&self, k: usize, p: usize) -> f64 {
+        self.clearances[k * self.pairs.len() + p]
     }
 }
 
@@ -258,32 +335,42 @@ impl StepObserver for Recording {
                 self.agents.push(sample);
             }
         }
+        self.footprints.clear();
+        self.footprints.extend(
+            self.hulls
+                .iter()
+                .zip(bodies)
+                .map(|(hull, b)| hull.map(|h| h.footprint(b.centre(), b.heading()))),
+        );
         if full {
             for &(i, j) in &self.pairs {
                 self.distances
                     .push((self.states[i].position - self.states[j].position).norm());
-                self.centre_distances
-                    .push((bodies[i].centre() - bodies[j].centre()).norm());
+                self.clearances.push(self.clearance(i, j));
             }
         }
-        self.examine_pairs(t, bodies);
+        self.examine_pairs(t);
     }
 }
 
 impl Recording {
-    /// Every ordered USV pair within r₃ (all pairs for small fleets): distances for the
-    /// metrics, and ring or situation changes for the event log. A pair that leaves r₃ is
-    /// logged once as safe.
-    fn examine_pairs(&mut self, t: f64, bodies: &[Body]) {
-        let r3 = self.classifier.params().r3;
+    /// Into `seen`, every ordered USV pair within r₃, and into `near`, every pair (i < j)
+    /// within `hull_range`, both sorted (all pairs for small fleets). Whether the fleet is
+    /// small.
+    fn find_pairs(&mut self) -> bool {
+        let (r3, hull_range) = (self.classifier.params().r3, self.hull_range);
         let small = self.usvs.len() <= ALL_PAIRS_MAX;
         let states = &self.states;
         self.seen.clear();
+        self.near.clear();
         if small {
             for &i in &self.usvs {
                 for &j in &self.usvs {
                     if i != j {
                         self.seen.push((i, j));
+                    }
+                    if i < j {
+                        self.near.push((i, j));
                     }
                 }
             }
@@ -292,22 +379,63 @@ impl Recording {
                 .rebuild(self.usvs.iter().copied(), |&i| states[i].position);
             for &i in &self.usvs {
                 let p = states[i].position;
-                let seen = &mut self.seen;
+                let (seen, near) = (&mut self.seen, &mut self.near);
                 self.grid.for_each_candidate(&p, |&j| {
-                    if j != i && (states[j].position - p).norm() <= r3 {
+                    let d = (states[j].position - p).norm();
+                    if j != i && d <= r3 {
                         seen.push((i, j));
+                    }
+                    if i < j && d <= hull_range {
+                        near.push((i, j));
                     }
                 });
             }
             self.seen.sort_unstable();
+            self.near.sort_unstable();
         }
+        small
+    }
+
+    /// The hull clearance of every pair in `near` for the metrics, and with
+    /// [`Detail::Full`] the start and end of each contact for the event log.
+    fn examine_hulls(&mut self, t: f64) {
+        let full = self.detail == Detail::Full;
+        self.touching_now.clear();
+        for k in 0..self.near.len() {
+            let (i, j) = self.near[k];
+            let clearance = self.clearance(i, j);
+            self.metrics.hulls(t, i, j, clearance);
+            if full && clearance <= 0.0 {
+                self.touching_now.push((i, j));
+                if self.touching.binary_search(&(i, j)).is_err() {
+                    self.hull_event(EventKind::HullContact, t, (i, j));
+                }
+            }
+        }
+        if full {
+            for k in 0..self.touching.len() {
+                let pair = self.touching[k];
+                if self.touching_now.binary_search(&pair).is_err() {
+                    self.hull_event(EventKind::HullClear, t, pair);
+                }
+            }
+            std::mem::swap(&mut self.touching, &mut self.touching_now);
+        }
+    }
+
+    /// Every ordered USV pair within r₃ (all pairs for small fleets): distances for the
+    /// metrics, and ring or situation changes for the event log. A pair that leaves r₃ is
+    /// logged once as safe. Then the hulls of the pairs within reach of touching.
+    fn examine_pairs(&mut self, t: f64) {
+        let small = self.find_pairs();
+        self.examine_hulls(t);
+        let states = &self.states;
         for k in 0..self.seen.len() {
             let (i, j) = self.seen[k];
             let (own, other) = (&states[i], &states[j]);
             if i < j {
                 let d = (own.position - other.position).norm();
-                let dc = (bodies[i].centre() - bodies[j].centre()).norm();
-                self.metrics.pair(t, i, j, d, dc);
+                self.metrics.pair(t, i, j, d);
             }
             let r = self.classifier.pair(own, other);
             let now = (r.ring, r.situation);
@@ -317,7 +445,13 @@ impl Recording {
             if before != Some(now) && !(before.is_none() && r.ring == Ring::Safe) {
                 self.event_count += 1;
                 if self.detail == Detail::Full {
-                    self.events.push(Event::new(t, i, j, &r));
+                    self.events.push(Event::new(
+                        EventKind::Encounter,
+                        t,
+                        (i, j),
+                        &r,
+                        self.clearance(i, j),
+                    ));
                 }
             }
             match (at, r.ring == Ring::Safe) {
@@ -345,11 +479,32 @@ impl Recording {
                 let r = self.classifier.pair(&states[i], &states[j]);
                 self.event_count += 1;
                 if self.detail == Detail::Full {
-                    self.events.push(Event::new(t, i, j, &r));
+                    self.events.push(Event::new(
+                        EventKind::Encounter,
+                        t,
+                        (i, j),
+                        &r,
+                        self.clearance(i, j),
+                    ));
                 }
             }
         }
         self.metrics.end_sample();
+    }
+
+    /// Logs a hull contact event of the pair (i < j) at time `t`.
+    fn hull_event(&mut self, kind: EventKind, t: f64, (i, j): (usize, usize)) {
+        let r = self.classifier.pair(&self.states[i], &self.states[j]);
+        self.events
+            .push(Event::new(kind, t, (i, j), &r, self.clearance(i, j)));
+    }
+
+    /// The clearance between USVs `i` and `j`'s hulls at the current sample (m).
+    fn clearance(&self, i: usize, j: usize) -> f64 {
+        match (&self.footprints[i], &self.footprints[j]) {
+            (Some(a), Some(b)) => a.clearance(b),
+            _ => f64::INFINITY,
+        }
     }
 
     /// How many encounter events were logged (also with [`Detail::Metrics`], which keeps
@@ -417,7 +572,10 @@ impl Recording {
             h.push(format!("d_{}_{}_m", self.names[i], self.names[j]));
         }
         for &(i, j) in &self.pairs {
-            h.push(format!("dc_{}_{}_m", self.names[i], self.names[j]));
+            h.push(format!(
+                "hull_clearance_{}_{}_m",
+                self.names[i], self.names[j]
+            ));
         }
         h
     }
@@ -484,7 +642,7 @@ impl Recording {
             }
             let p = self.pairs.len();
             row.extend_from_slice(&self.distances[k * p..(k + 1) * p]);
-            row.extend_from_slice(&self.centre_distances[k * p..(k + 1) * p]);
+            row.extend_from_slice(&self.clearances[k * p..(k + 1) * p]);
             let mut first = true;
             for v in &row {
                 if !first {
@@ -505,16 +663,18 @@ impl Recording {
     pub fn write_events_csv(&self, w: &mut impl Write) -> io::Result<()> {
         writeln!(
             w,
-            "t_s,own,other,range_m,zone,ring,role,situation,colregs_rules"
+            "t_s,event,own,other,range_m,hull_clearance_m,zone,ring,role,situation,colregs_rules"
         )?;
         for e in &self.events {
             writeln!(
                 w,
-                "{},{},{},{},{:?},{:?},{:?},{:?},\"{}\"",
+                "{},{},{},{},{},{},{:?},{:?},{:?},{:?},\"{}\"",
                 e.t,
+                e.kind.name(),
                 self.names[e.own],
                 self.names[e.other],
                 e.range,
+                e.clearance,
                 e.zone,
                 e.ring,
                 e.role,

@@ -235,6 +235,34 @@ fn every_bad_input_names_its_field() {
             "finite",
         ),
         (
+            with(&[(USV4, &usv4("hull = { beam = 2.0 }"))]),
+            "agents[4].hull.beam",
+            "must not exceed",
+        ),
+        (
+            with(&[(USV4, &usv4("hull = { length = -1.0 }"))]),
+            "agents[4].hull.length",
+            "positive",
+        ),
+        (
+            with(&[(
+                "filter = \"none\"       # none | cbf\n",
+                "filter = \"none\"       # none | cbf\ncollision_criterion = \"hulls\"\n",
+            )]),
+            "safety.collision_criterion",
+            "did you mean `hull`",
+        ),
+        (
+            with(&[(
+                "filter = \"none\"       # none | cbf\n",
+                "filter = \"none\"       # none | cbf\ncollision_criterion = \"hull\"\n\
+                 [safety.params]\nrange = 2.0\n",
+            )])
+            .at(90),
+            "safety.params.range",
+            "hull reach",
+        ),
+        (
             with(&[(USV4, &usv4("params = { m_u = -25.8 }"))]),
             "agents[4].params.m_u",
             "positive",
@@ -320,7 +348,7 @@ fn every_bad_input_names_its_field() {
             "unclosed table",
         ),
     ];
-    assert_eq!(cases.len(), 45);
+    assert_eq!(cases.len(), 49);
     let mut failures = Vec::new();
     let mut seen = std::collections::BTreeSet::new();
     for (edited, path, word) in &cases {

@@ -25,14 +25,17 @@ fn vessel(start: [f64; 2], heading_deg: f64, offset: [f64; 2]) -> Vessel {
 /// Runs two vessels, both hearing a leader moving at `leader_speed` along +x, not linked to
 /// each other (so each steers for its own slot), for `seconds`, with the safety filter
 /// `filter` (`cbf`, or `none` for the twins) and its `starboard_bias` (times own braking
-/// capacity α = 0.39 m/s²; default 2.6).
+/// capacity α = 0.39 m/s²; default 2.6), judging collisions by `criterion` (`hand_point` or
+/// `hull`).
 fn encounter(
-    filter: &str,
+    (filter, criterion): (&str, &str),
     vessels: &[Vessel; 2],
     leader_speed: f64,
     starboard_bias: f64,
     seconds: f64,
 ) -> Recording {
+    // Hulls reach 1.13 m from their hand points: the filter must look further (docs/safety.md).
+    let range = if criterion == "hull" { 6.0 } else { 5.0 };
     let mut text = format!(
         "name = \"encounter\"\n\
          [simulation]\nduration = {seconds:?}\ncontrol_rate = 100.0\nsubsteps = 1\n\
@@ -40,7 +43,8 @@ fn encounter(
          [graph]\nleader = [1.0, 1.0]\nlinks = []\n\
          [avoidance]\nlaw = \"improved\"\n[avoidance.params]\ngive_way_turn = \"starboard\"\n\
          [disturbance]\nkind = \"none\"\n\
-         [safety]\nfilter = \"{filter}\"\n[safety.params]\nstarboard_bias = {starboard_bias:?}\n"
+         [safety]\nfilter = \"{filter}\"\ncollision_criterion = \"{criterion}\"\n\
+         [safety.params]\nstarboard_bias = {starboard_bias:?}\nrange = {range:?}\n"
     );
     for (k, v) in vessels.iter().enumerate() {
         let _ = write!(
@@ -62,6 +66,10 @@ fn encounter(
 }
 
 const DT: f64 = 0.01;
+
+/// (filter, collision criterion): the filter on hand points, and the twins without it.
+const CBF: (&str, &str) = ("cbf", "hand_point");
+const NONE: (&str, &str) = ("none", "hand_point");
 
 /// The filter's default starboard bias (times own braking capacity).
 const DEFAULT_BIAS: f64 = 2.6;
@@ -101,9 +109,9 @@ fn first_turn(rec: &Recording, i: usize, from: usize) -> Option<(usize, f64)> {
 }
 
 /// Reciprocal courses on one line, 16 m apart.
-fn head_on(filter: &str) -> Recording {
+fn head_on(setup: (&str, &str)) -> Recording {
     encounter(
-        filter,
+        setup,
         &[
             vessel([-8.0, 0.0], 0.0, [8.0, 0.0]),
             vessel([8.0, 0.0], 180.0, [-8.0, 0.0]),
@@ -117,7 +125,7 @@ fn head_on(filter: &str) -> Recording {
 /// Head-on: both turn to starboard, pass port to port.
 #[test]
 fn head_on_both_turn_to_starboard_and_pass_port_to_port() {
-    let rec = head_on("cbf");
+    let rec = head_on(CBF);
     for i in 0..2 {
         let (k, sense) = first_turn(&rec, i, 0).expect("both turn");
         assert!(
@@ -135,9 +143,9 @@ fn head_on_both_turn_to_starboard_and_pass_port_to_port() {
 }
 
 /// A heads east, B north from A's starboard side, both on course for the origin.
-fn crossing(filter: &str, starboard_bias: f64) -> Recording {
+fn crossing(setup: (&str, &str), starboard_bias: f64) -> Recording {
     encounter(
-        filter,
+        setup,
         &[
             vessel([-8.0, 0.0], 0.0, [8.0, 0.0]),
             vessel([0.0, -8.0], 90.0, [0.0, 8.0]),
@@ -153,7 +161,7 @@ fn crossing(filter: &str, starboard_bias: f64) -> Recording {
 /// (within 2°) until the pair is inside the emergency ring r₂.
 #[test]
 fn crossing_from_starboard_the_give_way_vessel_turns_to_starboard_and_passes_astern() {
-    let rec = crossing("cbf", DEFAULT_BIAS);
+    let rec = crossing(CBF, DEFAULT_BIAS);
     let enter = first_within(&rec, R3);
     let (k, sense) = first_turn(&rec, 0, 0).expect("A gives way");
     assert!(
@@ -188,15 +196,15 @@ fn crossing_from_starboard_the_give_way_vessel_turns_to_starboard_and_passes_ast
 /// to port.
 #[test]
 fn crossing_from_starboard_with_a_small_starboard_bias_turns_to_port_first() {
-    let rec = crossing("cbf", 1.5);
+    let rec = crossing(CBF, 1.5);
     let (_, sense) = first_turn(&rec, 0, 0).expect("A gives way");
     assert!(sense > 0.0, "A's first turn is to starboard");
 }
 
 /// A comes up from astern of B on the same line, faster.
-fn overtaking(filter: &str) -> Recording {
+fn overtaking(setup: (&str, &str)) -> Recording {
     encounter(
-        filter,
+        setup,
         &[
             vessel([-8.0, 0.0], 0.0, [8.0, 0.0]),
             vessel([0.0, 0.0], 0.0, [0.0, 0.0]),
@@ -210,7 +218,7 @@ fn overtaking(filter: &str) -> Recording {
 /// Rule 13: the overtaking vessel passes clear.
 #[test]
 fn overtaking_passes_clear() {
-    let rec = overtaking("cbf");
+    let rec = overtaking(CBF);
     let end = rec.len() - 1;
     assert!(
         rec.agent(end, 0).position.x > rec.agent(end, 1).position.x + 4.0,
@@ -225,11 +233,40 @@ fn overtaking_passes_clear() {
 #[test]
 fn without_the_filter_the_same_encounters_collide() {
     for (name, rec) in [
-        ("head-on", head_on("none")),
-        ("crossing", crossing("none", DEFAULT_BIAS)),
-        ("overtaking", overtaking("none")),
+        ("head-on", head_on(NONE)),
+        ("crossing", crossing(NONE, DEFAULT_BIAS)),
+        ("overtaking", overtaking(NONE)),
     ] {
         let d = closest(&rec);
         assert!(d < 1.0, "{name}: closest {d} m without the filter");
+    }
+}
+
+/// The hull criterion: the filter keeps the footprints (CyberShip II capsules, 1.255 m by
+/// 0.29 m) of both vessels apart in all three encounters, and without it they touch.
+#[test]
+fn under_the_hull_criterion_the_filter_keeps_the_hulls_apart_and_they_touch_without() {
+    use petrel_sim::Summary;
+    for (filter, apart) in [("cbf", true), ("none", false)] {
+        let setup = (filter, "hull");
+        for (name, rec) in [
+            ("head-on", head_on(setup)),
+            ("crossing", crossing(setup, DEFAULT_BIAS)),
+            ("overtaking", overtaking(setup)),
+        ] {
+            let s = Summary::of(&rec, name, "improved", rec.times[rec.len() - 1]);
+            let clearance = s.min_hull_clearance_m.unwrap();
+            eprintln!("{name}, filter {filter}: closest hull clearance {clearance:.3} m");
+            assert_eq!(
+                s.hull_contact_episodes == 0,
+                apart,
+                "{name} with filter {filter}: closest hull clearance {clearance} m"
+            );
+            assert_eq!(
+                s.collisions.len(),
+                s.hull_contact_episodes,
+                "judged by hulls"
+            );
+        }
     }
 }

@@ -93,6 +93,40 @@ fn without_avoidance_usv1_and_usv4_collide_at_0_87_s() {
     assert_tracks_and_estimates(&s, "without avoidance");
 }
 
+/// Without avoidance USV1's and USV4's hulls (CyberShip II capsules) touch once, from 1.31 s
+/// to 1.45 s, 0.034 m deep: the summary counts the episode and the event log opens and closes
+/// it; with the APF the hulls stay 0.341 m apart.
+#[test]
+fn without_avoidance_usv1_and_usv4_hulls_touch_once() {
+    use petrel_sim::record::EventKind;
+    let (rec, s) = run(AvoidanceLaw::None);
+    assert_eq!(s.collision_criterion, "hand_point");
+    assert_eq!(s.hull_contact_episodes, 1);
+    let clearance = s.min_hull_clearance_m.unwrap();
+    assert!((clearance + 0.0336).abs() < 1e-4, "clearance {clearance} m");
+    let hull: Vec<_> = rec
+        .events
+        .iter()
+        .filter(|e| e.kind != EventKind::Encounter)
+        .map(|e| {
+            (
+                e.kind,
+                rec.names[e.own].as_str(),
+                rec.names[e.other].as_str(),
+                e.t,
+            )
+        })
+        .collect();
+    assert_eq!(hull.len(), 2, "{hull:?}");
+    assert_eq!(hull[0].0, EventKind::HullContact);
+    assert_eq!(hull[1].0, EventKind::HullClear);
+    assert_eq!((hull[0].1, hull[0].2), ("USV1", "USV4"));
+    assert!((hull[0].3 - 1.31).abs() < 1e-9 && (hull[1].3 - 1.46).abs() < 1e-9);
+    let (_, with) = run(AvoidanceLaw::Improved);
+    assert_eq!(with.hull_contact_episodes, 0);
+    assert!((with.min_hull_clearance_m.unwrap() - 0.3405).abs() < 1e-4);
+}
+
 #[test]
 fn the_same_scenario_twice_gives_identical_outputs() {
     let once = || {

@@ -2,7 +2,7 @@
 //! without the filter, which does collide, so the claim can fail.
 
 use petrel_sim::record::Detail;
-use petrel_sim::scenario::SafetyFilterKind;
+use petrel_sim::scenario::{CollisionCriterion, SafetyFilterKind};
 use petrel_sim::sweep::{RunStatus, SweepSpec, sweep};
 use petrel_sim::{Scenario, Simulation, Summary};
 
@@ -93,11 +93,17 @@ fn the_filter_prevents_collisions_on_random_crossing_starts_that_collide_without
 }
 
 /// A generated crowd (random crossing starts, default limits 20 N and 10 N·m), with the
-/// filter as generated and with it turned off, for `seconds`.
+/// filter as generated and with it turned off, for `seconds`, judged by hand points.
 fn crowd(usvs: usize, seconds: f64) -> (Summary, Summary) {
+    crowd_by(usvs, seconds, CollisionCriterion::HandPoint)
+}
+
+/// [`crowd`] judged and guarded by `criterion`.
+fn crowd_by(usvs: usize, seconds: f64, criterion: CollisionCriterion) -> (Summary, Summary) {
     use petrel_sim::generate::{GenerateSpec, GraphShape, Layout, generate};
     let spec = GenerateSpec {
         duration: seconds,
+        criterion,
         ..GenerateSpec::new(usvs, 0, Layout::Random, GraphShape::Knn(4), 1)
     };
     let with = Scenario::parse(&generate(&spec).unwrap()).unwrap();
@@ -131,6 +137,28 @@ fn a_crowd_of_100_stays_apart_with_the_filter_and_collides_without() {
     let closest = with.min_distance_m.unwrap();
     assert!((closest - 1.042_368).abs() < 1e-6, "closest {closest} m");
     assert_eq!(with.safety.infeasible_steps, 11_392);
+}
+
+/// `petrel generate --usvs 100 --layout random --seed 1` as written, judged by the hulls'
+/// footprints and with the filter guarding them (each hull reaching 1.1275 m from its hand
+/// point, a 6 m range), 60 s. Measured: with the filter no contact (closest clearance
+/// 0.095 m); without it 486 contact episodes (overlapping by up to the full beam, 0.29 m).
+#[test]
+fn a_crowd_of_100_keeps_its_hulls_apart_with_the_filter_and_they_touch_without() {
+    let (with, without) = crowd_by(100, 60.0, CollisionCriterion::Hull);
+    assert_eq!(with.collision_criterion, "hull");
+    assert!(
+        without.hull_contact_episodes > 0,
+        "the twin must touch: closest clearance {:?} m",
+        without.min_hull_clearance_m
+    );
+    assert_eq!(without.collisions.len(), without.hull_contact_episodes);
+    let clearance = with.min_hull_clearance_m.unwrap();
+    assert_eq!(
+        with.hull_contact_episodes, 0,
+        "closest clearance {clearance} m"
+    );
+    assert!(with.collisions.is_empty() && clearance > 0.0);
 }
 
 /// 1000 USVs, the first 20 s (the APF alone collides from 1.7 s on); the whole 60 s is the

@@ -37,6 +37,14 @@ pub enum VehicleError {
         /// The smallest accepted |L| (m).
         min: f64,
     },
+    /// A hull wider than it is long.
+    #[error("beam must not exceed the hull's length {length} m, got {beam}")]
+    BeamExceedsLength {
+        /// The beam (m).
+        beam: f64,
+        /// The length (m).
+        length: f64,
+    },
 }
 
 impl VehicleError {
@@ -47,6 +55,7 @@ impl VehicleError {
             | Self::NotPositive { field, .. }
             | Self::Negative { field, .. } => field,
             Self::HandPointTooSmall { .. } => "l",
+            Self::BeamExceedsLength { .. } => "beam",
         }
     }
 }

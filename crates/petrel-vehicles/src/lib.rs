@@ -5,6 +5,8 @@
 //!   G(ψ) and lumped drift f(β) of (9)–(10), and therefore the unified model (11).
 //! * [`quadrotor`]: the full quadrotor (1)–(2) flown by an inner attitude loop, the reduced
 //!   translational model (3), and the map from a commanded force vector to thrust and attitude.
+//! * [`hull`]: a vessel's footprint (capsule or box, length and beam; CyberShip II by
+//!   default) and how far it reaches from the hand point.
 //! * [`disturbance`]: the [`Disturbance`] trait with the paper's Section 4 signals, a constant
 //!   current/wind and a seeded random gust.
 //!
@@ -23,6 +25,7 @@
 
 pub mod disturbance;
 pub mod error;
+pub mod hull;
 pub mod quadrotor;
 pub mod usv;
 

@@ -32,8 +32,8 @@ impl Scenario {
     }
 
     /// The safety filter, built: the CBF filter gets each agent's braking capacity from its
-    /// actuator limits (a UAV's at hover, within its thrust and tilt), and the COLREGs roles
-    /// for the USVs only.
+    /// actuator limits (a UAV's at hover, within its thrust and tilt), the COLREGs roles for
+    /// the USVs only, and each agent's reach under the collision criterion.
     ///
     /// # Panics
     /// Never: the parameters were validated.
@@ -55,9 +55,16 @@ impl Scenario {
                     .collect();
                 // The COLREGs bind vessels; UAVs share every pair by braking capacity.
                 let colregs = self.agents.iter().map(|a| !a.is_uav()).collect();
+                let reach = self
+                    .file
+                    .agents
+                    .iter()
+                    .map(|a| a.reach(spec.collision_criterion, spec.params.collision_distance))
+                    .collect();
                 Safety::Cbf(
                     CbfFilter::new(spec.params, braking)
                         .and_then(|f| f.with_colregs(colregs))
+                        .and_then(|f| f.with_reach(reach))
                         .expect("validated"),
                 )
             }

@@ -11,6 +11,7 @@ use petrel_consensus::CommGraph;
 use petrel_core::Vec2;
 use petrel_observer::EsoParams;
 use petrel_safety::CbfParams;
+use petrel_vehicles::hull::Hull;
 use std::fmt;
 
 mod build;
@@ -18,9 +19,9 @@ pub mod schema;
 mod validate;
 
 pub use schema::{
-    AgentFile, AltitudeLaw, AltitudeSpec, AvoidanceLaw, AvoidanceSpec, ControllerSpec,
-    DisturbanceSpec, GraphSpec, Limits, NeighbourSearchSpec, ObserverSpec, SafetyFilterKind,
-    SafetySpec, ScenarioFile, SimulationSpec, UavModel,
+    AgentFile, AltitudeLaw, AltitudeSpec, AvoidanceLaw, AvoidanceSpec, CollisionCriterion,
+    ControllerSpec, DisturbanceSpec, GraphSpec, Limits, NeighbourSearchSpec, ObserverSpec,
+    SafetyFilterKind, SafetySpec, ScenarioFile, SimulationSpec, UavModel,
 };
 
 /// One invalid field.
@@ -124,6 +125,14 @@ impl AgentConfig {
     /// Its actuator limits.
     pub fn limits(&self) -> Limits {
         self.file.limits()
+    }
+
+    /// A USV's hull footprint and hand-point distance L (m); `None` for a UAV.
+    pub fn hull(&self) -> Option<(Hull, f64)> {
+        match &self.file {
+            AgentFile::Usv { hull, params, .. } => Some((*hull, params.l)),
+            AgentFile::Uav { .. } => None,
+        }
     }
 
     /// The bound on each x-y input component the safety filter may command (infinite where
@@ -309,6 +318,11 @@ impl Scenario {
     /// The safety filter's name.
     pub fn safety_filter(&self) -> SafetyFilterKind {
         self.file.safety.filter
+    }
+
+    /// What counts as a collision: judged in the summary, guarded by the filter.
+    pub fn collision_criterion(&self) -> CollisionCriterion {
+        self.file.safety.collision_criterion
     }
 
     /// The safety filter's parameters.

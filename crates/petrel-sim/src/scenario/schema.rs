@@ -10,6 +10,7 @@ use petrel_core::Vec2;
 use petrel_observer::EsoParams;
 use petrel_safety::CbfParams;
 use petrel_vehicles::disturbance::UsvReading;
+use petrel_vehicles::hull::Hull;
 use petrel_vehicles::quadrotor::{AttitudeGains, QuadrotorParams};
 use petrel_vehicles::usv::UsvParams;
 use serde::Deserialize;
@@ -247,6 +248,45 @@ pub struct SafetySpec {
     /// `docs/safety.md`).
     #[serde(default)]
     pub params: CbfParams,
+    /// What counts as a collision: judged in the summary, and what the filter guards. Default
+    /// `hand_point` (the paper's).
+    #[serde(default)]
+    pub collision_criterion: CollisionCriterion,
+}
+
+/// `safety.collision_criterion`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CollisionCriterion {
+    /// Two USVs' hand points within 2r₁ (the paper's).
+    #[default]
+    HandPoint,
+    /// Two USVs' hull footprints touching.
+    Hull,
+}
+
+impl CollisionCriterion {
+    /// The name used in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::HandPoint => "hand_point",
+            Self::Hull => "hull",
+        }
+    }
+}
+
+impl std::str::FromStr for CollisionCriterion {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "hand_point" => Ok(Self::HandPoint),
+            "hull" => Ok(Self::Hull),
+            _ => Err(format!(
+                "unknown collision criterion {s:?} (expected hand_point or hull)"
+            )),
+        }
+    }
 }
 
 /// Which altitude law the UAVs use.
@@ -403,6 +443,10 @@ pub enum AgentFile {
         /// Physical parameters. Default CyberShip II (Table 2).
         #[serde(default)]
         params: UsvParams,
+        /// The hull's footprint (`shape`, `length`, `beam`). Default CyberShip II: a capsule
+        /// 1.255 m by 0.29 m.
+        #[serde(default)]
+        hull: Hull,
     },
 }
 
@@ -444,6 +488,16 @@ impl AgentFile {
     /// Whether the agent is a UAV.
     pub fn is_uav(&self) -> bool {
         matches!(self, Self::Uav { .. })
+    }
+
+    /// The radius about its controlled point that the safety filter keeps clear of any
+    /// other's (m): half the collision distance `collision_distance` under the hand-point
+    /// criterion and for UAVs, the hull's reach from the hand point under the hull criterion.
+    pub fn reach(&self, criterion: CollisionCriterion, collision_distance: f64) -> f64 {
+        match (self, criterion) {
+            (Self::Usv { hull, params, .. }, CollisionCriterion::Hull) => hull.reach(params.l),
+            _ => 0.5 * collision_distance,
+        }
     }
 }
 

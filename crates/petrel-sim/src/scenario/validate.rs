@@ -47,6 +47,26 @@ pub(super) fn validate(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
     }
     if let Err(e) = file.safety.params.validate() {
         errs.push(&format!("safety.params.{}", e.field()), e.to_string());
+    } else {
+        // The filter must see a pair before its hulls can touch.
+        let safety = &file.safety;
+        let reach = file
+            .agents
+            .iter()
+            .map(|a| a.reach(safety.collision_criterion, safety.params.collision_distance))
+            .filter(|r| r.is_finite())
+            .fold(0.0, f64::max);
+        let distance = 2.0 * reach + safety.params.margin;
+        if safety.params.range <= distance {
+            errs.push(
+                "safety.params.range",
+                format!(
+                    "range must exceed twice the largest hull reach plus the margin, \
+                     {distance} m, got {}",
+                    safety.params.range
+                ),
+            );
+        }
     }
     if let Err(e) = file.altitude.reference.validate() {
         errs.push("altitude.reference", e.to_string());
@@ -158,6 +178,7 @@ fn validate_agent(i: usize, a: &AgentFile, file: &ScenarioFile, errs: &mut Error
             sway,
             yaw_rate,
             params,
+            hull,
             ..
         } => {
             errs.finite(&at("position"), position);
@@ -171,6 +192,9 @@ fn validate_agent(i: usize, a: &AgentFile, file: &ScenarioFile, errs: &mut Error
             }
             if let Err(e) = params.validate() {
                 errs.push(&at(&format!("params.{}", e.field())), e.to_string());
+            }
+            if let Err(e) = hull.validate() {
+                errs.push(&at(&format!("hull.{}", e.field())), e.to_string());
             }
         }
     }
