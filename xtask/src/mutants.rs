@@ -133,6 +133,13 @@ const MUTANTS: &[Mutant] = &[
         test: &["-p", "petrel-sim", "--test", "safety", "--", "hulls_apart"],
     },
     Mutant {
+        name: "the formation law is not told how fast the offsets move",
+        file: "crates/petrel-sim/src/runner.rs",
+        from: ".set_offsets(&self.offsets, &self.offset_rates);",
+        to: ".set_offsets(&self.offsets, &vec![Vec2::zeros(); self.offsets.len()]);",
+        test: &["-p", "petrel-sim", "--test", "formations"],
+    },
+    Mutant {
         name: "a UAV sees no other UAV in the safety filter",
         file: "crates/petrel-formation/src/lib.rs",
         from: "if gap.norm_squared() <= range * range {",

@@ -8,6 +8,8 @@
 //!   selectable), stopping with [`SimError`] on divergence. Generic over the controller's
 //!   laws and stages ([`Simulation::map_controller`]).
 //! * [`StepObserver`]: sees every control sample ([`StepContext`]); [`Recording`] is one.
+//! * [`offsets`]: formation offsets that move ([`offsets::OffsetPath`]): at a velocity, or
+//!   through scheduled knots.
 //! * [`actuators`]: the plant side of a step, each vehicle's actuator [`actuators::Limits`].
 //! * [`Recording`]: per-agent samples, pairwise distances and encounter events, written as CSV.
 //! * [`Summary`]: minimum distances, collisions, tracking, observer, effort and altitude
@@ -31,6 +33,7 @@ pub mod leader;
 pub mod locate;
 pub mod metrics;
 pub mod observe;
+pub mod offsets;
 pub mod record;
 pub mod runner;
 pub mod sample;

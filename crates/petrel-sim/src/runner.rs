@@ -16,6 +16,7 @@ use crate::actuators::{AppliedInput, Limits};
 use crate::body::{Body, BodyInput};
 use crate::laws::{Altitude, Avoidance, DisturbanceModel, Observer, Safety};
 use crate::observe::{StepContext, StepObserver};
+use crate::offsets::OffsetPath;
 use crate::record::{Detail, Recording};
 use crate::scenario::{AgentConfig, NeighbourSearchSpec, Scenario};
 use petrel_core::Vec2;
@@ -72,6 +73,11 @@ pub struct Simulation<O = Observer, A = Avoidance, H = Altitude, C = (), S = Saf
     inputs: Vec<BodyInput>,
     /// The input of each agent after its limits.
     applied: Vec<AppliedInput>,
+    /// Each agent's offset path, when some offset moves (empty otherwise).
+    offset_paths: Vec<OffsetPath>,
+    /// δ_i(t) and δ̇_i(t) at the current step (when some offset moves).
+    offsets: Vec<Vec2>,
+    offset_rates: Vec<Vec2>,
     step: usize,
 }
 
@@ -119,6 +125,17 @@ impl Simulation {
             .iter()
             .map(|b| b.input(&Vec2::zeros(), 0.0))
             .collect();
+        let paths: Vec<OffsetPath> = scenario
+            .agents()
+            .iter()
+            .map(AgentConfig::offset_path)
+            .collect();
+        // A team whose offsets are all fixed never touches them again.
+        let offset_paths = if paths.iter().any(OffsetPath::moves) {
+            paths
+        } else {
+            Vec::new()
+        };
         Self {
             scenario: scenario.clone(),
             controller,
@@ -129,6 +146,9 @@ impl Simulation {
             commands,
             applied: vec![AppliedInput::default(); n_agents],
             inputs,
+            offsets: vec![Vec2::zeros(); offset_paths.len()],
+            offset_rates: vec![Vec2::zeros(); offset_paths.len()],
+            offset_paths,
             step: 0,
         }
     }
@@ -175,6 +195,9 @@ where
             commands: self.commands,
             inputs: self.inputs,
             applied: self.applied,
+            offset_paths: self.offset_paths,
+            offsets: self.offsets,
+            offset_rates: self.offset_rates,
             step: self.step,
         }
     }
@@ -217,6 +240,13 @@ where
             velocity: leader.velocity,
         };
         let altitude_reference = s.altitude_reference(t);
+        if !self.offset_paths.is_empty() {
+            for (k, path) in self.offset_paths.iter().enumerate() {
+                (self.offsets[k], self.offset_rates[k]) = path.at(t);
+            }
+            self.controller
+                .set_offsets(&self.offsets, &self.offset_rates);
+        }
         for (m, b) in self.measurements.iter_mut().zip(&self.bodies) {
             *m = measure(b);
         }

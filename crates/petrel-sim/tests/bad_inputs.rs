@@ -235,6 +235,23 @@ fn every_bad_input_names_its_field() {
             "finite",
         ),
         (
+            with(&[(
+                USV4,
+                &usv4("offset_schedule = [[10.0, 0.0, 0.0], [5.0, 1.0, 1.0]]"),
+            )]),
+            "agents[4].offset_schedule[1]",
+            "must increase",
+        ),
+        (
+            with(&[(
+                USV4,
+                &usv4("offset_velocity = [0.1, 0.0]\noffset_schedule = [[10.0, 0.0, 0.0]]"),
+            )])
+            .at(84),
+            "agents[4].offset_schedule",
+            "not both",
+        ),
+        (
             with(&[(USV4, &usv4("hull = { beam = 2.0 }"))]),
             "agents[4].hull.beam",
             "must not exceed",
@@ -348,7 +365,7 @@ fn every_bad_input_names_its_field() {
             "unclosed table",
         ),
     ];
-    assert_eq!(cases.len(), 49);
+    assert_eq!(cases.len(), 51);
     let mut failures = Vec::new();
     let mut seen = std::collections::BTreeSet::new();
     for (edited, path, word) in &cases {

@@ -5,6 +5,7 @@
 //! found are reported together, each with the path of its field (`agents[3].params.m_u`).
 
 use crate::leader::Leader;
+use crate::offsets::OffsetPath;
 use petrel_altitude::AltitudeReference;
 use petrel_apf::ApfParams;
 use petrel_consensus::CommGraph;
@@ -120,6 +121,11 @@ impl AgentConfig {
     /// Its formation offset δ_i (m).
     pub fn offset(&self) -> Vec2 {
         self.file.offset()
+    }
+
+    /// How its formation offset moves (fixed unless the file says otherwise).
+    pub fn offset_path(&self) -> OffsetPath {
+        self.file.offset_path()
     }
 
     /// Its actuator limits.

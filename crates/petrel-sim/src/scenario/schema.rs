@@ -4,6 +4,7 @@
 //! [`Scenario`]: super::Scenario
 
 use crate::leader::LeaderSpec;
+use crate::offsets::OffsetPath;
 use petrel_altitude::{AdaptiveAltitudeParams, PdParams, Reference};
 use petrel_apf::ApfParams;
 use petrel_core::Vec2;
@@ -401,8 +402,13 @@ pub enum AgentFile {
         /// Initial velocity [ẋ, ẏ, ż] (m/s). Default at rest.
         #[serde(default)]
         velocity: [f64; 3],
-        /// Formation offset δ_i (m).
+        /// Formation offset δ_i (m); where it starts when it moves.
         offset: [f64; 2],
+        /// The offset's velocity [vx, vy] (m/s): δ(t) = offset + v·t. Default none (fixed).
+        offset_velocity: Option<[f64; 2]>,
+        /// The offset's knots [[t, x, y], …] (s, m), times increasing from above 0: δ moves
+        /// smoothly from `offset` through each, then holds. Default none (fixed).
+        offset_schedule: Option<Vec<[f64; 3]>>,
         /// Formation gain k_i (1/s²). Default `controller.gain`.
         gain: Option<f64>,
         /// Actuator limits (`thrust`, `tilt_deg`). Default none.
@@ -433,8 +439,13 @@ pub enum AgentFile {
         /// Initial yaw rate r (rad/s). Default 0.
         #[serde(default)]
         yaw_rate: f64,
-        /// Formation offset δ_i (m).
+        /// Formation offset δ_i (m); where it starts when it moves.
         offset: [f64; 2],
+        /// The offset's velocity [vx, vy] (m/s): δ(t) = offset + v·t. Default none (fixed).
+        offset_velocity: Option<[f64; 2]>,
+        /// The offset's knots [[t, x, y], …] (s, m), times increasing from above 0: δ moves
+        /// smoothly from `offset` through each, then holds. Default none (fixed).
+        offset_schedule: Option<Vec<[f64; 3]>>,
         /// Formation gain k_i (1/s²). Default `controller.gain`.
         gain: Option<f64>,
         /// Actuator limits (`tau_u`, `tau_r`). Default none.
@@ -468,6 +479,37 @@ impl AgentFile {
     pub fn offset(&self) -> Vec2 {
         match self {
             Self::Uav { offset, .. } | Self::Usv { offset, .. } => Vec2::from(*offset),
+        }
+    }
+
+    /// How the offset moves: [`OffsetPath::Fixed`] unless `offset_velocity` or
+    /// `offset_schedule` is given (validation refuses both).
+    pub fn offset_path(&self) -> OffsetPath {
+        let (offset, velocity, schedule) = match self {
+            Self::Uav {
+                offset,
+                offset_velocity,
+                offset_schedule,
+                ..
+            }
+            | Self::Usv {
+                offset,
+                offset_velocity,
+                offset_schedule,
+                ..
+            } => (Vec2::from(*offset), offset_velocity, offset_schedule),
+        };
+        match (velocity, schedule) {
+            (Some(v), _) => OffsetPath::Moving {
+                start: offset,
+                velocity: Vec2::from(*v),
+            },
+            (None, Some(knots)) => OffsetPath::Schedule(
+                std::iter::once((0.0, offset))
+                    .chain(knots.iter().map(|k| (k[0], Vec2::new(k[1], k[2]))))
+                    .collect(),
+            ),
+            (None, None) => OffsetPath::Fixed(offset),
         }
     }
 

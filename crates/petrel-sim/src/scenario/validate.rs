@@ -118,6 +118,7 @@ fn validate_agent(i: usize, a: &AgentFile, file: &ScenarioFile, errs: &mut Error
         errs.push(&at("name"), "must not be empty".into());
     }
     errs.finite(&at("offset"), &[a.offset().x, a.offset().y]);
+    validate_offset_path(a, &at, errs);
     let gain = a.gain().unwrap_or(file.controller.gain);
     if a.gain().is_some() {
         errs.positive(&at("gain"), gain);
@@ -336,6 +337,49 @@ fn graph_error_path(g: &GraphSpec, e: &GraphError) -> String {
 }
 
 /// The graph error's message, with agent indices followed by their names.
+/// A moving offset: finite, one way of moving at most, and knots whose times increase from
+/// above 0.
+fn validate_offset_path(a: &AgentFile, at: &dyn Fn(&str) -> String, errs: &mut Errors) {
+    let (AgentFile::Uav {
+        offset_velocity,
+        offset_schedule,
+        ..
+    }
+    | AgentFile::Usv {
+        offset_velocity,
+        offset_schedule,
+        ..
+    }) = a;
+    if let Some(v) = offset_velocity {
+        errs.finite(&at("offset_velocity"), v);
+        if offset_schedule.is_some() {
+            errs.push(
+                &at("offset_schedule"),
+                "give offset_velocity or offset_schedule, not both".into(),
+            );
+        }
+    }
+    let Some(knots) = offset_schedule else {
+        return;
+    };
+    if knots.is_empty() {
+        errs.push(&at("offset_schedule"), "must have at least one knot".into());
+    }
+    let mut last = 0.0;
+    for (k, knot) in knots.iter().enumerate() {
+        let path = at(&format!("offset_schedule[{k}]"));
+        errs.finite(&path, knot);
+        let t = knot[0];
+        if t.is_finite() && t <= last {
+            errs.push(
+                &path,
+                format!("knot times must increase from above 0: t = {t} s after {last} s"),
+            );
+        }
+        last = t;
+    }
+}
+
 fn name_agents(e: &GraphError, agents: &[AgentFile]) -> String {
     match e {
         GraphError::Unreachable { agents: idx } => {
