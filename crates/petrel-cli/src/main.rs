@@ -1,7 +1,7 @@
 //! `petrel`: run and check formation-control scenarios.
 //!
 //! * `petrel run SCENARIO --out DIR [--avoidance improved|classic|none] [--safety none|cbf]`
-//!   writes `timeseries.csv`, `events.csv`,
+//!   writes `timeseries.csv`, `events.csv`, `encounters.csv`,
 //!   `summary.json` and `figures/*.png|svg` into DIR and prints a summary table.
 //! * `petrel check SCENARIO [--exact]` validates a scenario and prints the graph summary (L + B
 //!   eigenvalues, Theorem 4), the ESO bound and the formation gain check.
@@ -435,6 +435,8 @@ fn run(
         check_interrupt(&stop, out)?;
     }
     write_atomic(&out.join("events.csv"), |w| rec.write_events_csv(w))?;
+    check_interrupt(&stop, out)?;
+    write_atomic(&out.join("encounters.csv"), |w| rec.write_encounters_csv(w))?;
     check_interrupt(&stop, out)?;
     let json = serde_json::to_string_pretty(&summary).map_err(|e| failure(e.to_string()))?;
     write_atomic(&out.join("summary.json"), |w| writeln!(w, "{json}"))?;

@@ -2,6 +2,7 @@
 
 use crate::sample::AgentSample;
 use crate::scenario::{AgentConfig, CollisionCriterion, Scenario};
+use petrel_colregs::{AssessParams, Assessment};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -122,6 +123,49 @@ pub struct SafetySummary {
     pub min_barrier_t_s: Option<f64>,
 }
 
+/// The COLREGs assessment of a run's encounters (`docs/colregs.md`): fleets of up to
+/// [`crate::record::ALL_PAIRS_MAX`] USVs, every ordered pair.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct ColregsSummary {
+    /// Encounters assessed (one per vessel and encounter: a pair meeting once counts twice).
+    pub encounters: usize,
+    /// Those in which the vessel did what its rules ask.
+    pub compliant: usize,
+    /// Those in which it did not, by the rules judged ("14", "15, 16", …).
+    pub non_compliant: BTreeMap<String, usize>,
+    /// Encounters with a CPA below the near-miss range but above the collision range.
+    pub near_misses: usize,
+    /// Encounters with a CPA at or below the collision range.
+    pub collisions: usize,
+    /// Mean safety score of the CPAs, in [0, 1]; null without encounters.
+    pub mean_score: Option<f64>,
+}
+
+impl ColregsSummary {
+    /// The summary of `assessments` judged with `params`.
+    pub fn of(assessments: &[(usize, usize, Assessment)], params: &AssessParams) -> Self {
+        let mut s = Self {
+            encounters: assessments.len(),
+            ..Self::default()
+        };
+        let mut score = 0.0;
+        for (_, _, a) in assessments {
+            if a.verdict.compliant {
+                s.compliant += 1;
+            } else {
+                *s.non_compliant
+                    .entry(a.verdict.rules.to_string())
+                    .or_default() += 1;
+            }
+            s.near_misses += usize::from(a.near_miss(params));
+            s.collisions += usize::from(a.collision(params));
+            score += a.score;
+        }
+        s.mean_score = (!assessments.is_empty()).then(|| score / assessments.len() as f64);
+        s
+    }
+}
+
 /// The run's summary.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
@@ -197,6 +241,8 @@ pub struct Summary {
     pub altitude_error_last10s_m: f64,
     /// Number of encounter events logged.
     pub encounter_events: usize,
+    /// The COLREGs assessment.
+    pub colregs: ColregsSummary,
 }
 
 /// Per-agent running metrics.
@@ -354,6 +400,7 @@ impl Accumulator {
     pub fn summary(
         &self,
         encounter_events: usize,
+        colregs: ColregsSummary,
         scenario: &str,
         avoidance: &str,
         duration: f64,
@@ -435,6 +482,7 @@ impl Accumulator {
             saturated_fraction: per_agent(&|a| a.limited as f64 / a.samples.max(1) as f64),
             altitude_error_last10s_m: uavs().map(|i| m.agents[i].altitude_max).fold(0.0, f64::max),
             encounter_events,
+            colregs,
         }
     }
 }

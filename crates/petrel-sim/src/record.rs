@@ -2,12 +2,13 @@
 //! and the CSV time series.
 
 use crate::leader::LeaderSample;
-use crate::metrics::{Accumulator, Summary};
+use crate::metrics::{Accumulator, ColregsSummary, Summary};
 use crate::observe::{StepContext, StepObserver};
 use crate::scenario::{AgentConfig, Scenario};
 use petrel_apf::{
     ImprovedApf, NeighbourGrid, PairReport, Ring, Role, Situation, VesselState, Zone,
 };
+use petrel_colregs::{AssessParams, Assessment, EncounterJudge};
 use petrel_core::Vec3;
 use petrel_core::footprint::Footprint;
 use petrel_vehicles::hull::Hull;
@@ -146,6 +147,12 @@ pub struct Recording {
     hull_range: f64,
     /// Pairs (i < j) within `hull_range` at the current sample.
     near: Vec<(usize, usize)>,
+    /// One COLREGs judge per ordered USV pair (fleets up to [`ALL_PAIRS_MAX`] USVs).
+    judges: Vec<((usize, usize), EncounterJudge)>,
+    /// Encounters that have ended: (own, other, assessment).
+    assessed: Vec<(usize, usize, Assessment)>,
+    /// The assessment's parameters.
+    colregs: AssessParams,
     /// Pairs (i < j) whose hulls touched at the last sample, sorted ([`Detail::Full`] only,
     /// for the contact events).
     touching: Vec<(usize, usize)>,
@@ -168,8 +175,9 @@ impl Summary {
     /// The summary of a finished recording: its metrics and how many encounter events it
     /// logged.
     pub fn of(rec: &Recording, scenario: &str, avoidance: &str, duration: f64) -> Self {
+        let colregs = ColregsSummary::of(&rec.assessments(), &rec.colregs);
         rec.metrics
-            .summary(rec.event_count, scenario, avoidance, duration)
+            .summary(rec.event_count, colregs, scenario, avoidance, duration)
     }
 }
 
@@ -242,6 +250,13 @@ impl Recording {
             near: Vec::with_capacity(tracked),
             touching: Vec::new(),
             touching_now: Vec::new(),
+            judges: pairs
+                .iter()
+                .flat_map(|&(i, j)| [(i, j), (j, i)])
+                .map(|pair| (pair, EncounterJudge::new(*scenario.colregs_params())))
+                .collect(),
+            assessed: Vec::new(),
+            colregs: *scenario.colregs_params(),
             last: Vec::with_capacity(tracked),
             seen: Vec::with_capacity(tracked),
             gone: Vec::with_capacity(tracked),
@@ -350,6 +365,11 @@ impl StepObserver for Recording {
             }
         }
         self.examine_pairs(t);
+        for ((i, j), judge) in &mut self.judges {
+            if let Some(a) = judge.sample(t, &self.states[*i], &self.states[*j]) {
+                self.assessed.push((*i, *j, a));
+            }
+        }
     }
 }
 
@@ -497,6 +517,60 @@ impl Recording {
         let r = self.classifier.pair(&self.states[i], &self.states[j]);
         self.events
             .push(Event::new(kind, t, (i, j), &r, self.clearance(i, j)));
+    }
+
+    /// Every encounter's assessment so far, those still under way judged as they stand:
+    /// (own, other, assessment), in order of onset, then of pair.
+    pub fn assessments(&self) -> Vec<(usize, usize, Assessment)> {
+        let mut all = self.assessed.clone();
+        all.extend(
+            self.judges
+                .iter()
+                .filter_map(|&((i, j), ref judge)| judge.clone().finish().map(|a| (i, j, a))),
+        );
+        all.sort_by(|a, b| {
+            a.2.onset_t
+                .total_cmp(&b.2.onset_t)
+                .then((a.0, a.1).cmp(&(b.0, b.1)))
+        });
+        all
+    }
+
+    /// Writes the COLREGs assessment, one row per vessel and encounter.
+    ///
+    /// # Errors
+    /// I/O errors of `w`.
+    pub fn write_encounters_csv(&self, w: &mut impl Write) -> io::Result<()> {
+        writeln!(
+            w,
+            "own,other,situation,rules,onset_t_s,onset_range_m,cpa_m,cpa_t_s,manoeuvre_t_s,\
+             direction,course_change_deg,speed_change,apparent,compliant,score,reasons"
+        )?;
+        for (i, j, a) in self.assessments() {
+            let m = a.manoeuvre.as_ref();
+            let or_empty = |v: Option<String>| v.unwrap_or_default();
+            writeln!(
+                w,
+                "{},{},{:?},\"{}\",{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
+                self.names[i],
+                self.names[j],
+                a.situation,
+                a.verdict.rules,
+                a.onset_t,
+                a.onset_range,
+                a.cpa,
+                a.cpa_t,
+                or_empty(m.map(|m| m.t.to_string())),
+                or_empty(m.map(|m| m.direction.name().to_string())),
+                or_empty(m.map(|m| m.course_change_deg.to_string())),
+                or_empty(m.map(|m| m.speed_change.to_string())),
+                or_empty(m.map(|m| m.apparent.to_string())),
+                a.verdict.compliant,
+                a.score,
+                a.verdict.reasons.join("; ")
+            )?;
+        }
+        Ok(())
     }
 
     /// The clearance between USVs `i` and `j`'s hulls at the current sample (m).

@@ -189,3 +189,24 @@ fn csv_header_names_every_column_with_its_unit() {
         assert!(header.contains(&col), "missing {col}");
     }
 }
+
+/// The COLREGs assessment of the paper's study: every ordered pair closes at once as the
+/// formation assembles, so each of the 12 is an encounter from the first sample, judged on
+/// the start-up (from 0.1 m/s) as its first manoeuvre. Only USV2 overtaking USV4 complies:
+/// the formation law knows nothing of the rules. Four CPAs are near misses (below r₂).
+#[test]
+fn the_colregs_assessment_of_the_study() {
+    let (rec, s) = run(AvoidanceLaw::Improved);
+    let all = rec.assessments();
+    assert_eq!(all.len(), 12);
+    assert_eq!(s.colregs.encounters, 12);
+    assert_eq!(s.colregs.compliant, 1);
+    assert_eq!(s.colregs.near_misses, 4);
+    assert_eq!(s.colregs.collisions, 0);
+    let (i, j, a) = all.iter().find(|(_, _, a)| a.verdict.compliant).unwrap();
+    assert_eq!(
+        (rec.names[*i].as_str(), rec.names[*j].as_str()),
+        ("USV2", "USV4")
+    );
+    assert_eq!(a.verdict.rules, "13, 16");
+}

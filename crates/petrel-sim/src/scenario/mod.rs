@@ -8,6 +8,7 @@ use crate::leader::Leader;
 use crate::offsets::OffsetPath;
 use petrel_altitude::AltitudeReference;
 use petrel_apf::ApfParams;
+use petrel_colregs::AssessParams;
 use petrel_consensus::CommGraph;
 use petrel_core::Vec2;
 use petrel_observer::EsoParams;
@@ -329,6 +330,11 @@ impl Scenario {
     /// What counts as a collision: judged in the summary, guarded by the filter.
     pub fn collision_criterion(&self) -> CollisionCriterion {
         self.file.safety.collision_criterion
+    }
+
+    /// The COLREGs assessment's parameters.
+    pub fn colregs_params(&self) -> &AssessParams {
+        &self.file.colregs
     }
 
     /// The safety filter's parameters.

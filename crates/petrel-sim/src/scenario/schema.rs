@@ -7,6 +7,7 @@ use crate::leader::LeaderSpec;
 use crate::offsets::OffsetPath;
 use petrel_altitude::{AdaptiveAltitudeParams, PdParams, Reference};
 use petrel_apf::ApfParams;
+use petrel_colregs::AssessParams;
 use petrel_core::Vec2;
 use petrel_observer::EsoParams;
 use petrel_safety::CbfParams;
@@ -565,6 +566,9 @@ pub struct ScenarioFile {
     /// The safety filter.
     #[serde(default)]
     pub safety: SafetySpec,
+    /// The COLREGs assessment's ranges and thresholds (`docs/colregs.md`).
+    #[serde(default)]
+    pub colregs: AssessParams,
     /// Altitude control.
     #[serde(default)]
     pub altitude: AltitudeSpec,
