@@ -198,6 +198,29 @@ fn trajectory_figure(rec: &Recording, label: &str, figs: &mut Vec<Figure>) {
         width: 1,
         points: leader,
     });
+    // Traffic ships in dark grey, each track ending at its last position.
+    for (s, name) in rec.traffic_names.iter().enumerate() {
+        let pts: Vec<(f64, f64)> = indices(rec.len())
+            .into_iter()
+            .map(|k| {
+                (
+                    rec.traffic_at(k, s).position.x,
+                    rec.traffic_at(k, s).position.y,
+                )
+            })
+            .collect();
+        let grey = RGBColor(70, 70, 70);
+        if let (Some(&a), Some(&e)) = (pts.first(), pts.last()) {
+            xy.starts.push((a.0, a.1, grey));
+            xy.ends.push((e.0, e.1, grey));
+        }
+        xy.series.push(Series {
+            name: format!("{name} (traffic)"),
+            colour: grey,
+            width: 2,
+            points: pts,
+        });
+    }
     let mut altitude = time_panel("UAV altitude", "altitude z (m)", Vec::new());
     for i in (0..n).filter(|&i| rec.is_uav[i]) {
         altitude
@@ -306,7 +329,7 @@ fn distance_figure(rec: &Recording, label: &str, figs: &mut Vec<Figure>) {
             .iter()
             .enumerate()
             .map(|(p, &(i, j))| Series {
-                name: format!("{}–{}", rec.names[i], rec.names[j]),
+                name: format!("{}–{}", rec.name(i), rec.name(j)),
                 colour: PALETTE[p % PALETTE.len()],
                 width: 2,
                 points: time_points(rec, 0, |k| value(k, p)),

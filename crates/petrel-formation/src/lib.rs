@@ -214,6 +214,9 @@ pub struct FormationController<O, A, H, C = (), S = ()> {
     view_ranges: Vec<(usize, usize)>,
     search: NeighbourSearch,
     grid: NeighbourGrid<(usize, VesselState)>,
+    /// Vessels outside the team that every USV sees (traffic), numbered from the team's
+    /// size: avoidance and the safety filter take them as neighbours, after the team's.
+    traffic: Vec<NeighbourView>,
 }
 
 impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
@@ -283,6 +286,7 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
             view_ranges: vec![(0, 0); n],
             search: NeighbourSearch::default(),
             grid: NeighbourGrid::new(avoidance.detection_radius()),
+            traffic: Vec::new(),
             avoidance,
             channel: (),
             filter: (),
@@ -406,6 +410,7 @@ where
             view_ranges: self.view_ranges,
             search: self.search,
             grid: NeighbourGrid::new(radius),
+            traffic: self.traffic,
         }
     }
 
@@ -468,6 +473,14 @@ where
     pub fn set_offsets(&mut self, offsets: &[Vec2], rates: &[Vec2]) {
         self.offsets.copy_from_slice(offsets);
         self.offset_rates.copy_from_slice(rates);
+    }
+
+    /// Sets the vessels outside the team that the USVs see this step (traffic ships), each
+    /// view's `agent` numbered from [`Self::len`] on. Allocates only when there are more than
+    /// ever before.
+    pub fn set_traffic(&mut self, traffic: &[NeighbourView]) {
+        self.traffic.clear();
+        self.traffic.extend_from_slice(traffic);
     }
 
     /// Initialises every observer from the first measurements.
@@ -594,6 +607,7 @@ where
             views,
             view_ranges,
             grid,
+            traffic,
             ..
         } = self;
         avoidance_acc.clear();
@@ -631,6 +645,16 @@ where
                 }
                 if !S::PASS_THROUGH && filter_range > 0.0 && within(filter_range, own, &truth) {
                     views.push(view.unwrap_or_else(|| NeighbourView::current(j, &measurements[j])));
+                }
+            }
+            // Traffic after the team, so neighbours stay in index order.
+            for view in traffic.iter() {
+                let seen = view.vessel();
+                if avoid_range > 0.0 && within(avoid_range, own, &seen) {
+                    neighbours.push(seen);
+                }
+                if !S::PASS_THROUGH && filter_range > 0.0 && within(filter_range, own, &seen) {
+                    views.push(*view);
                 }
             }
             if !S::PASS_THROUGH {

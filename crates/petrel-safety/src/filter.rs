@@ -355,6 +355,37 @@ impl CbfFilter {
         Ok(self)
     }
 
+    /// The filter with vessels outside the team (traffic ships), numbered after the agents
+    /// in the order of `radii`, each the radius (m) of the disc it occupies. They do not
+    /// cooperate: α = 0, so every agent takes the whole of each such pair on its own braking.
+    ///
+    /// # Errors
+    /// A radius that is negative or not finite; [`SafetyError::RangeTooShort`] when a radius,
+    /// the largest agent's reach and the margin exceed the range.
+    pub fn with_traffic(mut self, radii: &[f64]) -> Result<Self, SafetyError> {
+        if let Some(&value) = radii.iter().find(|r| !(**r >= 0.0 && r.is_finite())) {
+            return Err(SafetyError::Negative {
+                field: "traffic.radius",
+                value,
+            });
+        }
+        let reach = self.reach.iter().fold(0.0, |m: f64, r| m.max(*r));
+        let distance = reach + radii.iter().fold(0.0, |m: f64, r| m.max(*r)) + self.params.margin;
+        if self.params.range <= distance {
+            return Err(SafetyError::RangeTooShort {
+                distance,
+                value: self.params.range,
+            });
+        }
+        self.braking.extend(radii.iter().map(|_| 0.0));
+        self.colregs.extend(radii.iter().map(|_| false));
+        self.reach.extend_from_slice(radii);
+        let most = self.braking.len() + 8;
+        self.planes.reserve(most);
+        self.scratch.reserve(most);
+        Ok(self)
+    }
+
     /// The parameters.
     pub fn params(&self) -> &CbfParams {
         &self.params

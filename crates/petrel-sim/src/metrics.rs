@@ -31,27 +31,24 @@ pub struct Collision {
 }
 
 /// Collision episodes by pair under one criterion: a pair is inside while its value (a
-/// distance or a clearance) is at most `threshold`.
-#[derive(Debug, Clone, PartialEq)]
+/// distance or a clearance) is at most a threshold.
+#[derive(Debug, Clone, Default, PartialEq)]
 struct Episodes {
-    threshold: f64,
     /// Open episodes by pair, and the last sample time each was seen inside.
     open: BTreeMap<(usize, usize), (Collision, f64)>,
     closed: Vec<Collision>,
 }
 
 impl Episodes {
-    fn new(threshold: f64) -> Self {
-        Self {
-            threshold,
-            open: BTreeMap::new(),
-            closed: Vec::new(),
-        }
-    }
-
-    /// Pair (i, j) at `value` at time `t`.
-    fn sample(&mut self, t: f64, (i, j): (usize, usize), value: f64, names: &[String]) {
-        if value > self.threshold {
+    /// Pair (i, j) at `value` at time `t`, inside at or below `threshold`.
+    fn sample(
+        &mut self,
+        t: f64,
+        (i, j): (usize, usize),
+        (value, threshold): (f64, f64),
+        names: &[String],
+    ) {
+        if value > threshold {
             return;
         }
         let (c, last) = self.open.entry((i, j)).or_insert_with(|| {
@@ -69,7 +66,7 @@ impl Episodes {
         c.end_s = t;
         *last = t;
         c.min_distance_m = c.min_distance_m.min(value);
-        c.depth_m = self.threshold - c.min_distance_m;
+        c.depth_m = threshold - c.min_distance_m;
     }
 
     /// Closes the episodes of pairs not seen inside at time `t`.
@@ -304,13 +301,15 @@ impl Accumulator {
             agents: vec![AgentAcc::default(); scenario.agents().len()],
             closest: None,
             closest_hull: None,
-            hand_points: Episodes::new(scenario.avoidance_params().collision_distance()),
-            hulls: Episodes::new(0.0),
+            hand_points: Episodes::default(),
+            hulls: Episodes::default(),
             criterion: scenario.collision_criterion(),
+            // Agents, then traffic ships (vessel indices past the agents' in pairs).
             names: scenario
                 .agents()
                 .iter()
                 .map(|a| a.name().to_string())
+                .chain(scenario.traffic().iter().map(|s| s.name.clone()))
                 .collect(),
             is_uav: scenario.agents().iter().map(AgentConfig::is_uav).collect(),
             t: 0.0,
@@ -372,12 +371,14 @@ impl Accumulator {
         }
     }
 
-    /// USV pair (i < j) at hand-point distance `d` (m).
-    pub(crate) fn pair(&mut self, t: f64, i: usize, j: usize, d: f64) {
+    /// Vessel pair (i < j) at hand-point distance `d` (m), colliding at or below
+    /// `collision` (m): d_c = 2r₁ for two USVs, r₁ plus a traffic ship's radius.
+    pub(crate) fn pair(&mut self, t: f64, i: usize, j: usize, d: f64, collision: f64) {
         if self.closest.is_none_or(|c| d < c.0) {
             self.closest = Some((d, t, i, j));
         }
-        self.hand_points.sample(t, (i, j), d, &self.names);
+        self.hand_points
+            .sample(t, (i, j), (d, collision), &self.names);
     }
 
     /// USV pair (i < j) at hull clearance `clearance` (m).
@@ -385,7 +386,7 @@ impl Accumulator {
         if self.closest_hull.is_none_or(|c| clearance < c.0) {
             self.closest_hull = Some((clearance, t, i, j));
         }
-        self.hulls.sample(t, (i, j), clearance, &self.names);
+        self.hulls.sample(t, (i, j), (clearance, 0.0), &self.names);
     }
 
     pub(crate) fn end_sample(&mut self) {

@@ -7,6 +7,7 @@ use crate::laws::DisturbanceModel;
 use crate::leader::LeaderSample;
 use crate::scenario::Scenario;
 use petrel_altitude::AltitudeReference;
+use petrel_apf::VesselState;
 use petrel_core::Vec2;
 use petrel_formation::{AgentCommand, AgentMeasurement};
 
@@ -36,6 +37,8 @@ pub struct StepContext<'a> {
     pub offsets: &'a [Vec2],
     /// The inputs after the actuator limits.
     pub applied: &'a [AppliedInput],
+    /// The traffic ships at t, in the scenario's order.
+    pub traffic: &'a [VesselState],
 }
 
 /// Receives every control sample of a run.

@@ -9,8 +9,8 @@ use petrel_apf::{
     ImprovedApf, NeighbourGrid, PairReport, Ring, Role, Situation, VesselState, Zone,
 };
 use petrel_colregs::{AssessParams, Assessment, EncounterJudge};
-use petrel_core::Vec3;
 use petrel_core::footprint::Footprint;
+use petrel_core::{Vec2, Vec3};
 use petrel_vehicles::hull::Hull;
 use std::io::{self, Write};
 
@@ -112,6 +112,15 @@ pub struct Recording {
     pub is_uav: Vec<bool>,
     /// Indices of the USVs.
     pub usvs: Vec<usize>,
+    /// The traffic ships' names; ship k is vessel `names.len() + k` in pairs and events.
+    pub traffic_names: Vec<String>,
+    /// Every vessel whose pairs are examined: the USVs, then the traffic ships.
+    pub vessels: Vec<usize>,
+    /// `times.len() × traffic_names.len()` traffic states ([`Detail::Full`] only).
+    pub traffic: Vec<VesselState>,
+    /// Each vessel's collision radius r₁ under the hand-point criterion (m): half of d_c
+    /// for a USV, a traffic ship's own radius.
+    radii: Vec<f64>,
     /// The USV pairs (i < j, agent indices) whose distances are kept as time series: all of
     /// them up to [`ALL_PAIRS_MAX`] USVs, none above.
     pub pairs: Vec<(usize, usize)>,
@@ -191,10 +200,13 @@ impl Recording {
             .collect();
         let is_uav: Vec<bool> = scenario.agents().iter().map(AgentConfig::is_uav).collect();
         let usvs: Vec<usize> = (0..names.len()).filter(|&i| !is_uav[i]).collect();
+        let n = names.len();
+        let ships = scenario.traffic();
+        let vessels: Vec<usize> = usvs.iter().copied().chain(n..n + ships.len()).collect();
         let mut pairs = Vec::new();
-        if usvs.len() <= ALL_PAIRS_MAX {
-            for (a, &i) in usvs.iter().enumerate() {
-                for &j in &usvs[a + 1..] {
+        if vessels.len() <= ALL_PAIRS_MAX {
+            for (a, &i) in vessels.iter().enumerate() {
+                for &j in &vessels[a + 1..] {
                     pairs.push((i, j));
                 }
             }
@@ -211,13 +223,21 @@ impl Recording {
             .iter()
             .map(|a| a.hull().map(|(hull, _)| hull))
             .collect();
-        let hull_range = 2.0
-            * scenario
-                .agents()
-                .iter()
-                .filter_map(AgentConfig::hull)
-                .map(|(hull, l)| hull.reach(l))
-                .fold(0.0, f64::max);
+        // How far a footprint reaches from the point the pair search uses: the hand point of
+        // a hull, the centre of a traffic ship's disc.
+        let reach = scenario
+            .agents()
+            .iter()
+            .filter_map(AgentConfig::hull)
+            .map(|(hull, l)| hull.reach(l))
+            .chain(ships.iter().map(|s| s.radius))
+            .fold(0.0, f64::max);
+        let hull_range = 2.0 * reach;
+        let half_dc = params.collision_distance() / 2.0;
+        let radii = (0..n)
+            .map(|_| half_dc)
+            .chain(ships.iter().map(|s| s.radius))
+            .collect();
         // Room for every ordered pair a sample can see inside r₃ or within reach of touching
         // hulls: all of them in a small fleet; in a large one as many per vessel as fit
         // within the larger range R of it with no pair closer than d_c (discs of d_c/2 inside
@@ -226,10 +246,10 @@ impl Recording {
         let half = params.collision_distance() / 2.0;
         let around =
             (((params.r3.max(hull_range) + half) / half).powi(2) as usize).saturating_sub(1);
-        let tracked = if usvs.len() <= ALL_PAIRS_MAX {
-            usvs.len() * usvs.len().saturating_sub(1)
+        let tracked = if vessels.len() <= ALL_PAIRS_MAX {
+            vessels.len() * vessels.len().saturating_sub(1)
         } else {
-            around * usvs.len()
+            around * vessels.len()
         };
         Self {
             agents: Vec::with_capacity(steps * names.len()),
@@ -250,9 +270,11 @@ impl Recording {
             near: Vec::with_capacity(tracked),
             touching: Vec::new(),
             touching_now: Vec::new(),
+            // The team's conduct is judged: own vessel a USV, the other any vessel.
             judges: pairs
                 .iter()
                 .flat_map(|&(i, j)| [(i, j), (j, i)])
+                .filter(|&(own, _)| own < n)
                 .map(|pair| (pair, EncounterJudge::new(*scenario.colregs_params())))
                 .collect(),
             assessed: Vec::new(),
@@ -260,10 +282,14 @@ impl Recording {
             last: Vec::with_capacity(tracked),
             seen: Vec::with_capacity(tracked),
             gone: Vec::with_capacity(tracked),
-            states: Vec::with_capacity(scenario.agents().len()),
+            states: Vec::with_capacity(n + ships.len()),
+            traffic_names: ships.iter().map(|s| s.name.clone()).collect(),
+            traffic: Vec::with_capacity(steps * ships.len()),
+            radii,
             names,
             is_uav,
             usvs,
+            vessels,
             pairs,
         }
     }
@@ -276,6 +302,18 @@ impl Recording {
     /// Whether nothing was recorded.
     pub fn is_empty(&self) -> bool {
         self.times.is_empty()
+    }
+
+    /// The name of vessel `i`: an agent's, or for i ≥ the agents' count a traffic ship's.
+    pub fn name(&self, i: usize) -> &str {
+        self.names
+            .get(i)
+            .unwrap_or_else(|| &self.traffic_names[i - self.names.len()])
+    }
+
+    /// Traffic ship `s` at sample `k`.
+    pub fn traffic_at(&self, k: usize, s: usize) -> &VesselState {
+        &self.traffic[k * self.traffic_names.len() + s]
     }
 
     /// Agent `i` at sample `k`.
@@ -307,12 +345,14 @@ impl StepObserver for Recording {
             commands,
             offsets,
             applied,
+            traffic,
             ..
         } = *step;
         let full = self.detail == Detail::Full;
         if full {
             self.times.push(t);
             self.leader.push(*leader);
+            self.traffic.extend_from_slice(traffic);
         }
         self.metrics.begin_sample(t);
         self.states.clear();
@@ -321,6 +361,8 @@ impl StepObserver for Recording {
                 .iter()
                 .map(|m| VesselState::new(m.position, m.velocity, m.heading)),
         );
+        // Traffic ships are vessels `names.len()` on.
+        self.states.extend_from_slice(traffic);
         for (i, b) in bodies.iter().enumerate() {
             let (z, vz) = b.altitude().map_or((0.0, 0.0), |a| (a.z, a.vz));
             let VesselState {
@@ -357,6 +399,11 @@ impl StepObserver for Recording {
                 .zip(bodies)
                 .map(|(hull, b)| hull.map(|h| h.footprint(b.centre(), b.heading()))),
         );
+        let ships = traffic.iter().zip(&self.radii[self.names.len()..]);
+        self.footprints.extend(ships.map(|(s, &r)| {
+            let bow = Vec2::new(s.heading.cos(), s.heading.sin());
+            Some(Footprint::capsule(s.position, bow, 2.0 * r, 2.0 * r))
+        }));
         if full {
             for &(i, j) in &self.pairs {
                 self.distances
@@ -379,13 +426,13 @@ impl Recording {
     /// small.
     fn find_pairs(&mut self) -> bool {
         let (r3, hull_range) = (self.classifier.params().r3, self.hull_range);
-        let small = self.usvs.len() <= ALL_PAIRS_MAX;
+        let small = self.vessels.len() <= ALL_PAIRS_MAX;
         let states = &self.states;
         self.seen.clear();
         self.near.clear();
         if small {
-            for &i in &self.usvs {
-                for &j in &self.usvs {
+            for &i in &self.vessels {
+                for &j in &self.vessels {
                     if i != j {
                         self.seen.push((i, j));
                     }
@@ -396,8 +443,8 @@ impl Recording {
             }
         } else {
             self.grid
-                .rebuild(self.usvs.iter().copied(), |&i| states[i].position);
-            for &i in &self.usvs {
+                .rebuild(self.vessels.iter().copied(), |&i| states[i].position);
+            for &i in &self.vessels {
                 let p = states[i].position;
                 let (seen, near) = (&mut self.seen, &mut self.near);
                 self.grid.for_each_candidate(&p, |&j| {
@@ -455,7 +502,7 @@ impl Recording {
             let (own, other) = (&states[i], &states[j]);
             if i < j {
                 let d = (own.position - other.position).norm();
-                self.metrics.pair(t, i, j, d);
+                self.metrics.pair(t, i, j, d, self.radii[i] + self.radii[j]);
             }
             let r = self.classifier.pair(own, other);
             let now = (r.ring, r.situation);
@@ -552,8 +599,8 @@ impl Recording {
             writeln!(
                 w,
                 "{},{},{:?},\"{}\",{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
-                self.names[i],
-                self.names[j],
+                self.name(i),
+                self.name(j),
                 a.situation,
                 a.verdict.rules,
                 a.onset_t,
@@ -642,13 +689,19 @@ impl Recording {
                 col(s);
             }
         }
+        for name in &self.traffic_names {
+            for s in ["x_m", "y_m", "vx_m_s", "vy_m_s", "heading_rad"] {
+                h.push(format!("{name}_{s}"));
+            }
+        }
         for &(i, j) in &self.pairs {
-            h.push(format!("d_{}_{}_m", self.names[i], self.names[j]));
+            h.push(format!("d_{}_{}_m", self.name(i), self.name(j)));
         }
         for &(i, j) in &self.pairs {
             h.push(format!(
                 "hull_clearance_{}_{}_m",
-                self.names[i], self.names[j]
+                self.name(i),
+                self.name(j)
             ));
         }
         h
@@ -714,6 +767,16 @@ impl Recording {
                     c.avoidance.y,
                 ]);
             }
+            for s in 0..self.traffic_names.len() {
+                let ship = self.traffic_at(k, s);
+                row.extend([
+                    ship.position.x,
+                    ship.position.y,
+                    ship.velocity.x,
+                    ship.velocity.y,
+                    ship.heading,
+                ]);
+            }
             let p = self.pairs.len();
             row.extend_from_slice(&self.distances[k * p..(k + 1) * p]);
             row.extend_from_slice(&self.clearances[k * p..(k + 1) * p]);
@@ -745,8 +808,8 @@ impl Recording {
                 "{},{},{},{},{},{},{:?},{:?},{:?},{:?},\"{}\"",
                 e.t,
                 e.kind.name(),
-                self.names[e.own],
-                self.names[e.other],
+                self.name(e.own),
+                self.name(e.other),
                 e.range,
                 e.clearance,
                 e.zone,

@@ -21,11 +21,11 @@ use crate::record::{Detail, Recording};
 use crate::scenario::{AgentConfig, NeighbourSearchSpec, Scenario};
 use petrel_core::Vec2;
 use petrel_formation::petrel_altitude::AltitudeController;
-use petrel_formation::petrel_apf::CollisionAvoidance;
+use petrel_formation::petrel_apf::{CollisionAvoidance, VesselState};
 use petrel_formation::petrel_observer::DisturbanceObserver;
 use petrel_formation::{
     AgentCommand, AgentKind, AgentMeasurement, AgentSpec, FormationController, FormationError,
-    LeaderState, NeighbourChannel, NeighbourSearch, SafetyFilter,
+    LeaderState, NeighbourChannel, NeighbourSearch, NeighbourView, SafetyFilter,
 };
 
 /// Why a run stopped early.
@@ -78,6 +78,9 @@ pub struct Simulation<O = Observer, A = Avoidance, H = Altitude, C = (), S = Saf
     /// δ_i(t) and δ̇_i(t) at the current step (when some offset moves).
     offsets: Vec<Vec2>,
     offset_rates: Vec<Vec2>,
+    /// The traffic ships at the current step, and as the controller sees them.
+    traffic: Vec<VesselState>,
+    traffic_views: Vec<NeighbourView>,
     step: usize,
 }
 
@@ -149,6 +152,8 @@ impl Simulation {
             offsets: vec![Vec2::zeros(); offset_paths.len()],
             offset_rates: vec![Vec2::zeros(); offset_paths.len()],
             offset_paths,
+            traffic: Vec::with_capacity(scenario.traffic().len()),
+            traffic_views: Vec::with_capacity(scenario.traffic().len()),
             step: 0,
         }
     }
@@ -198,6 +203,8 @@ where
             offset_paths: self.offset_paths,
             offsets: self.offsets,
             offset_rates: self.offset_rates,
+            traffic: self.traffic,
+            traffic_views: self.traffic_views,
             step: self.step,
         }
     }
@@ -227,19 +234,10 @@ where
         &self.controller
     }
 
-    /// One control step; `observer` sees its sample (pass `&mut ()` for none).
-    ///
-    /// # Errors
-    /// Divergence or a controller failure, with the time and agent.
-    pub fn step(&mut self, observer: &mut impl StepObserver) -> Result<(), SimError> {
-        let t = self.time();
+    /// What moves by itself at time `t`: the offsets on their paths and the traffic ships,
+    /// handed to the controller before it computes.
+    fn move_world(&mut self, t: f64) {
         let s = &self.scenario;
-        let leader = s.leader().at(t);
-        let leader_state = LeaderState {
-            position: leader.position,
-            velocity: leader.velocity,
-        };
-        let altitude_reference = s.altitude_reference(t);
         if !self.offset_paths.is_empty() {
             for (k, path) in self.offset_paths.iter().enumerate() {
                 (self.offsets[k], self.offset_rates[k]) = path.at(t);
@@ -247,6 +245,38 @@ where
             self.controller
                 .set_offsets(&self.offsets, &self.offset_rates);
         }
+        if !s.traffic().is_empty() {
+            let n = self.bodies.len();
+            self.traffic.clear();
+            self.traffic
+                .extend(s.traffic().iter().map(|ship| ship.at(t)));
+            self.traffic_views.clear();
+            self.traffic_views
+                .extend(self.traffic.iter().enumerate().map(|(k, v)| NeighbourView {
+                    agent: n + k,
+                    position: v.position,
+                    velocity: v.velocity,
+                    heading: v.heading,
+                    age: 0.0,
+                }));
+            self.controller.set_traffic(&self.traffic_views);
+        }
+    }
+
+    /// One control step; `observer` sees its sample (pass `&mut ()` for none).
+    ///
+    /// # Errors
+    /// Divergence or a controller failure, with the time and agent.
+    pub fn step(&mut self, observer: &mut impl StepObserver) -> Result<(), SimError> {
+        let t = self.time();
+        self.move_world(t);
+        let s = &self.scenario;
+        let leader = s.leader().at(t);
+        let leader_state = LeaderState {
+            position: leader.position,
+            velocity: leader.velocity,
+        };
+        let altitude_reference = s.altitude_reference(t);
         for (m, b) in self.measurements.iter_mut().zip(&self.bodies) {
             *m = measure(b);
         }
@@ -299,6 +329,7 @@ where
             commands: &self.commands,
             offsets: self.controller.offsets(),
             applied: &self.applied,
+            traffic: &self.traffic,
         });
         let (dt, substeps) = (s.dt(), s.substeps());
         for ((b, input), d) in self

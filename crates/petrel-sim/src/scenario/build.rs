@@ -65,6 +65,11 @@ impl Scenario {
                     CbfFilter::new(spec.params, braking)
                         .and_then(|f| f.with_colregs(colregs))
                         .and_then(|f| f.with_reach(reach))
+                        .and_then(|f| {
+                            let radii: Vec<f64> =
+                                self.file.traffic.iter().map(|s| s.radius).collect();
+                            f.with_traffic(&radii)
+                        })
                         .expect("validated"),
                 )
             }

@@ -6,6 +6,7 @@
 
 use crate::leader::Leader;
 use crate::offsets::OffsetPath;
+use crate::traffic::TrafficSpec;
 use petrel_altitude::AltitudeReference;
 use petrel_apf::ApfParams;
 use petrel_colregs::AssessParams;
@@ -330,6 +331,11 @@ impl Scenario {
     /// What counts as a collision: judged in the summary, guarded by the filter.
     pub fn collision_criterion(&self) -> CollisionCriterion {
         self.file.safety.collision_criterion
+    }
+
+    /// The traffic ships.
+    pub fn traffic(&self) -> &[TrafficSpec] {
+        &self.file.traffic
     }
 
     /// The COLREGs assessment's parameters.

@@ -5,6 +5,7 @@
 
 use crate::leader::LeaderSpec;
 use crate::offsets::OffsetPath;
+use crate::traffic::TrafficSpec;
 use petrel_altitude::{AdaptiveAltitudeParams, PdParams, Reference};
 use petrel_apf::ApfParams;
 use petrel_colregs::AssessParams;
@@ -577,4 +578,7 @@ pub struct ScenarioFile {
     pub disturbance: DisturbanceSpec,
     /// The agents, in graph order.
     pub agents: Vec<AgentFile>,
+    /// Traffic ships: vessels outside the team that keep their course or route.
+    #[serde(default)]
+    pub traffic: Vec<TrafficSpec>,
 }

@@ -45,29 +45,7 @@ pub(super) fn validate(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
     if let Err(e) = file.avoidance.params.validate() {
         errs.push(&format!("avoidance.params.{}", e.field()), e.to_string());
     }
-    if let Err(e) = file.safety.params.validate() {
-        errs.push(&format!("safety.params.{}", e.field()), e.to_string());
-    } else {
-        // The filter must see a pair before its hulls can touch.
-        let safety = &file.safety;
-        let reach = file
-            .agents
-            .iter()
-            .map(|a| a.reach(safety.collision_criterion, safety.params.collision_distance))
-            .filter(|r| r.is_finite())
-            .fold(0.0, f64::max);
-        let distance = 2.0 * reach + safety.params.margin;
-        if safety.params.range <= distance {
-            errs.push(
-                "safety.params.range",
-                format!(
-                    "range must exceed twice the largest hull reach plus the margin, \
-                     {distance} m, got {}",
-                    safety.params.range
-                ),
-            );
-        }
-    }
+    validate_safety(&file, &mut errs);
     if let Err(e) = file.colregs.validate() {
         errs.push(&format!("colregs.{}", e.field()), e.to_string());
     }
@@ -92,6 +70,17 @@ pub(super) fn validate(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
                 &format!("agents[{i}].name"),
                 format!("duplicate name {:?}", a.name()),
             );
+        }
+    }
+    for (k, ship) in file.traffic.iter().enumerate() {
+        if !seen.insert(ship.name.as_str()) {
+            errs.push(
+                &format!("traffic[{k}].name"),
+                format!("duplicate name {:?}", ship.name),
+            );
+        }
+        for (field, message) in ship.problems() {
+            errs.push(&format!("traffic[{k}].{field}"), message);
         }
     }
     let agents: Vec<AgentConfig> = file
@@ -340,6 +329,39 @@ fn graph_error_path(g: &GraphSpec, e: &GraphError) -> String {
 }
 
 /// The graph error's message, with agent indices followed by their names.
+/// The safety filter's parameters, and a range that sees every pair before it can touch.
+fn validate_safety(file: &ScenarioFile, errs: &mut Errors) {
+    if let Err(e) = file.safety.params.validate() {
+        errs.push(&format!("safety.params.{}", e.field()), e.to_string());
+    } else {
+        // The filter must see a pair before its hulls can touch.
+        let safety = &file.safety;
+        let reach = file
+            .agents
+            .iter()
+            .map(|a| a.reach(safety.collision_criterion, safety.params.collision_distance))
+            .filter(|r| r.is_finite())
+            .fold(0.0, f64::max);
+        let ship = file
+            .traffic
+            .iter()
+            .map(|s| s.radius)
+            .filter(|r| r.is_finite())
+            .fold(0.0, f64::max);
+        let distance = reach.max(ship) + reach + safety.params.margin;
+        if safety.params.range <= distance {
+            errs.push(
+                "safety.params.range",
+                format!(
+                    "range must exceed the largest hull reach, plus the larger of it and \
+                     the largest traffic radius, plus the margin, {distance} m, got {}",
+                    safety.params.range
+                ),
+            );
+        }
+    }
+}
+
 /// A moving offset: finite, one way of moving at most, and knots whose times increase from
 /// above 0.
 fn validate_offset_path(a: &AgentFile, at: &dyn Fn(&str) -> String, errs: &mut Errors) {
