@@ -234,6 +234,9 @@ pub struct Assessment {
     pub cpa: f64,
     /// …and when (s).
     pub cpa_t: f64,
+    /// The smallest clearance between the two vessels' footprints during the encounter (m;
+    /// ≤ 0 when they touched), when the samples gave it.
+    pub min_clearance: Option<f64>,
     /// Own vessel's first manoeuvre before the CPA, if any.
     pub manoeuvre: Option<Manoeuvre>,
     /// The judgement.
@@ -279,6 +282,7 @@ struct Open {
     speed: f64,
     cpa: f64,
     cpa_t: f64,
+    min_clearance: Option<f64>,
     manoeuvre: Option<Manoeuvre>,
 }
 
@@ -301,9 +305,16 @@ impl EncounterJudge {
         self.open.is_some()
     }
 
-    /// One sample at time `t` (s) of own vessel and the other. Returns the assessment of an
-    /// encounter that ended with this sample (the pair out of range).
-    pub fn sample(&mut self, t: f64, own: &VesselState, other: &VesselState) -> Option<Assessment> {
+    /// One sample at time `t` (s) of own vessel and the other, with the clearance between
+    /// their footprints (m) when the caller knows it. Returns the assessment of an encounter
+    /// that ended with this sample (the pair out of range).
+    pub fn sample(
+        &mut self,
+        t: f64,
+        own: &VesselState,
+        other: &VesselState,
+        clearance: Option<f64>,
+    ) -> Option<Assessment> {
         let p = self.params;
         // The cone radius only shapes the geometry's cone angle, unused here.
         let g = PairGeometry::new(own, other, p.near_miss);
@@ -319,6 +330,7 @@ impl EncounterJudge {
                         speed: own.velocity.norm(),
                         cpa: g.range,
                         cpa_t: t,
+                        min_clearance: clearance,
                         manoeuvre: None,
                     });
                 }
@@ -327,6 +339,9 @@ impl EncounterJudge {
         };
         if g.range > p.range {
             return self.finish();
+        }
+        if let Some(c) = clearance {
+            open.min_clearance = Some(open.min_clearance.map_or(c, |m| m.min(c)));
         }
         // Only what own vessel does before the CPA counts: after it, returning to its course
         // is no manoeuvre of the encounter.
@@ -388,6 +403,7 @@ impl EncounterJudge {
             situation: open.situation,
             cpa: open.cpa,
             cpa_t: open.cpa_t,
+            min_clearance: open.min_clearance,
             manoeuvre,
             verdict,
             score: p.safety_score(open.cpa),

@@ -45,7 +45,7 @@ fn assess(own: &[VesselState], other: &[VesselState]) -> Vec<Assessment> {
         .iter()
         .zip(other)
         .enumerate()
-        .filter_map(|(k, (a, b))| judge.sample(k as f64 * DT, a, b))
+        .filter_map(|(k, (a, b))| judge.sample(k as f64 * DT, a, b, None))
         .collect();
     out.extend(judge.finish());
     out

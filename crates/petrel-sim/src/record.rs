@@ -1,5 +1,5 @@
-//! The recorder: one sample per control step, pairwise USV distances and encounter events,
-//! and the CSV time series.
+//! The recorder: one sample per control step, pairwise vessel distances and hull clearances,
+//! encounter events and COLREGs assessments, and the CSV outputs.
 
 use crate::leader::LeaderSample;
 use crate::metrics::{Accumulator, ColregsSummary, Summary};
@@ -121,8 +121,8 @@ pub struct Recording {
     /// Each vessel's collision radius r₁ under the hand-point criterion (m): half of d_c
     /// for a USV, a traffic ship's own radius.
     radii: Vec<f64>,
-    /// The USV pairs (i < j, agent indices) whose distances are kept as time series: all of
-    /// them up to [`ALL_PAIRS_MAX`] USVs, none above.
+    /// The vessel pairs (i < j, vessel indices) whose distances are kept as time series: all
+    /// of them up to [`ALL_PAIRS_MAX`] vessels, none above.
     pub pairs: Vec<(usize, usize)>,
     /// Sample times (s).
     pub times: Vec<f64>,
@@ -149,14 +149,15 @@ pub struct Recording {
     grid: NeighbourGrid<usize>,
     /// Each agent's hull (`None` for a UAV).
     hulls: Vec<Option<Hull>>,
-    /// Each USV's footprint at the current sample.
+    /// Each vessel's footprint at the current sample (agents, then traffic; `None` for a UAV).
     footprints: Vec<Option<Footprint>>,
-    /// Hand points farther apart than this (m) cannot belong to touching hulls: twice the
-    /// largest reach of a hull from its hand point.
+    /// Vessels farther apart than this (m) cannot touch: twice the largest reach of a
+    /// footprint from the point the pair search uses (a hull's hand point, a ship's centre).
     hull_range: f64,
     /// Pairs (i < j) within `hull_range` at the current sample.
     near: Vec<(usize, usize)>,
-    /// One COLREGs judge per ordered USV pair (fleets up to [`ALL_PAIRS_MAX`] USVs).
+    /// One COLREGs judge per ordered pair of a USV and another vessel (fleets up to
+    /// [`ALL_PAIRS_MAX`] vessels).
     judges: Vec<((usize, usize), EncounterJudge)>,
     /// Encounters that have ended: (own, other, assessment).
     assessed: Vec<(usize, usize, Assessment)>,
@@ -233,9 +234,9 @@ impl Recording {
             .chain(ships.iter().map(|s| s.radius))
             .fold(0.0, f64::max);
         let hull_range = 2.0 * reach;
-        let half_dc = params.collision_distance() / 2.0;
+        let half = params.collision_distance() / 2.0;
         let radii = (0..n)
-            .map(|_| half_dc)
+            .map(|_| half)
             .chain(ships.iter().map(|s| s.radius))
             .collect();
         // Room for every ordered pair a sample can see inside r₃ or within reach of touching
@@ -243,7 +244,6 @@ impl Recording {
         // within the larger range R of it with no pair closer than d_c (discs of d_c/2 inside
         // one of R + d_c/2: 29 at the defaults, R = 2.255 m). A crowd that collides may still
         // grow it.
-        let half = params.collision_distance() / 2.0;
         let around =
             (((params.r3.max(hull_range) + half) / half).powi(2) as usize).saturating_sub(1);
         let tracked = if vessels.len() <= ALL_PAIRS_MAX {
@@ -412,16 +412,19 @@ impl StepObserver for Recording {
             }
         }
         self.examine_pairs(t);
-        for ((i, j), judge) in &mut self.judges {
-            if let Some(a) = judge.sample(t, &self.states[*i], &self.states[*j]) {
-                self.assessed.push((*i, *j, a));
+        for k in 0..self.judges.len() {
+            let (i, j) = self.judges[k].0;
+            let clearance = self.clearance(i, j);
+            let (states, judge) = (&self.states, &mut self.judges[k].1);
+            if let Some(a) = judge.sample(t, &states[i], &states[j], Some(clearance)) {
+                self.assessed.push((i, j, a));
             }
         }
     }
 }
 
 impl Recording {
-    /// Into `seen`, every ordered USV pair within r₃, and into `near`, every pair (i < j)
+    /// Into `seen`, every ordered vessel pair within r₃, and into `near`, every pair (i < j)
     /// within `hull_range`, both sorted (all pairs for small fleets). Whether the fleet is
     /// small.
     fn find_pairs(&mut self) -> bool {
@@ -490,7 +493,7 @@ impl Recording {
         }
     }
 
-    /// Every ordered USV pair within r₃ (all pairs for small fleets): distances for the
+    /// Every ordered vessel pair (USVs and traffic) within r₃ (all pairs for small fleets): distances for the
     /// metrics, and ring or situation changes for the event log. A pair that leaves r₃ is
     /// logged once as safe. Then the hulls of the pairs within reach of touching.
     fn examine_pairs(&mut self, t: f64) {
@@ -590,15 +593,16 @@ impl Recording {
     pub fn write_encounters_csv(&self, w: &mut impl Write) -> io::Result<()> {
         writeln!(
             w,
-            "own,other,situation,rules,onset_t_s,onset_range_m,cpa_m,cpa_t_s,manoeuvre_t_s,\
-             direction,course_change_deg,speed_change,apparent,compliant,score,reasons"
+            "own,other,situation,rules,onset_t_s,onset_range_m,cpa_m,cpa_t_s,\
+             min_hull_clearance_m,manoeuvre_t_s,direction,course_change_deg,speed_change,\
+             apparent,compliant,score,reasons"
         )?;
         for (i, j, a) in self.assessments() {
             let m = a.manoeuvre.as_ref();
             let or_empty = |v: Option<String>| v.unwrap_or_default();
             writeln!(
                 w,
-                "{},{},{:?},\"{}\",{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
+                "{},{},{:?},\"{}\",{},{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
                 self.name(i),
                 self.name(j),
                 a.situation,
@@ -607,6 +611,7 @@ impl Recording {
                 a.onset_range,
                 a.cpa,
                 a.cpa_t,
+                or_empty(a.min_clearance.map(|c| c.to_string())),
                 or_empty(m.map(|m| m.t.to_string())),
                 or_empty(m.map(|m| m.direction.name().to_string())),
                 or_empty(m.map(|m| m.course_change_deg.to_string())),

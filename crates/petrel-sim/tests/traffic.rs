@@ -80,6 +80,8 @@ fn the_traffic_ship_is_in_the_time_series_and_the_assessment() {
     let (own, other, a) = &all[0];
     assert_eq!((rec.name(*own), rec.name(*other)), ("USV1", "Ship"));
     assert_eq!(a.situation, Situation::CrossingGiveWay);
+    // The pair's closest footprints fall inside the encounter.
+    assert_eq!(a.min_clearance, summary.min_hull_clearance_m);
     eprintln!(
         "verdict: {:?}, first manoeuvre {:?}",
         a.verdict, a.manoeuvre
