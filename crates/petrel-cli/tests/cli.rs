@@ -333,6 +333,20 @@ fn merging_three_shards_writes_exactly_what_one_sweep_writes() {
         runs.contains(",improved,") && runs.contains(",classic,"),
         "{runs}"
     );
+    // The COLREGs assessment per run and over the campaign.
+    assert!(
+        runs.lines()
+            .next()
+            .unwrap()
+            .contains("compliant_encounters,near_misses")
+    );
+    let aggregate: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(whole.join("aggregate.json")).unwrap())
+            .unwrap();
+    assert!(aggregate["encounters"].as_u64().unwrap() > 0, "{aggregate}");
+    let rate = aggregate["compliance_rate"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&rate), "{aggregate}");
+    assert!(aggregate["near_misses"].as_u64().is_some());
     let shards: Vec<PathBuf> = (0..3)
         .map(|i| {
             sweep(

@@ -216,6 +216,12 @@ pub struct RunRow {
     pub peak_tau_r_nm: f64,
     /// Altitude error over the last 10 s (m).
     pub altitude_error_m: f64,
+    /// Encounters the COLREGs assessment judged (`docs/colregs.md`).
+    pub encounters: usize,
+    /// Those in which the vessel complied.
+    pub compliant: usize,
+    /// Those with a near miss.
+    pub near_misses: usize,
     /// Why a run failed (commas removed), empty when it did not.
     pub note: String,
 }
@@ -291,7 +297,7 @@ pub enum SweepError {
 
 /// Fixed columns of `runs.csv` before and after the varied parameters.
 const HEAD: [&str; 3] = ["run", "seed", "status"];
-const TAIL: [&str; 9] = [
+const TAIL: [&str; 12] = [
     "min_distance_m",
     "collisions",
     "first_collision_s",
@@ -300,6 +306,9 @@ const TAIL: [&str; 9] = [
     "peak_tau_u_n",
     "peak_tau_r_nm",
     "altitude_error_m",
+    "encounters",
+    "compliant_encounters",
+    "near_misses",
     "note",
 ];
 
@@ -463,6 +472,9 @@ fn one_run(base: &toml::Value, spec: &SweepSpec, r: usize) -> RunRow {
         peak_tau_u_n: f64::NAN,
         peak_tau_r_nm: f64::NAN,
         altitude_error_m: f64::NAN,
+        encounters: 0,
+        compliant: 0,
+        near_misses: 0,
         note: String::new(),
     };
     let (scenario, values) = match run_scenario(base, spec, r) {
@@ -492,6 +504,9 @@ fn one_run(base: &toml::Value, spec: &SweepSpec, r: usize) -> RunRow {
     row.peak_tau_u_n = s.peak_tau_u_n;
     row.peak_tau_r_nm = s.peak_tau_r_nm;
     row.altitude_error_m = s.altitude_error_last10s_m;
+    row.encounters = s.colregs.encounters;
+    row.compliant = s.colregs.compliant;
+    row.near_misses = s.colregs.near_misses;
     row
 }
 
@@ -552,7 +567,7 @@ pub fn runs_csv(vary: &[Vary], rows: &[RunRow]) -> String {
         }
         let _ = writeln!(
             s,
-            ",{},{},{},{},{},{},{},{},{}",
+            ",{},{},{},{},{},{},{},{},{},{},{},{}",
             r.min_distance_m,
             r.collisions,
             r.first_collision_s,
@@ -561,6 +576,9 @@ pub fn runs_csv(vary: &[Vary], rows: &[RunRow]) -> String {
             r.peak_tau_u_n,
             r.peak_tau_r_nm,
             r.altitude_error_m,
+            r.encounters,
+            r.compliant,
+            r.near_misses,
             r.note
         );
     }
@@ -618,7 +636,10 @@ pub fn parse_runs_csv(text: &str, vary: &[Vary]) -> Result<Vec<RunRow>, SweepErr
                 peak_tau_u_n: num(f[t + 5])?,
                 peak_tau_r_nm: num(f[t + 6])?,
                 altitude_error_m: num(f[t + 7])?,
-                note: f[t + 8].to_string(),
+                encounters: int(f[t + 8])?,
+                compliant: int(f[t + 9])?,
+                near_misses: int(f[t + 10])?,
+                note: f[t + 11].to_string(),
             })
         })
         .collect()
@@ -688,6 +709,12 @@ pub struct Aggregate {
     pub tracking_error_max_m: Quantiles,
     /// Largest ESO error per run (m/s²).
     pub eso_error_max_m_s2: Quantiles,
+    /// Encounters the COLREGs assessment judged, over the completed runs.
+    pub encounters: usize,
+    /// compliant / encounters over the completed runs.
+    pub compliance_rate: Option<f64>,
+    /// Near misses over the completed runs.
+    pub near_misses: usize,
 }
 
 impl Aggregate {
@@ -695,6 +722,7 @@ impl Aggregate {
     pub fn of(rows: &[RunRow]) -> Self {
         let ok: Vec<&RunRow> = rows.iter().filter(|r| r.status == RunStatus::Ok).collect();
         let collided = ok.iter().filter(|r| r.collisions > 0).count();
+        let encounters = ok.iter().map(|r| r.encounters).sum();
         Self {
             runs: rows.len(),
             ok: ok.len(),
@@ -711,6 +739,10 @@ impl Aggregate {
             min_distance_m: Quantiles::of(ok.iter().map(|r| r.min_distance_m)),
             tracking_error_max_m: Quantiles::of(ok.iter().map(|r| r.tracking_error_max_m)),
             eso_error_max_m_s2: Quantiles::of(ok.iter().map(|r| r.eso_error_max_m_s2)),
+            encounters,
+            compliance_rate: (encounters > 0)
+                .then(|| ok.iter().map(|r| r.compliant).sum::<usize>() as f64 / encounters as f64),
+            near_misses: ok.iter().map(|r| r.near_misses).sum(),
         }
     }
 }

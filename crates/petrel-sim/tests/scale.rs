@@ -140,7 +140,7 @@ fn campaign_errors_are_typed_and_name_no_flag() {
     let csv = runs_csv(&campaign().vary, &[]).replace('\n', "");
     let bad = format!(
         "{csv}\n0,1,exploded{}\n",
-        ",0".repeat(9 + campaign().vary.len())
+        ",0".repeat(12 + campaign().vary.len())
     );
     match parse_runs_csv(&bad, &campaign().vary).unwrap_err() {
         SweepError::Row { line, message } => {
