@@ -40,6 +40,7 @@ use clap::{Parser, Subcommand};
 use petrel_consensus::GraphKind;
 use petrel_consensus::spectral::{GainBounds, Interval, Method, Strategy, TOLERANCE, Verdict};
 use petrel_sim::generate::{GenerateError, GenerateSpec, GraphShape, Layout, generate};
+use petrel_sim::laws::Safety;
 use petrel_sim::record::Detail;
 use petrel_sim::scenario::{AgentConfig, AvoidanceLaw, CollisionCriterion, SafetyFilterKind};
 use petrel_sim::sweep::{Shard, SweepError, SweepSpec, Vary};
@@ -680,6 +681,13 @@ fn check(path: &Path, exact: bool) -> Result<(), Failure> {
     if let Some(c) = &analysis.gains {
         print_gain_condition(&k, c, e.method);
     }
+    print_collision_laws(&s);
+    Ok(())
+}
+
+/// `check`'s lines on the avoidance law and, with the CBF filter, whether its range sees every
+/// pair in time.
+fn print_collision_laws(s: &Scenario) {
     let a = s.avoidance_params();
     say!(
         "avoidance: {:?}, collision distance 2r1 = {} m, r2 = {} m, r3 = {} m",
@@ -688,7 +696,19 @@ fn check(path: &Path, exact: bool) -> Result<(), Failure> {
         a.r2,
         a.r3
     );
-    Ok(())
+    if let Safety::Cbf(f) = s.safety() {
+        let (range, needed) = (f.params().range, f.needed_range(s.agents().len()));
+        say!(
+            "safety: cbf, collision criterion {}, range {range} m; a pair closing at twice the \
+             speed cap needs more than {needed:.2} m: {}",
+            s.collision_criterion().name(),
+            if range > needed {
+                "ok"
+            } else {
+                "TOO SHORT (docs/safety.md, assumption 6)"
+            }
+        );
+    }
 }
 
 /// `check`'s lines on the gain condition of (43)–(46).

@@ -259,7 +259,14 @@ fn generate_then_run_a_large_team() {
         file.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(petrel(&["check", file.to_str().unwrap()]).status.success());
+    let check = petrel(&["check", file.to_str().unwrap()]);
+    assert!(check.status.success());
+    // A generated scenario guards hulls with a range that sees every pair in time.
+    let text = String::from_utf8_lossy(&check.stdout);
+    assert!(
+        text.contains("safety: cbf, collision criterion hull, range 6 m") && text.contains(": ok"),
+        "{text}"
+    );
     let o = petrel(&[
         "run",
         file.to_str().unwrap(),

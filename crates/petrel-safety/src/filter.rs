@@ -395,6 +395,19 @@ impl CbfFilter {
     pub fn braking(&self, i: usize) -> f64 {
         self.braking[i]
     }
+
+    /// The range a pair of agents closing at twice `max_speed` needs (m): the largest
+    /// D + (2v̄)²/(2α) over pairs of agents, D their safe distance and α the weaker one's
+    /// braking capacity, as it would give way alone (assumption 6 of `docs/safety.md`). The
+    /// filter's `range` should exceed it; infinite when an agent cannot brake at all.
+    pub fn needed_range(&self, agents: usize) -> f64 {
+        let reach = self.reach[..agents].iter().fold(0.0, |m: f64, r| m.max(*r));
+        let alpha = self.braking[..agents]
+            .iter()
+            .fold(f64::INFINITY, |m: f64, a| m.min(*a));
+        let closing = 2.0 * self.params.max_speed;
+        2.0 * reach + self.params.margin + closing * closing / (2.0 * alpha)
+    }
 }
 
 impl SafetyFilter for CbfFilter {
