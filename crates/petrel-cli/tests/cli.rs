@@ -512,15 +512,11 @@ fn assert_complete(out: &Path, steps: usize, temporaries: bool) -> usize {
     complete
 }
 
-/// Interrupts `petrel run` (SIGINT) in each phase, as its phase line appears: while
-/// simulating, when writing the first file, when drawing the first figure. Each run must exit
-/// 130 and leave only complete files: none when stopped simulating, some in the later two.
-#[test]
-fn an_interrupted_run_leaves_complete_files() {
-    let dir = scratch("sigint");
-    std::fs::create_dir_all(&dir).unwrap();
+/// A scenario in `dir` whose run lasts long enough in each phase to be signalled in it: 24 USVs
+/// and a UAV for 120 s (12 000 steps, a 150 MB time series).
+fn long_scenario(dir: &Path) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
     let scenario = dir.join("long.toml");
-    // A team and a run long enough that each phase takes a while (a 150 MB time series).
     let o = petrel(&[
         "generate",
         "--usvs",
@@ -533,6 +529,16 @@ fn an_interrupted_run_leaves_complete_files() {
         scenario.to_str().unwrap(),
     ]);
     assert!(o.status.success());
+    scenario
+}
+
+/// Interrupts `petrel run` (SIGINT) in each phase, as its phase line appears: while
+/// simulating, when writing the first file, when drawing the first figure. Each run must exit
+/// 130 and leave only complete files: none when stopped simulating, some in the later two.
+#[test]
+fn an_interrupted_run_leaves_complete_files() {
+    let dir = scratch("sigint");
+    let scenario = long_scenario(&dir);
     let steps = 12_000;
     for (marker, at_least) in [("simulating", 0), ("writing", 1), ("drawing", 4)] {
         let out = dir.join(marker);
@@ -560,20 +566,7 @@ fn an_interrupted_run_leaves_complete_files() {
 #[test]
 fn a_killed_run_leaves_no_truncated_file_under_its_own_name() {
     let dir = scratch("sigkill");
-    std::fs::create_dir_all(&dir).unwrap();
-    let scenario = dir.join("long.toml");
-    let o = petrel(&[
-        "generate",
-        "--usvs",
-        "24",
-        "--uavs",
-        "1",
-        "--duration",
-        "120",
-        "--out",
-        scenario.to_str().unwrap(),
-    ]);
-    assert!(o.status.success());
+    let scenario = long_scenario(&dir);
     let steps = 12_000;
     for marker in ["writing", "drawing"] {
         let out = dir.join(marker);

@@ -499,10 +499,9 @@ impl Recording {
     fn examine_pairs(&mut self, t: f64) {
         let small = self.find_pairs();
         self.examine_hulls(t);
-        let states = &self.states;
         for k in 0..self.seen.len() {
             let (i, j) = self.seen[k];
-            let (own, other) = (&states[i], &states[j]);
+            let (own, other) = (&self.states[i], &self.states[j]);
             if i < j {
                 let d = (own.position - other.position).norm();
                 self.metrics.pair(t, i, j, d, self.radii[i] + self.radii[j]);
@@ -513,16 +512,7 @@ impl Recording {
             let before = at.ok().map(|k| self.last[k].1);
             // Pairs that come into view already safe are not news.
             if before != Some(now) && !(before.is_none() && r.ring == Ring::Safe) {
-                self.event_count += 1;
-                if self.detail == Detail::Full {
-                    self.events.push(Event::new(
-                        EventKind::Encounter,
-                        t,
-                        (i, j),
-                        &r,
-                        self.clearance(i, j),
-                    ));
-                }
+                self.encounter_event(t, (i, j), &r);
             }
             match (at, r.ring == Ring::Safe) {
                 (Ok(k), true) => {
@@ -546,20 +536,22 @@ impl Recording {
             });
             for k in 0..self.gone.len() {
                 let (i, j) = self.gone[k];
-                let r = self.classifier.pair(&states[i], &states[j]);
-                self.event_count += 1;
-                if self.detail == Detail::Full {
-                    self.events.push(Event::new(
-                        EventKind::Encounter,
-                        t,
-                        (i, j),
-                        &r,
-                        self.clearance(i, j),
-                    ));
-                }
+                let r = self.classifier.pair(&self.states[i], &self.states[j]);
+                self.encounter_event(t, (i, j), &r);
             }
         }
         self.metrics.end_sample();
+    }
+
+    /// Counts an encounter event of the ordered pair at time `t` with its report `r`, and
+    /// keeps it with [`Detail::Full`].
+    fn encounter_event(&mut self, t: f64, pair: (usize, usize), r: &PairReport) {
+        self.event_count += 1;
+        if self.detail == Detail::Full {
+            let clearance = self.clearance(pair.0, pair.1);
+            self.events
+                .push(Event::new(EventKind::Encounter, t, pair, r, clearance));
+        }
     }
 
     /// Logs a hull contact event of the pair (i < j) at time `t`.

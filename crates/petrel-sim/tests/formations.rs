@@ -61,6 +61,9 @@ fn worst_tracking(s: &Summary) -> f64 {
 /// Column to line and back: no collision, and the tracking error settles after each change
 /// (over 50–60 s in the line, over 90–100 s in the column again). Measured: closest 2.137 m
 /// by 60 s and 1.920 m by 100 s, worst tracking error 0.0009 m in the line and in the column.
+/// This is a test of tracking moving offsets under the filter, not of the filter's safety:
+/// without it the same manoeuvre also stays apart (closest 2.120 m with the APF alone), so
+/// the "no collision" here has no colliding twin.
 #[test]
 fn a_column_forms_a_line_and_back_without_collision_and_settles() {
     for (seconds, shape) in [(60.0, "line"), (100.0, "column")] {
