@@ -11,6 +11,10 @@
 //! evaluation for autonomous collision avoidance" (Autonomous Robots, 2019). Definitions and
 //! defaults: `docs/colregs.md`.
 
+pub mod guidance;
+
+pub use guidance::{Course, Guidance, GuidanceError, GuidanceParams};
+
 use petrel_apf::encounter::classify;
 use petrel_apf::{PairGeometry, Situation, VesselState};
 use petrel_core::frames::wrap_pi;
@@ -47,6 +51,9 @@ pub struct AssessParams {
     /// The stand-on vessel may manoeuvre only within this range (m), the emergency ring
     /// (Rule 17(b)). Default 1.5 (r₂).
     pub stand_on_range: f64,
+    /// A risk that arises with less than `late_tcpa_s` to go asks the give-way vessel to act
+    /// within this time (s). Default 2.
+    pub reaction_s: f64,
 }
 
 impl Default for AssessParams {
@@ -62,6 +69,7 @@ impl Default for AssessParams {
             apparent_speed: 0.5,
             late_tcpa_s: 10.0,
             stand_on_range: 1.5,
+            reaction_s: 2.0,
         }
     }
 }
@@ -120,6 +128,7 @@ impl AssessParams {
             ("apparent_speed", self.apparent_speed),
             ("late_tcpa_s", self.late_tcpa_s),
             ("stand_on_range", self.stand_on_range),
+            ("reaction_s", self.reaction_s),
         ] {
             if !(value > 0.0 && value.is_finite()) {
                 return Err(AssessError::NotPositive { field, value });
@@ -199,6 +208,12 @@ pub struct Manoeuvre {
     pub speed_change: f64,
     /// Whether it is readily apparent (Rule 8(b)).
     pub apparent: bool,
+    /// Whether the other vessel had manoeuvred before it (by the same thresholds).
+    pub other_acted: bool,
+    /// When the risk of collision arose (s), and the TCPA then (s).
+    pub risk_t: f64,
+    /// The TCPA when the risk arose (s).
+    pub risk_tcpa: f64,
 }
 
 /// Own vessel's duty in the situation.
@@ -278,8 +293,16 @@ struct Open {
     onset_t: f64,
     onset_range: f64,
     situation: Situation,
+    /// When the risk of collision arose (the predicted CPA below `minimum_cpa`) and the TCPA
+    /// then; manoeuvres are looked for only from then on.
+    risk: Option<(f64, f64)>,
+    /// Own course and speed when the risk arose…
     heading: f64,
     speed: f64,
+    /// …the other's, and whether it has manoeuvred since.
+    other_heading: f64,
+    other_speed: f64,
+    other_acted: bool,
     cpa: f64,
     cpa_t: f64,
     min_clearance: Option<f64>,
@@ -328,6 +351,10 @@ impl EncounterJudge {
                         situation,
                         heading: own.heading,
                         speed: own.velocity.norm(),
+                        other_heading: other.heading,
+                        other_speed: other.velocity.norm(),
+                        other_acted: false,
+                        risk: None,
                         cpa: g.range,
                         cpa_t: t,
                         min_clearance: clearance,
@@ -343,6 +370,15 @@ impl EncounterJudge {
         if let Some(c) = clearance {
             open.min_clearance = Some(open.min_clearance.map_or(c, |m| m.min(c)));
         }
+        // Rule 7: the risk exists once the predicted CPA is too close. What either vessel did
+        // before then was not about this encounter (in a crowd, it may be about another).
+        if open.risk.is_none() && g.tcpa > 0.0 && g.dcpa < p.minimum_cpa {
+            open.risk = Some((t, g.tcpa));
+            open.heading = own.heading;
+            open.speed = own.velocity.norm();
+            open.other_heading = other.heading;
+            open.other_speed = other.velocity.norm();
+        }
         // Only what own vessel does before the CPA counts: after it, returning to its course
         // is no manoeuvre of the encounter.
         if g.range >= open.cpa {
@@ -350,13 +386,22 @@ impl EncounterJudge {
         }
         open.cpa = g.range;
         open.cpa_t = t;
+        let (risk_t, risk_tcpa) = open.risk?;
+        let changed = |course: f64, speed: f64| {
+            course.abs() >= p.manoeuvre_course_deg || speed.abs() >= p.manoeuvre_speed
+        };
         // Starboard is clockwise: a positive course change here.
         let course = -wrap_pi(own.heading - open.heading).to_degrees();
         let speed = (own.velocity.norm() - open.speed) / open.speed.max(1e-3);
+        let other_acted = open.other_acted;
+        open.other_acted |= changed(
+            wrap_pi(other.heading - open.other_heading).to_degrees(),
+            (other.velocity.norm() - open.other_speed) / open.other_speed.max(1e-3),
+        );
         match &mut open.manoeuvre {
             None => {
                 let turned = course.abs() >= p.manoeuvre_course_deg;
-                if turned || speed.abs() >= p.manoeuvre_speed {
+                if changed(course, speed) {
                     let direction = match (turned, course > 0.0, speed < 0.0) {
                         (true, true, _) => Direction::Starboard,
                         (true, false, _) => Direction::Port,
@@ -371,6 +416,9 @@ impl EncounterJudge {
                         course_change_deg: course,
                         speed_change: speed,
                         apparent: false,
+                        other_acted,
+                        risk_t,
+                        risk_tcpa,
                     });
                 }
             }
@@ -419,16 +467,34 @@ fn judge(p: &AssessParams, situation: Situation, cpa: f64, m: Option<&Manoeuvre>
             reasons.push("give-way vessel did not act".to_string());
         }
         (Some(Duty::GiveWay), Some(m)) => {
+            // Rule 16: keep well clear, whatever the manoeuvre was.
+            if cpa < p.minimum_cpa {
+                reasons.push(format!(
+                    "did not keep clear: CPA {cpa:.2} m < {} m",
+                    p.minimum_cpa
+                ));
+            }
             let starboard_asked =
                 matches!(situation, Situation::HeadOn | Situation::CrossingGiveWay);
             if starboard_asked && m.direction == Direction::Port {
                 reasons.push("give-way turned to port".to_string());
             }
+            // Early means before the TCPA falls below `late_tcpa_s`, or, for a risk that arose
+            // later than that, within `reaction_s` of it.
             if m.tcpa < p.late_tcpa_s {
-                reasons.push(format!(
-                    "action late: started with TCPA {:.1} s < {} s",
-                    m.tcpa, p.late_tcpa_s
-                ));
+                if m.risk_tcpa >= p.late_tcpa_s {
+                    reasons.push(format!(
+                        "action late: started with TCPA {:.1} s < {} s",
+                        m.tcpa, p.late_tcpa_s
+                    ));
+                } else if m.t - m.risk_t > p.reaction_s {
+                    reasons.push(format!(
+                        "action late: started {:.1} s after the risk arose (TCPA {:.1} s) > {} s",
+                        m.t - m.risk_t,
+                        m.risk_tcpa,
+                        p.reaction_s
+                    ));
+                }
             }
             if !m.apparent {
                 reasons.push(format!(
@@ -438,11 +504,34 @@ fn judge(p: &AssessParams, situation: Situation, cpa: f64, m: Option<&Manoeuvre>
                 ));
             }
         }
+        // Rule 17(b): when collision can no longer be avoided by the give-way vessel alone,
+        // the stand-on vessel must act too.
+        (Some(Duty::StandOn), None) if cpa <= p.collision => {
+            reasons.push("stand-on vessel did not act to avoid the collision".to_string());
+        }
+        // Rule 17(b): within the emergency ring the stand-on vessel acts as it must.
         (Some(Duty::StandOn), Some(m)) if m.range > p.stand_on_range => {
-            reasons.push(format!(
-                "stand-on manoeuvred before the emergency ring, at {:.1} m",
-                m.range
-            ));
+            // Rule 17(a)(ii): it may act once the give-way vessel is late and has not acted,
+            // (c) not by a port turn for a vessel crossing from port.
+            if m.tcpa < p.late_tcpa_s && !m.other_acted {
+                if situation == Situation::CrossingStandOn && m.direction == Direction::Port {
+                    reasons
+                        .push("stand-on turned to port for a vessel on its port side".to_string());
+                }
+            } else {
+                reasons.push(format!(
+                    "stand-on manoeuvred before the emergency ring, at {:.1} m, {}",
+                    m.range,
+                    if m.other_acted {
+                        "after the give-way vessel acted".to_string()
+                    } else {
+                        format!(
+                            "with TCPA {:.1} s before the give-way vessel was late",
+                            m.tcpa
+                        )
+                    }
+                ));
+            }
         }
         _ => {}
     }

@@ -144,10 +144,70 @@ fn a_stand_on_vessel_that_moves_early_does_not_comply() {
     let e = only(assess(&b, &a));
     assert_eq!(e.situation, Situation::CrossingStandOn);
     assert!(!e.verdict.compliant);
-    assert!(e.verdict.reasons[0].contains("stand-on manoeuvred before the emergency ring"));
+    assert!(
+        e.verdict.reasons[0].contains("stand-on manoeuvred before the emergency ring"),
+        "{e:?}"
+    );
+    assert!(e.verdict.reasons[0].contains("before the give-way vessel was late"));
     // A did nothing, and B's early turn left it clear: no duty was broken by A.
     let e = only(assess(&a, &b));
     assert!(e.cpa >= 2.0 && e.verdict.compliant, "{e:?}");
+}
+
+#[test]
+fn a_stand_on_vessel_may_act_once_the_give_way_vessel_is_late_but_not_to_port() {
+    // A holds on into B's path; B turns at 14 s, 8.5 m out and 6 s from the CPA.
+    for (by, compliant) in [(-60.0, true), (60.0, false)] {
+        let (a, b) = crossing(|_| 0.0, turn(90.0, by, 14.0));
+        let e = only(assess(&b, &a));
+        let m = e.manoeuvre.unwrap();
+        assert!(m.tcpa < 10.0 && !m.other_acted, "{m:?}");
+        assert_eq!(e.verdict.compliant, compliant, "{:?}", e.verdict);
+        if !compliant {
+            assert!(e.verdict.reasons[0].contains("turned to port"), "{e:?}");
+        }
+    }
+    // The same late turn after A has acted is not 17(a)(ii): A was keeping out of the way.
+    let (a, b) = crossing(turn(0.0, -60.0, 7.0), turn(90.0, -60.0, 14.0));
+    let e = only(assess(&b, &a));
+    let m = e.manoeuvre.unwrap();
+    assert!(m.other_acted, "{m:?}");
+    assert!(
+        e.verdict.reasons[0].contains("after the give-way vessel acted"),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn a_risk_that_arises_late_asks_for_action_within_the_reaction_time() {
+    // B, on A's starboard side, would pass 3.5 m ahead of it, until it turns 20° to port at
+    // 12–15 s: the predicted CPA falls below 2 m at about 14 s, under 8 s from the CPA.
+    let late_risk = |a_turns_at: f64| {
+        (
+            track([-20.0, 0.0], turn(0.0, -60.0, a_turns_at), |_| 1.0, 40.0),
+            track([5.0, -20.0], turn(90.0, 20.0, 12.0), |_| 1.0, 40.0),
+        )
+    };
+    let (a, b) = late_risk(14.2);
+    let e = only(assess(&a, &b));
+    let m = e.manoeuvre.unwrap();
+    assert!(m.risk_tcpa < 10.0 && m.tcpa < 10.0, "{m:?}");
+    assert!(m.t - m.risk_t <= 2.0, "{m:?}");
+    assert!(
+        !e.verdict.reasons.iter().any(|r| r.contains("late")),
+        "{:?}",
+        e.verdict
+    );
+    let (a, b) = late_risk(17.0);
+    let e = only(assess(&a, &b));
+    assert!(
+        e.verdict
+            .reasons
+            .iter()
+            .any(|r| r.contains("late") && r.contains("after the risk arose")),
+        "{:?}",
+        e.verdict
+    );
 }
 
 #[test]

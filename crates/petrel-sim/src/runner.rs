@@ -19,9 +19,10 @@ use crate::observe::{StepContext, StepObserver};
 use crate::offsets::OffsetPath;
 use crate::record::{Detail, Recording};
 use crate::scenario::{AgentConfig, NeighbourSearchSpec, Scenario};
+use petrel_colregs::{Course, Guidance};
 use petrel_core::Vec2;
 use petrel_formation::petrel_altitude::AltitudeController;
-use petrel_formation::petrel_apf::{CollisionAvoidance, VesselState};
+use petrel_formation::petrel_apf::{CollisionAvoidance, NeighbourGrid, VesselState};
 use petrel_formation::petrel_observer::DisturbanceObserver;
 use petrel_formation::{
     AgentCommand, AgentKind, AgentMeasurement, AgentSpec, FormationController, FormationError,
@@ -81,7 +82,20 @@ pub struct Simulation<O = Observer, A = Avoidance, H = Altitude, C = (), S = Saf
     /// The traffic ships at the current step, and as the controller sees them.
     traffic: Vec<VesselState>,
     traffic_views: Vec<NeighbourView>,
+    /// COLREGs guidance of the USVs' references, with each agent's course and the vessels
+    /// near the one being steered (when the scenario asks for guidance).
+    guidance: Option<Guided>,
     step: usize,
+}
+
+/// The guidance's state between steps.
+#[derive(Debug, Clone)]
+struct Guided {
+    law: Guidance,
+    courses: Vec<Course>,
+    /// Every vessel (USV hand points, then traffic) by position, at the guidance's range.
+    grid: NeighbourGrid<(usize, VesselState)>,
+    nearby: Vec<(usize, VesselState)>,
 }
 
 impl Simulation {
@@ -133,8 +147,14 @@ impl Simulation {
             .iter()
             .map(AgentConfig::offset_path)
             .collect();
-        // A team whose offsets are all fixed never touches them again.
-        let offset_paths = if paths.iter().any(OffsetPath::moves) {
+        let guidance = scenario.guidance().map(|law| Guided {
+            law,
+            courses: vec![Course::default(); n_agents],
+            grid: NeighbourGrid::new(law.params().range),
+            nearby: Vec::new(),
+        });
+        // A team whose offsets are all fixed and unguided never touches them again.
+        let offset_paths = if guidance.is_some() || paths.iter().any(OffsetPath::moves) {
             paths
         } else {
             Vec::new()
@@ -154,6 +174,7 @@ impl Simulation {
             offset_paths,
             traffic: Vec::with_capacity(scenario.traffic().len()),
             traffic_views: Vec::with_capacity(scenario.traffic().len()),
+            guidance,
             step: 0,
         }
     }
@@ -205,6 +226,7 @@ where
             offset_rates: self.offset_rates,
             traffic: self.traffic,
             traffic_views: self.traffic_views,
+            guidance: self.guidance,
             step: self.step,
         }
     }
@@ -234,17 +256,11 @@ where
         &self.controller
     }
 
-    /// What moves by itself at time `t`: the offsets on their paths and the traffic ships,
-    /// handed to the controller before it computes.
-    fn move_world(&mut self, t: f64) {
+    /// What moves by itself at time `t`: the traffic ships and the offsets on their paths,
+    /// turned by the guidance where it steers a USV off its route; handed to the controller
+    /// before it computes.
+    fn move_world(&mut self, t: f64, leader: &LeaderState) {
         let s = &self.scenario;
-        if !self.offset_paths.is_empty() {
-            for (k, path) in self.offset_paths.iter().enumerate() {
-                (self.offsets[k], self.offset_rates[k]) = path.at(t);
-            }
-            self.controller
-                .set_offsets(&self.offsets, &self.offset_rates);
-        }
         if !s.traffic().is_empty() {
             let n = self.bodies.len();
             self.traffic.clear();
@@ -261,6 +277,42 @@ where
                 }));
             self.controller.set_traffic(&self.traffic_views);
         }
+        if self.offset_paths.is_empty() {
+            return;
+        }
+        for (k, path) in self.offset_paths.iter().enumerate() {
+            (self.offsets[k], self.offset_rates[k]) = path.at(t);
+        }
+        if let Some(g) = &mut self.guidance {
+            let vessel = |m: &AgentMeasurement| VesselState::new(m.position, m.velocity, m.heading);
+            let usvs = self
+                .measurements
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| !s.agents()[*i].is_uav())
+                .map(|(i, m)| (i, vessel(m)));
+            let n = self.bodies.len();
+            g.grid.rebuild(
+                usvs.clone()
+                    .chain(self.traffic.iter().enumerate().map(|(k, v)| (n + k, *v))),
+                |(_, v)| v.position,
+            );
+            for (i, own) in usvs {
+                g.nearby.clear();
+                g.grid.for_each_candidate(&own.position, |&(j, v)| {
+                    if j != i {
+                        g.nearby.push((j, v));
+                    }
+                });
+                let route_velocity = leader.velocity + self.offset_rates[i];
+                g.law
+                    .steer(&mut g.courses[i], &own, route_velocity, &g.nearby, s.dt());
+                self.offsets[i] += g.courses[i].detour;
+                self.offset_rates[i] += g.courses[i].rate;
+            }
+        }
+        self.controller
+            .set_offsets(&self.offsets, &self.offset_rates);
     }
 
     /// One control step; `observer` sees its sample (pass `&mut ()` for none).
@@ -269,17 +321,17 @@ where
     /// Divergence or a controller failure, with the time and agent.
     pub fn step(&mut self, observer: &mut impl StepObserver) -> Result<(), SimError> {
         let t = self.time();
-        self.move_world(t);
-        let s = &self.scenario;
-        let leader = s.leader().at(t);
+        let leader = self.scenario.leader().at(t);
         let leader_state = LeaderState {
             position: leader.position,
             velocity: leader.velocity,
         };
-        let altitude_reference = s.altitude_reference(t);
         for (m, b) in self.measurements.iter_mut().zip(&self.bodies) {
             *m = measure(b);
         }
+        self.move_world(t, &leader_state);
+        let s = &self.scenario;
+        let altitude_reference = s.altitude_reference(t);
         self.controller
             .compute(
                 t,

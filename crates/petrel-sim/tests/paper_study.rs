@@ -191,22 +191,42 @@ fn csv_header_names_every_column_with_its_unit() {
 }
 
 /// The COLREGs assessment of the paper's study: every ordered pair closes at once as the
-/// formation assembles, so each of the 12 is an encounter from the first sample, judged on
-/// the start-up (from 0.1 m/s) as its first manoeuvre. Only USV2 overtaking USV4 complies:
-/// the formation law knows nothing of the rules. Four CPAs are near misses (below r₂).
+/// formation assembles, so each of the 12 is an encounter from the first sample; manoeuvres
+/// count from when the risk of collision arises (a predicted CPA under 2 m). The formation
+/// law knows nothing of the rules: both give-way vessels whose CPA falls below 2 m fail Rule
+/// 16, one overtaking turn is too small to see, and one stand-on vessel slows after the
+/// give-way vessel acted. Four CPAs are near misses (below r₂).
 #[test]
 fn the_colregs_assessment_of_the_study() {
     let (rec, s) = run(AvoidanceLaw::Improved);
     let all = rec.assessments();
     assert_eq!(all.len(), 12);
     assert_eq!(s.colregs.encounters, 12);
-    assert_eq!(s.colregs.compliant, 1);
+    assert_eq!(s.colregs.compliant, 8);
     assert_eq!(s.colregs.near_misses, 4);
     assert_eq!(s.colregs.collisions, 0);
-    let (i, j, a) = all.iter().find(|(_, _, a)| a.verdict.compliant).unwrap();
+    let failing: Vec<(&str, &str, &str)> = all
+        .iter()
+        .filter(|(_, _, a)| !a.verdict.compliant)
+        .map(|(i, j, a)| {
+            (
+                rec.names[*i].as_str(),
+                rec.names[*j].as_str(),
+                a.verdict.reasons[0].split(':').next().unwrap(),
+            )
+        })
+        .collect();
     assert_eq!(
-        (rec.names[*i].as_str(), rec.names[*j].as_str()),
-        ("USV2", "USV4")
+        failing,
+        [
+            (
+                "USV2",
+                "USV3",
+                "stand-on manoeuvred before the emergency ring, at 2.5 m, after the give-way vessel acted"
+            ),
+            ("USV3", "USV1", "did not keep clear"),
+            ("USV3", "USV4", "action not readily apparent"),
+            ("USV4", "USV1", "did not keep clear"),
+        ]
     );
-    assert_eq!(a.verdict.rules, "13, 16");
 }

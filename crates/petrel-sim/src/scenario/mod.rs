@@ -9,7 +9,7 @@ use crate::offsets::OffsetPath;
 use crate::traffic::TrafficSpec;
 use petrel_altitude::AltitudeReference;
 use petrel_apf::ApfParams;
-use petrel_colregs::AssessParams;
+use petrel_colregs::{AssessParams, Guidance};
 use petrel_consensus::CommGraph;
 use petrel_core::Vec2;
 use petrel_observer::EsoParams;
@@ -23,8 +23,9 @@ mod validate;
 
 pub use schema::{
     AgentFile, AltitudeLaw, AltitudeSpec, AvoidanceLaw, AvoidanceSpec, CollisionCriterion,
-    ControllerSpec, DisturbanceSpec, GraphSpec, Limits, NeighbourSearchSpec, ObserverSpec,
-    SafetyFilterKind, SafetySpec, ScenarioFile, SimulationSpec, UavModel,
+    ControllerSpec, DisturbanceSpec, GraphSpec, GuidanceKind, GuidanceSpec, Limits,
+    NeighbourSearchSpec, ObserverSpec, SafetyFilterKind, SafetySpec, ScenarioFile, SimulationSpec,
+    UavModel,
 };
 
 /// One invalid field.
@@ -336,6 +337,19 @@ impl Scenario {
     /// The traffic ships.
     pub fn traffic(&self) -> &[TrafficSpec] {
         &self.file.traffic
+    }
+
+    /// The COLREGs guidance of the USVs' references, when the scenario asks for it.
+    ///
+    /// # Panics
+    /// Never: validation checked the parameters.
+    pub fn guidance(&self) -> Option<Guidance> {
+        match self.file.guidance.law {
+            GuidanceKind::None => None,
+            GuidanceKind::Colregs => {
+                Some(Guidance::new(self.file.guidance.params).expect("validated scenario"))
+            }
+        }
     }
 
     /// The COLREGs assessment's parameters.

@@ -8,7 +8,7 @@ use crate::offsets::OffsetPath;
 use crate::traffic::TrafficSpec;
 use petrel_altitude::{AdaptiveAltitudeParams, PdParams, Reference};
 use petrel_apf::ApfParams;
-use petrel_colregs::AssessParams;
+use petrel_colregs::{AssessParams, GuidanceParams};
 use petrel_core::Vec2;
 use petrel_observer::EsoParams;
 use petrel_safety::CbfParams;
@@ -238,6 +238,31 @@ impl std::str::FromStr for SafetyFilterKind {
             .find(|l| l.name() == s)
             .ok_or_else(|| format!("unknown safety filter {s:?}: expected none or cbf"))
     }
+}
+
+/// `[guidance]`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GuidanceSpec {
+    /// The guidance. Default `none`: each USV's reference follows its offset's path.
+    #[serde(default)]
+    pub law: GuidanceKind,
+    /// Its parameters (`[guidance.params]`, every field optional; units and defaults in
+    /// `docs/colregs.md`).
+    #[serde(default)]
+    pub params: GuidanceParams,
+}
+
+/// `guidance.law`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GuidanceKind {
+    /// None (the paper's).
+    #[default]
+    None,
+    /// COLREGs guidance (`petrel_colregs::Guidance`): each USV's reference turns away from
+    /// the vessels it must keep clear of, early and to starboard.
+    Colregs,
 }
 
 /// `[safety]`.
@@ -570,6 +595,9 @@ pub struct ScenarioFile {
     /// The COLREGs assessment's ranges and thresholds (`docs/colregs.md`).
     #[serde(default)]
     pub colregs: AssessParams,
+    /// COLREGs guidance of the USVs' references (`docs/colregs.md`).
+    #[serde(default)]
+    pub guidance: GuidanceSpec,
     /// Altitude control.
     #[serde(default)]
     pub altitude: AltitudeSpec,

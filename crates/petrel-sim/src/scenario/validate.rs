@@ -49,6 +49,9 @@ pub(super) fn validate(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
     if let Err(e) = file.colregs.validate() {
         errs.push(&format!("colregs.{}", e.field()), e.to_string());
     }
+    if let Err(e) = file.guidance.params.validate() {
+        errs.push(&format!("guidance.params.{}", e.field()), e.to_string());
+    }
     if let Err(e) = file.altitude.reference.validate() {
         errs.push("altitude.reference", e.to_string());
     }
