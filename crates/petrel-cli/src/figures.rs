@@ -74,6 +74,9 @@ struct Panel {
     /// Start (circle) and end (cross) markers: (x, y, colour).
     starts: Vec<(f64, f64, RGBColor)>,
     ends: Vec<(f64, f64, RGBColor)>,
+    /// Segments drawn dashed, under one legend entry (the CPA of each encounter).
+    segments: Vec<[(f64, f64); 2]>,
+    segments_label: String,
     /// Same scale on both axes (trajectories).
     equal: bool,
 }
@@ -221,6 +224,7 @@ fn trajectory_figure(rec: &Recording, label: &str, figs: &mut Vec<Figure>) {
             points: pts,
         });
     }
+    cpa_segments(rec, &mut xy);
     let mut altitude = time_panel("UAV altitude", "altitude z (m)", Vec::new());
     for i in (0..n).filter(|&i| rec.is_uav[i]) {
         altitude
@@ -239,6 +243,28 @@ fn trajectory_figure(rec: &Recording, label: &str, figs: &mut Vec<Figure>) {
         size: (1600, 700),
         panels: vec![xy, altitude],
     });
+}
+
+/// Each encounter's CPA as a segment between the two vessels at its time (one per pair and
+/// CPA: the two ordered assessments of a pair share it).
+fn cpa_segments(rec: &Recording, panel: &mut Panel) {
+    let mut seen: Vec<(usize, usize, usize)> = Vec::new();
+    for (own, other, a) in rec.assessments() {
+        let k = rec
+            .times
+            .partition_point(|&t| t < a.cpa_t - 1e-9)
+            .min(rec.len() - 1);
+        let key = (own.min(other), own.max(other), k);
+        if seen.contains(&key) {
+            continue;
+        }
+        seen.push(key);
+        let (p, q) = (rec.position(k, own), rec.position(k, other));
+        panel.segments.push([(p.x, p.y), (q.x, q.y)]);
+    }
+    if !panel.segments.is_empty() {
+        panel.segments_label = "CPA of each encounter".into();
+    }
 }
 
 /// Fig. 6: position tracking errors; Fig. 7: velocity errors.
@@ -336,8 +362,14 @@ fn distance_figure(rec: &Recording, label: &str, figs: &mut Vec<Figure>) {
             })
             .collect()
     };
+    // The paper's titles when there is no traffic.
+    let between = if rec.traffic_names.is_empty() {
+        "USVs"
+    } else {
+        "USVs and traffic ships"
+    };
     let mut d = time_panel(
-        "Hand-point distance between USVs",
+        &format!("Hand-point distance between {between}"),
         "distance (m)",
         pairs(&|k, p| rec.distance(k, p)),
     );
@@ -345,8 +377,13 @@ fn distance_figure(rec: &Recording, label: &str, figs: &mut Vec<Figure>) {
         rec.collision_distance,
         format!("collision distance 2r₁ = {} m", rec.collision_distance),
     ));
+    let hull_title = if rec.traffic_names.is_empty() {
+        "Clearance between the USVs' hulls".to_string()
+    } else {
+        format!("Clearance between the hulls of {between}")
+    };
     let mut hulls = time_panel(
-        "Clearance between the USVs' hulls",
+        &hull_title,
         "clearance (m)",
         pairs(&|k, p| rec.clearance_at(k, p)),
     );
@@ -515,6 +552,26 @@ fn draw_panel<DB: DrawingBackend>(
             .legend(move |(x, y)| {
                 PathElement::new([(x, y), (x + 20, y)], c.stroke_width(w.max(2)))
             });
+    }
+    if !panel.segments.is_empty() {
+        // Magenta, apart from the palette and the red reference lines.
+        let magenta = RGBColor(210, 0, 210);
+        chart
+            .draw_series(
+                panel
+                    .segments
+                    .iter()
+                    .map(|&[a, b]| PathElement::new([a, b], magenta.stroke_width(2))),
+            )?
+            .label(panel.segments_label.as_str())
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], magenta.stroke_width(2)));
+        chart.draw_series(
+            panel
+                .segments
+                .iter()
+                .flatten()
+                .map(|&(x, y)| Circle::new((x, y), 3, magenta.filled())),
+        )?;
     }
     chart.draw_series(
         panel

@@ -8,8 +8,11 @@
 //! again, or when the record ends ([`EncounterJudge::finish`]). The [`Assessment`] holds the
 //! CPA, own vessel's first manoeuvre (when, which way, how much), a [`Verdict`] with its
 //! reasons, and a safety score from the CPA after Woerner et al., "Quantifying protocol
-//! evaluation for autonomous collision avoidance" (Autonomous Robots, 2019). Definitions and
-//! defaults: `docs/colregs.md`.
+//! evaluation for autonomous collision avoidance" (Autonomous Robots, 2019). Manoeuvres count
+//! from when the risk of collision arises (Rule 7: the predicted CPA below `minimum_cpa`).
+//!
+//! [`Guidance`] (module [`guidance`]) is the other side: the course a vessel steers so that it
+//! gives way early and substantially. Definitions and defaults: `docs/colregs.md`.
 
 pub mod guidance;
 

@@ -311,6 +311,15 @@ impl Recording {
             .unwrap_or_else(|| &self.traffic_names[i - self.names.len()])
     }
 
+    /// The controlled point of vessel or agent `i` (an agent index, or the agents' count plus
+    /// a traffic ship's) at sample `k` (m; [`Detail::Full`] only).
+    pub fn position(&self, k: usize, i: usize) -> Vec2 {
+        match i.checked_sub(self.names.len()) {
+            None => self.agent(k, i).position,
+            Some(s) => self.traffic_at(k, s).position,
+        }
+    }
+
     /// Traffic ship `s` at sample `k`.
     pub fn traffic_at(&self, k: usize, s: usize) -> &VesselState {
         &self.traffic[k * self.traffic_names.len() + s]

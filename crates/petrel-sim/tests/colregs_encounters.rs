@@ -259,7 +259,11 @@ fn a_bad_guidance_field_is_named() {
     };
     let paths: Vec<&str> = errors.iter().map(|e| e.path.as_str()).collect();
     assert_eq!(paths, ["guidance.params.safe_cpa"], "{errors:?}");
-    let text = scenario(&[STARBOARD], Ships::Traffic, Laws("improved", "cbf", "colregz"));
+    let text = scenario(
+        &[STARBOARD],
+        Ships::Traffic,
+        Laws("improved", "cbf", "colregz"),
+    );
     let Err(error) = Scenario::parse(&text) else {
         panic!("accepted");
     };
