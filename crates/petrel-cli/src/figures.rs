@@ -1,5 +1,6 @@
 //! Figures of a recorded run, as PNG and SVG, reproducing the paper's Figs. 4–12.
 
+use petrel_core::obstacle::Obstacle;
 use petrel_sim::Recording;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -74,7 +75,9 @@ struct Panel {
     /// Start (circle) and end (cross) markers: (x, y, colour).
     starts: Vec<(f64, f64, RGBColor)>,
     ends: Vec<(f64, f64, RGBColor)>,
-    /// Segments drawn dashed, under one legend entry (the CPA of each encounter).
+    /// Filled outlines (obstacles), with their names.
+    areas: Vec<(String, Vec<(f64, f64)>)>,
+    /// Segments under one legend entry (the CPA of each encounter).
     segments: Vec<[(f64, f64); 2]>,
     segments_label: String,
     /// Same scale on both axes (trajectories).
@@ -225,6 +228,10 @@ fn trajectory_figure(rec: &Recording, label: &str, figs: &mut Vec<Figure>) {
         });
     }
     cpa_segments(rec, &mut xy);
+    xy.areas = rec
+        .obstacles()
+        .map(|(name, obstacle)| (name.to_string(), outline(obstacle)))
+        .collect();
     let mut altitude = time_panel("UAV altitude", "altitude z (m)", Vec::new());
     for i in (0..n).filter(|&i| rec.is_uav[i]) {
         altitude
@@ -236,13 +243,36 @@ fn trajectory_figure(rec: &Recording, label: &str, figs: &mut Vec<Figure>) {
         r.width = 1;
         altitude.series.push(r);
     }
+    // Without UAVs there is no altitude to show.
+    let (cols, size, panels) = if altitude.series.is_empty() {
+        (1, (1200, 800), vec![xy])
+    } else {
+        (2, (1600, 700), vec![xy, altitude])
+    };
     figs.push(Figure {
         file: "trajectories",
         title: format!("Formation evolution ({label}) — Figs. 4/5"),
-        cols: 2,
-        size: (1600, 700),
-        panels: vec![xy, altitude],
+        cols,
+        size,
+        panels,
     });
+}
+
+/// An obstacle's boundary as a closed path (a circle by 72 chords).
+fn outline(obstacle: &Obstacle) -> Vec<(f64, f64)> {
+    match obstacle {
+        Obstacle::Circle { centre, radius } => (0..=72)
+            .map(|k| {
+                let a = f64::from(k) * std::f64::consts::TAU / 72.0;
+                (centre.x + radius * a.cos(), centre.y + radius * a.sin())
+            })
+            .collect(),
+        Obstacle::Polygon { vertices } => vertices
+            .iter()
+            .chain(vertices.first())
+            .map(|v| (v.x, v.y))
+            .collect(),
+    }
 }
 
 /// Each encounter's CPA as a segment between the two vessels at its time (one per pair and
@@ -485,7 +515,8 @@ where
 fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
     let mut x = (f64::INFINITY, f64::NEG_INFINITY);
     let mut y = (f64::INFINITY, f64::NEG_INFINITY);
-    for &(a, b) in panel.series.iter().flat_map(|s| &s.points) {
+    let outlines = panel.areas.iter().flat_map(|(_, points)| points);
+    for &(a, b) in panel.series.iter().flat_map(|s| &s.points).chain(outlines) {
         if a.is_finite() && b.is_finite() {
             x = (x.0.min(a), x.1.max(a));
             y = (y.0.min(b), y.1.max(b));
@@ -536,6 +567,19 @@ fn draw_panel<DB: DrawingBackend>(
         .axis_desc_style(("sans-serif", 16))
         .light_line_style(RGBColor(235, 235, 235))
         .draw()?;
+    // Obstacles first, under the tracks, in sand with a dark outline; one legend entry.
+    let (sand, shore) = (RGBColor(230, 210, 160), RGBColor(120, 90, 40));
+    for (k, (_, points)) in panel.areas.iter().enumerate() {
+        chart.draw_series(std::iter::once(Polygon::new(points.clone(), sand.filled())))?;
+        let line = chart.draw_series(LineSeries::new(
+            points.iter().copied(),
+            shore.stroke_width(2),
+        ))?;
+        if k == 0 {
+            line.label("obstacles")
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], sand.filled()));
+        }
+    }
     for (v, label) in &panel.hlines {
         let red = RGBColor(200, 0, 0);
         chart

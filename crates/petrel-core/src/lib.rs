@@ -4,6 +4,8 @@
 //! * [`frames`]: the one place where nautical bearings (clockwise from the bow, degrees at the
 //!   file boundary) meet mathematical angles (counter-clockwise from +x, radians inside).
 //! * [`footprint`]: hull footprints (capsules, boxes) and the signed clearance between two.
+//! * [`obstacle`]: static obstacles (circles, convex polygons): the nearest boundary point and
+//!   the clearance to a footprint.
 //! * [`integrate`]: a fixed-step classical Runge–Kutta (RK4) step over fixed-size state vectors.
 //! * [`rng`]: a tiny deterministic generator (SplitMix64) so seeded models do not pull in a
 //!   random-number crate.
@@ -15,6 +17,7 @@
 pub mod footprint;
 pub mod frames;
 pub mod integrate;
+pub mod obstacle;
 pub mod rng;
 
 /// A 2-vector of `f64` (positions and velocities in the x-y plane).

@@ -23,6 +23,7 @@
 use petrel_altitude::{AltitudeController, AltitudeReference, AltitudeState};
 use petrel_apf::{CollisionAvoidance, NeighbourGrid, VesselState};
 use petrel_consensus::CommGraph;
+use petrel_core::obstacle::Obstacle;
 use petrel_core::{Mat2, Vec2};
 use petrel_observer::DisturbanceObserver;
 
@@ -217,7 +218,34 @@ pub struct FormationController<O, A, H, C = (), S = ()> {
     /// Vessels outside the team that every USV sees (traffic), numbered from the team's
     /// size: avoidance and the safety filter take them as neighbours, after the team's.
     traffic: Vec<NeighbourView>,
+    /// Static obstacles, numbered from `obstacle_ids` on: each USV sees the nearest point of
+    /// each one within range as a neighbour, after the traffic.
+    obstacles: Vec<Obstacle>,
+    obstacle_ids: usize,
+    /// Whether a vessel pushed into an obstacle slides along it ([`Self::slide`]).
+    slide: bool,
 }
+
+/// How a USV at `own` sees `obstacle`: the nearest point of its boundary (inside, its mirror
+/// image, so it pushes outwards), moving with own velocity along the boundary, as agent `id`.
+fn boundary_view(own: &VesselState, obstacle: &Obstacle, id: usize) -> NeighbourView {
+    let (point, distance) = obstacle.nearest(&own.position);
+    let normal = (own.position - point) / distance.abs().max(f64::MIN_POSITIVE);
+    NeighbourView {
+        agent: id,
+        position: if distance < 0.0 {
+            2.0 * own.position - point
+        } else {
+            point
+        },
+        velocity: own.velocity - normal * own.velocity.dot(&normal),
+        heading: own.heading,
+        age: 0.0,
+    }
+}
+
+/// A direction within about 6° of the boundary's normal does not pick a side to slide to.
+const SLIDE_DEGENERATE: f64 = 0.1;
 
 impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
     FormationController<O, A, H>
@@ -287,6 +315,9 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
             search: NeighbourSearch::default(),
             grid: NeighbourGrid::new(avoidance.detection_radius()),
             traffic: Vec::new(),
+            obstacles: Vec::new(),
+            obstacle_ids: 0,
+            slide: true,
             avoidance,
             channel: (),
             filter: (),
@@ -411,6 +442,9 @@ where
             search: self.search,
             grid: NeighbourGrid::new(radius),
             traffic: self.traffic,
+            obstacles: self.obstacles,
+            obstacle_ids: self.obstacle_ids,
+            slide: self.slide,
         }
     }
 
@@ -483,6 +517,24 @@ where
         self.traffic.extend_from_slice(traffic);
     }
 
+    /// Sets the static obstacles, numbered from `first_id` on (after the agents and the
+    /// traffic ships). Each USV sees the nearest boundary point of each obstacle within range
+    /// as a neighbour that moves with its own velocity along the boundary: the barrier and
+    /// the APF then act across the boundary only, and a filter's barrier on it is the exact
+    /// one for a straight edge and conservative for a convex curve (`docs/safety.md`).
+    pub fn set_obstacles(&mut self, obstacles: &[Obstacle], first_id: usize) {
+        self.obstacles = obstacles.to_vec();
+        self.obstacle_ids = first_id;
+    }
+
+    /// The controller with sliding along obstacles on (the default) or off: off, a vessel
+    /// whose slot lies behind an obstacle can stall against it.
+    #[must_use]
+    pub fn with_obstacle_slide(mut self, on: bool) -> Self {
+        self.slide = on;
+        self
+    }
+
     /// Initialises every observer from the first measurements.
     pub fn initialise(&mut self, measurements: &[AgentMeasurement]) {
         for (o, m) in self.observers.iter_mut().zip(measurements) {
@@ -545,7 +597,10 @@ where
             };
             let avoidance = self.avoidance_acc[i];
             let f_hat = self.observers[i].lumped();
-            let nominal = -f_hat - (e1 + e2) * self.gains[i] + avoidance;
+            let mut nominal = -f_hat - (e1 + e2) * self.gains[i] + avoidance;
+            if self.slide && self.kinds[i] == AgentKind::Usv && !self.obstacles.is_empty() {
+                nominal += self.slide(m, nominal - avoidance, leader.0, &self.offsets[i]);
+            }
             let (wanted, safety) = if S::PASS_THROUGH {
                 (nominal, SafetyReport::default())
             } else {
@@ -589,6 +644,46 @@ where
         Ok(())
     }
 
+    /// For a USV at `m` whose law without avoidance asks for `tracking` (G·u), the part of it
+    /// that pushes into a nearby obstacle, turned along the obstacle's boundary: added to the
+    /// nominal, a vessel whose slot lies behind an obstacle slides around it instead of
+    /// stalling where the push and the repulsion balance (the local minimum of potential
+    /// fields). It slides toward its slot (the leader's position
+    /// plus `offset`); when the slot is straight behind the obstacle, toward the leader; when
+    /// that too is straight behind, to starboard. The turned part grows from nothing at the
+    /// range (the avoidance law's or the filter's, the larger) to all of it at half of it
+    /// (`docs/safety.md`).
+    fn slide(&self, m: &AgentMeasurement, tracking: Vec2, leader: &Vec2, offset: &Vec2) -> Vec2 {
+        let range = self.avoidance.detection_radius().max(self.filter.range());
+        let mut out = Vec2::zeros();
+        for obstacle in &self.obstacles {
+            let (point, distance) = obstacle.nearest(&m.position);
+            if distance >= range {
+                continue;
+            }
+            // Outward normal (inside, the nearest boundary point is outward).
+            let normal = if distance > 0.0 {
+                (m.position - point) / distance
+            } else {
+                (point - m.position) / (-distance).max(f64::MIN_POSITIVE)
+            };
+            let push = -normal.dot(&tracking);
+            if push <= 0.0 {
+                continue;
+            }
+            let tangent = Vec2::new(-normal.y, normal.x);
+            let starboard = Vec2::new(m.heading.sin(), -m.heading.cos());
+            let side = [leader + offset - m.position, leader - m.position, starboard]
+                .into_iter()
+                .map(|toward| tangent.dot(&toward) / toward.norm().max(f64::MIN_POSITIVE))
+                .find(|c| c.abs() > SLIDE_DEGENERATE)
+                .map_or(1.0, f64::signum);
+            let weight = (2.0 * (range - distance) / range).min(1.0);
+            out += tangent * (side * push * weight);
+        }
+        out
+    }
+
     /// Every USV's avoidance acceleration into `avoidance_acc`, and its neighbours for the
     /// safety filter into `views`. Each vessel's neighbours are the other USVs within range,
     /// seen through the channel, in index order whatever the search, so the grid and all
@@ -608,6 +703,8 @@ where
             view_ranges,
             grid,
             traffic,
+            obstacles,
+            obstacle_ids,
             ..
         } = self;
         avoidance_acc.clear();
@@ -647,14 +744,16 @@ where
                     views.push(view.unwrap_or_else(|| NeighbourView::current(j, &measurements[j])));
                 }
             }
-            // Traffic after the team, so neighbours stay in index order.
-            for view in traffic.iter() {
+            // Traffic after the team, so neighbours stay in index order; obstacles last.
+            let boundary = (obstacles.iter().enumerate())
+                .map(|(k, obstacle)| boundary_view(own, obstacle, *obstacle_ids + k));
+            for view in traffic.iter().copied().chain(boundary) {
                 let seen = view.vessel();
                 if avoid_range > 0.0 && within(avoid_range, own, &seen) {
                     neighbours.push(seen);
                 }
                 if !S::PASS_THROUGH && filter_range > 0.0 && within(filter_range, own, &seen) {
-                    views.push(*view);
+                    views.push(view);
                 }
             }
             if !S::PASS_THROUGH {

@@ -34,6 +34,7 @@ pub mod leader;
 pub mod locate;
 pub mod metrics;
 pub mod observe;
+pub mod obstacles;
 pub mod offsets;
 pub mod record;
 pub mod runner;

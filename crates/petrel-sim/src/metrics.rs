@@ -205,6 +205,20 @@ pub struct Summary {
     pub hand_point_collision_episodes: usize,
     /// Episodes of hull footprints touching, whatever the criterion.
     pub hull_contact_episodes: usize,
+    /// Smallest clearance between a USV's hull and an obstacle (m; ≤ 0 when they touched).
+    /// Absent without obstacles.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_obstacle_clearance_m: Option<f64>,
+    /// The USV and the obstacle then.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_obstacle_clearance_pair: Option<[String; 2]>,
+    /// When (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_obstacle_clearance_t_s: Option<f64>,
+    /// Every episode of a hull touching an obstacle (also among `collisions`). Absent without
+    /// obstacles.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub obstacle_contacts: Vec<Collision>,
     /// What the safety filter did.
     pub safety: SafetySummary,
     /// Largest ‖x₁ − x_l − δ‖ over the last 10 s, per agent (m).
@@ -276,6 +290,10 @@ pub struct Accumulator {
     hand_points: Episodes,
     /// Hulls touching.
     hulls: Episodes,
+    /// (clearance, t, USV, obstacle) of the hull closest to an obstacle.
+    closest_obstacle: Option<(f64, f64, usize, usize)>,
+    /// Hulls touching an obstacle.
+    obstacle_contacts: Episodes,
     criterion: CollisionCriterion,
     names: Vec<String>,
     is_uav: Vec<bool>,
@@ -303,13 +321,17 @@ impl Accumulator {
             closest_hull: None,
             hand_points: Episodes::default(),
             hulls: Episodes::default(),
+            closest_obstacle: None,
+            obstacle_contacts: Episodes::default(),
             criterion: scenario.collision_criterion(),
-            // Agents, then traffic ships (vessel indices past the agents' in pairs).
+            // Agents, then traffic ships (vessel indices past the agents' in pairs), then
+            // obstacles.
             names: scenario
                 .agents()
                 .iter()
                 .map(|a| a.name().to_string())
                 .chain(scenario.traffic().iter().map(|s| s.name.clone()))
+                .chain(scenario.obstacles().into_iter().map(|(name, _)| name))
                 .collect(),
             is_uav: scenario.agents().iter().map(AgentConfig::is_uav).collect(),
             t: 0.0,
@@ -389,9 +411,20 @@ impl Accumulator {
         self.hulls.sample(t, (i, j), (clearance, 0.0), &self.names);
     }
 
+    /// USV `i`'s hull at clearance `clearance` (m) from obstacle `k` (its index among the
+    /// names, after the traffic).
+    pub(crate) fn obstacle(&mut self, t: f64, i: usize, k: usize, clearance: f64) {
+        if self.closest_obstacle.is_none_or(|c| clearance < c.0) {
+            self.closest_obstacle = Some((clearance, t, i, k));
+        }
+        self.obstacle_contacts
+            .sample(t, (i, k), (clearance, 0.0), &self.names);
+    }
+
     pub(crate) fn end_sample(&mut self) {
         self.hand_points.end_sample(self.t);
         self.hulls.end_sample(self.t);
+        self.obstacle_contacts.end_sample(self.t);
     }
 }
 
@@ -427,10 +460,18 @@ impl Accumulator {
                 .fold(0.0, f64::max)
         };
         let uavs = || (0..m.agents.len()).filter(|&i| m.is_uav[i]);
-        let collisions = match m.criterion {
+        // A hull touching an obstacle is a collision whatever the criterion.
+        let obstacle_contacts = m.obstacle_contacts.all();
+        let mut collisions = match m.criterion {
             CollisionCriterion::HandPoint => m.hand_points.all(),
             CollisionCriterion::Hull => m.hulls.all(),
         };
+        collisions.extend(obstacle_contacts.iter().cloned());
+        collisions.sort_by(|a, b| {
+            a.start_s
+                .total_cmp(&b.start_s)
+                .then_with(|| a.pair.cmp(&b.pair))
+        });
         let names = |i: usize, j: usize| [m.names[i].clone(), m.names[j].clone()];
         Summary {
             scenario: scenario.to_string(),
@@ -454,6 +495,10 @@ impl Accumulator {
             collisions,
             hand_point_collision_episodes: m.hand_points.open.len() + m.hand_points.closed.len(),
             hull_contact_episodes: m.hulls.open.len() + m.hulls.closed.len(),
+            min_obstacle_clearance_m: m.closest_obstacle.map(|c| c.0),
+            min_obstacle_clearance_pair: m.closest_obstacle.map(|c| names(c.2, c.3)),
+            min_obstacle_clearance_t_s: m.closest_obstacle.map(|c| c.1),
+            obstacle_contacts,
             safety: SafetySummary {
                 filter: m.safety_filter.to_string(),
                 active_fraction: m.safety_active_samples as f64 / m.samples.max(1) as f64,

@@ -10,6 +10,7 @@ use petrel_apf::{
 };
 use petrel_colregs::{AssessParams, Assessment, EncounterJudge};
 use petrel_core::footprint::Footprint;
+use petrel_core::obstacle::Obstacle;
 use petrel_core::{Vec2, Vec3};
 use petrel_vehicles::hull::Hull;
 use std::io::{self, Write};
@@ -149,6 +150,9 @@ pub struct Recording {
     grid: NeighbourGrid<usize>,
     /// Each agent's hull (`None` for a UAV).
     hulls: Vec<Option<Hull>>,
+    /// The static obstacles, numbered after the agents and the traffic ships, and their names.
+    obstacles: Vec<Obstacle>,
+    obstacle_names: Vec<String>,
     /// Each vessel's footprint at the current sample (agents, then traffic; `None` for a UAV).
     footprints: Vec<Option<Footprint>>,
     /// Vessels farther apart than this (m) cannot touch: twice the largest reach of a
@@ -265,6 +269,8 @@ impl Recording {
             classifier: scenario.classifier(),
             grid: NeighbourGrid::new(params.r3.max(hull_range)),
             hulls,
+            obstacles: scenario.obstacles().into_iter().map(|(_, o)| o).collect(),
+            obstacle_names: scenario.obstacles().into_iter().map(|(n, _)| n).collect(),
             footprints: Vec::with_capacity(scenario.agents().len()),
             hull_range,
             near: Vec::with_capacity(tracked),
@@ -318,6 +324,14 @@ impl Recording {
             None => self.agent(k, i).position,
             Some(s) => self.traffic_at(k, s).position,
         }
+    }
+
+    /// The static obstacles, with their names.
+    pub fn obstacles(&self) -> impl Iterator<Item = (&str, &Obstacle)> {
+        self.obstacle_names
+            .iter()
+            .map(String::as_str)
+            .zip(&self.obstacles)
     }
 
     /// Traffic ship `s` at sample `k`.
@@ -418,6 +432,15 @@ impl StepObserver for Recording {
                 self.distances
                     .push((self.states[i].position - self.states[j].position).norm());
                 self.clearances.push(self.clearance(i, j));
+            }
+        }
+        // Before the pairs, which end the metrics' sample.
+        let first_obstacle = self.names.len() + traffic.len();
+        for (i, footprint) in self.footprints.iter().enumerate().take(self.names.len()) {
+            let Some(footprint) = footprint else { continue };
+            for (k, obstacle) in self.obstacles.iter().enumerate() {
+                self.metrics
+                    .obstacle(t, i, first_obstacle + k, obstacle.clearance(footprint));
             }
         }
         self.examine_pairs(t);

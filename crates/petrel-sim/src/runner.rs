@@ -132,6 +132,8 @@ impl Simulation {
                 .expect("validated scenario")
                 .with_neighbour_search(search)
                 .with_safety_filter(scenario.safety());
+        let obstacles: Vec<_> = scenario.obstacles().into_iter().map(|(_, o)| o).collect();
+        controller.set_obstacles(&obstacles, bodies.len() + scenario.traffic().len());
         let disturbances = (0..bodies.len()).map(|i| scenario.disturbance(i)).collect();
         let measurements: Vec<AgentMeasurement> = bodies.iter().map(measure).collect();
         controller.initialise(&measurements);

@@ -66,8 +66,14 @@ impl Scenario {
                         .and_then(|f| f.with_colregs(colregs))
                         .and_then(|f| f.with_reach(reach))
                         .and_then(|f| {
-                            let radii: Vec<f64> =
-                                self.file.traffic.iter().map(|s| s.radius).collect();
+                            // Obstacles after the ships: points of their boundaries.
+                            let radii: Vec<f64> = self
+                                .file
+                                .traffic
+                                .iter()
+                                .map(|s| s.radius)
+                                .chain(self.file.obstacles.iter().map(|_| 0.0))
+                                .collect();
                             f.with_traffic(&radii)
                         })
                         .expect("validated"),

@@ -12,6 +12,7 @@ use petrel_apf::ApfParams;
 use petrel_colregs::{AssessParams, Guidance};
 use petrel_consensus::CommGraph;
 use petrel_core::Vec2;
+use petrel_core::obstacle::Obstacle;
 use petrel_observer::EsoParams;
 use petrel_safety::CbfParams;
 use petrel_vehicles::hull::Hull;
@@ -350,6 +351,24 @@ impl Scenario {
                 Some(Guidance::new(self.file.guidance.params).expect("validated scenario"))
             }
         }
+    }
+
+    /// The static obstacles, with their names.
+    ///
+    /// # Panics
+    /// Never: validation built each one.
+    pub fn obstacles(&self) -> Vec<(String, Obstacle)> {
+        self.file
+            .obstacles
+            .iter()
+            .enumerate()
+            .map(|(k, spec)| {
+                (
+                    crate::obstacles::name(spec, k),
+                    spec.build().expect("validated scenario"),
+                )
+            })
+            .collect()
     }
 
     /// The COLREGs assessment's parameters.

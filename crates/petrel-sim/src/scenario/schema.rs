@@ -4,6 +4,7 @@
 //! [`Scenario`]: super::Scenario
 
 use crate::leader::LeaderSpec;
+use crate::obstacles::ObstacleSpec;
 use crate::offsets::OffsetPath;
 use crate::traffic::TrafficSpec;
 use petrel_altitude::{AdaptiveAltitudeParams, PdParams, Reference};
@@ -502,6 +503,14 @@ impl AgentFile {
         }
     }
 
+    /// The initial position in the x-y plane (m): a USV's hand point, a UAV's x, y.
+    pub fn start_xy(&self) -> [f64; 2] {
+        match self {
+            Self::Uav { position, .. } => [position[0], position[1]],
+            Self::Usv { position, .. } => *position,
+        }
+    }
+
     /// The formation offset δ_i (m).
     pub fn offset(&self) -> Vec2 {
         match self {
@@ -609,4 +618,7 @@ pub struct ScenarioFile {
     /// Traffic ships: vessels outside the team that keep their course or route.
     #[serde(default)]
     pub traffic: Vec<TrafficSpec>,
+    /// Static obstacles: islands, piers, banks.
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
 }

@@ -86,6 +86,7 @@ pub(super) fn validate(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
             errs.push(&format!("traffic[{k}].{field}"), message);
         }
     }
+    validate_obstacles(&file, &mut seen, &mut errs);
     let agents: Vec<AgentConfig> = file
         .agents
         .iter()
@@ -483,6 +484,47 @@ impl Errors {
     fn finite(&mut self, path: &str, v: &[f64]) {
         if let Some(x) = v.iter().find(|x| !x.is_finite()) {
             self.push(path, format!("must be finite, got {x}"));
+        }
+    }
+}
+
+/// Each obstacle built (its field named when it cannot be), named uniquely, and clear of
+/// every agent's start.
+fn validate_obstacles<'a>(
+    file: &'a ScenarioFile,
+    seen: &mut std::collections::HashSet<&'a str>,
+    errs: &mut Errors,
+) {
+    for (k, spec) in file.obstacles.iter().enumerate() {
+        let given = spec.given_name();
+        if !given.is_empty() && !seen.insert(given) {
+            errs.push(
+                &format!("obstacles[{k}].name"),
+                format!("duplicate name {given:?}"),
+            );
+        }
+        match spec.build() {
+            Err(e) => errs.push(&format!("obstacles[{k}].{}", e.field()), e.to_string()),
+            Ok(obstacle) => {
+                for a in file.agents.iter().filter(|a| !a.is_uav()) {
+                    let p = a.start_xy();
+                    if !p.iter().all(|v| v.is_finite()) {
+                        continue;
+                    }
+                    let (_, d) = obstacle.nearest(&petrel_core::Vec2::new(p[0], p[1]));
+                    if d <= 0.0 {
+                        errs.push(
+                            &format!("obstacles[{k}]"),
+                            format!(
+                                "agent {:?} starts inside it, at ({}, {})",
+                                a.name(),
+                                p[0],
+                                p[1]
+                            ),
+                        );
+                    }
+                }
+            }
         }
     }
 }
