@@ -418,12 +418,29 @@ fn distance_figure(rec: &Recording, label: &str, figs: &mut Vec<Figure>) {
         pairs(&|k, p| rec.clearance_at(k, p)),
     );
     hulls.hlines.push((0.0, "hulls touch".into()));
+    let mut panels = vec![d, hulls];
+    if !rec.obstacle_clearances.is_empty() {
+        let u = rec.usvs.len();
+        let mut shore = time_panel(
+            "Clearance between each USV's hull and the nearest obstacle",
+            "clearance (m)",
+            (0..u)
+                .map(|k| {
+                    let i = rec.usvs[k];
+                    series(rec, i, 0, |s| rec.obstacle_clearances[s * u + k])
+                })
+                .collect(),
+        );
+        shore.hlines.push((0.0, "aground".into()));
+        panels.push(shore);
+    }
+    let height = 550 * u32::try_from(panels.len()).unwrap_or(2);
     figs.push(Figure {
         file: "distances",
         title: format!("Distances between USVs ({label}) — Figs. 10/11"),
         cols: 1,
-        size: (1200, 1100),
-        panels: vec![d, hulls],
+        size: (1200, height),
+        panels,
     });
 }
 

@@ -512,6 +512,16 @@ fn print_table(s: &Summary, rec: &Recording, out: &Path) {
         "  min hull clearance     {}{hull_pair}",
         opt(s.min_hull_clearance_m, "m")
     );
+    if let (Some(c), Some([usv, obstacle]), Some(t)) = (
+        s.min_obstacle_clearance_m,
+        &s.min_obstacle_clearance_pair,
+        s.min_obstacle_clearance_t_s,
+    ) {
+        say!(
+            "  min obstacle clearance {c:.3} m ({usv}–{obstacle} at {t:.2} s), {} contacts",
+            s.obstacle_contacts.len()
+        );
+    }
     let criterion = if s.collision_criterion == "hull" {
         "hulls touching".to_string()
     } else {

@@ -133,6 +133,9 @@ pub struct Recording {
     pub agents: Vec<AgentSample>,
     /// `times.len() × pairs.len()` hand-point distances (m).
     pub distances: Vec<f64>,
+    /// `times.len() × usvs.len()` clearances from each USV's hull to the nearest obstacle (m;
+    /// ≤ 0 when touching; empty without obstacles).
+    pub obstacle_clearances: Vec<f64>,
     /// `times.len() × pairs.len()` hull clearances (m; ≤ 0 when touching).
     pub clearances: Vec<f64>,
     /// Encounter and hull contact events ([`Detail::Full`] only; [`Self::event_count`] counts
@@ -259,6 +262,7 @@ impl Recording {
             agents: Vec::with_capacity(steps * names.len()),
             distances: Vec::with_capacity(steps * pairs.len()),
             clearances: Vec::with_capacity(steps * pairs.len()),
+            obstacle_clearances: Vec::new(),
             times: Vec::with_capacity(steps),
             leader: Vec::with_capacity(steps),
             events: Vec::new(),
@@ -438,9 +442,14 @@ impl StepObserver for Recording {
         let first_obstacle = self.names.len() + traffic.len();
         for (i, footprint) in self.footprints.iter().enumerate().take(self.names.len()) {
             let Some(footprint) = footprint else { continue };
+            let mut nearest = f64::INFINITY;
             for (k, obstacle) in self.obstacles.iter().enumerate() {
-                self.metrics
-                    .obstacle(t, i, first_obstacle + k, obstacle.clearance(footprint));
+                let clearance = obstacle.clearance(footprint);
+                nearest = nearest.min(clearance);
+                self.metrics.obstacle(t, i, first_obstacle + k, clearance);
+            }
+            if full && !self.obstacles.is_empty() {
+                self.obstacle_clearances.push(nearest);
             }
         }
         self.examine_pairs(t);
@@ -726,12 +735,18 @@ impl Recording {
         for &(i, j) in &self.pairs {
             h.push(format!("d_{}_{}_m", self.name(i), self.name(j)));
         }
+
         for &(i, j) in &self.pairs {
             h.push(format!(
                 "hull_clearance_{}_{}_m",
                 self.name(i),
                 self.name(j)
             ));
+        }
+        if !self.obstacles.is_empty() {
+            for &i in &self.usvs {
+                h.push(format!("obstacle_clearance_{}_m", self.names[i]));
+            }
         }
         h
     }
@@ -809,6 +824,10 @@ impl Recording {
             let p = self.pairs.len();
             row.extend_from_slice(&self.distances[k * p..(k + 1) * p]);
             row.extend_from_slice(&self.clearances[k * p..(k + 1) * p]);
+            if !self.obstacles.is_empty() {
+                let u = self.usvs.len();
+                row.extend_from_slice(&self.obstacle_clearances[k * u..(k + 1) * u]);
+            }
             let mut first = true;
             for v in &row {
                 if !first {

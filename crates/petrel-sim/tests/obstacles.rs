@@ -102,6 +102,18 @@ fn a_formation_passes_an_island_without_contact_and_without_it_runs_aground() {
     assert!(progress > 2.0, "a vessel stalled: {progress} m in 20 s");
     // Past the island, every vessel is back in its slot.
     assert_eq!(summary.agents_at_slot, 3);
+    // The time series carries each hull's clearance to the nearest obstacle.
+    assert!(
+        rec.header()
+            .iter()
+            .any(|h| h == "obstacle_clearance_USV2_m")
+    );
+    let least = rec
+        .obstacle_clearances
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    assert!((least - clearance).abs() < 1e-12, "{least} vs {clearance}");
     let (_, twin) = run(&formation(&ABREAST, NOTHING, 60.0, ISLAND), true);
     assert_eq!(
         twin.obstacle_contacts.len(),
