@@ -105,3 +105,35 @@ fn a_recorded_step_keeping_only_metrics_does_not_allocate() {
     let during = allocations() - before;
     assert_eq!(during, 0, "{during} heap allocations in 100 recorded steps");
 }
+
+/// The world beyond the team: two vessels on their own routes under COLREGs guidance, a
+/// traffic ship, an island and a bank, the filter on, recorded with metrics (hull clearances
+/// to the obstacles every sample). Warm-up lets the guidance's and the grid's buffers grow.
+#[test]
+fn a_guided_step_among_traffic_and_obstacles_does_not_allocate() {
+    use petrel_sim::record::{Detail, Recording};
+    let text = "[simulation]\nduration = 20.0\n\
+        [leader]\nkind = \"line\"\nstart = [0.0, 0.0]\nvelocity = [0.0, 0.0]\n\
+        [graph]\nleader = [1.0, 1.0]\nlinks = []\n\
+        [safety]\nfilter = \"cbf\"\nparams = { max_speed = 2.0 }\n\
+        [guidance]\nlaw = \"colregs\"\n\
+        [[agents]]\nkind = \"usv\"\nname = \"A\"\nposition = [-14.0, 0.0]\nsurge = 1.0\n\
+        offset = [-14.0, 0.0]\noffset_velocity = [1.0, 0.0]\n\
+        [[agents]]\nkind = \"usv\"\nname = \"B\"\nposition = [0.0, -14.0]\nheading_deg = 90.0\n\
+        surge = 1.0\noffset = [0.0, -14.0]\noffset_velocity = [0.0, 1.0]\n\
+        [[traffic]]\nname = \"Ship\"\nposition = [6.0, 0.3]\nheading_deg = 180.0\nspeed = 0.7\n\
+        [[obstacles]]\nkind = \"circle\"\ncenter = [-6.0, 6.0]\nradius = 2.0\n\
+        [[obstacles]]\nkind = \"polygon\"\nvertices = [[-12.0, -3.0], [-8.0, -3.0], [-8.0, -5.0]]\n";
+    let scenario = petrel_sim::Scenario::parse(text).unwrap();
+    let mut sim = petrel_sim::Simulation::new(&scenario);
+    let mut rec = Recording::new(&scenario, Detail::Metrics);
+    for _ in 0..50 {
+        sim.step(&mut rec).unwrap();
+    }
+    let before = allocations();
+    for _ in 0..100 {
+        sim.step(&mut rec).unwrap();
+    }
+    let during = allocations() - before;
+    assert_eq!(during, 0, "{during} heap allocations in 100 guided steps");
+}

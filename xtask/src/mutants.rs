@@ -153,6 +153,39 @@ const MUTANTS: &[Mutant] = &[
             "the_filter_keeps_uavs",
         ],
     },
+    Mutant {
+        name: "the COLREGs guidance turns the route velocity to port",
+        file: "crates/petrel-colregs/src/guidance.rs",
+        from: "let turned = |turn: f64| rotate(route_velocity, -turn);",
+        to: "let turned = |turn: f64| rotate(route_velocity, turn);",
+        test: &[
+            "-p",
+            "petrel-sim",
+            "--test",
+            "colregs_encounters",
+            "against_traffic",
+        ],
+    },
+    Mutant {
+        name: "the guidance drops an alteration as soon as the route is free",
+        file: "crates/petrel-colregs/src/guidance.rs",
+        from: "        course.retain_threats(closing);\n",
+        to: "        course.retain_threats(|_| false);\n",
+        test: &[
+            "-p",
+            "petrel-sim",
+            "--test",
+            "colregs_encounters",
+            "cooperatively",
+        ],
+    },
+    Mutant {
+        name: "a vessel pushed into an obstacle slides away from its slot",
+        file: "crates/petrel-formation/src/lib.rs",
+        from: ".map_or(1.0, f64::signum);",
+        to: ".map_or(1.0, |c: f64| -c.signum());",
+        test: &["-p", "petrel-sim", "--test", "obstacles", "channel"],
+    },
 ];
 
 /// Runs every mutant; fails naming each one that no test caught.
