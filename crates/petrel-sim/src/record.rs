@@ -26,6 +26,10 @@ pub enum EventKind {
     HullContact,
     /// The pair's hulls are apart again: the episode ends.
     HullClear,
+    /// A USV's hull came to touch an obstacle (the other is the obstacle).
+    ObstacleContact,
+    /// It is clear of the obstacle again.
+    ObstacleClear,
 }
 
 impl EventKind {
@@ -35,12 +39,14 @@ impl EventKind {
             Self::Encounter => "encounter",
             Self::HullContact => "hull_contact",
             Self::HullClear => "hull_clear",
+            Self::ObstacleContact => "obstacle_contact",
+            Self::ObstacleClear => "obstacle_clear",
         }
     }
 }
 
 /// A change in a pair of USVs: of the encounter's ring or situation (an ordered pair), or of
-/// hull contact (own < other).
+/// hull contact (own < other); or of a USV's contact with an obstacle (the other).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Event {
     /// What changed.
@@ -156,6 +162,8 @@ pub struct Recording {
     /// The static obstacles, numbered after the agents and the traffic ships, and their names.
     obstacles: Vec<Obstacle>,
     obstacle_names: Vec<String>,
+    /// (USV, obstacle index) of the hulls touching an obstacle, sorted ([`Detail::Full`]).
+    aground: Vec<(usize, usize)>,
     /// Each vessel's footprint at the current sample (agents, then traffic; `None` for a UAV).
     footprints: Vec<Option<Footprint>>,
     /// Vessels farther apart than this (m) cannot touch: twice the largest reach of a
@@ -275,6 +283,7 @@ impl Recording {
             hulls,
             obstacles: scenario.obstacles().into_iter().map(|(_, o)| o).collect(),
             obstacle_names: scenario.obstacles().into_iter().map(|(n, _)| n).collect(),
+            aground: Vec::new(),
             footprints: Vec::with_capacity(scenario.agents().len()),
             hull_range,
             near: Vec::with_capacity(tracked),
@@ -316,9 +325,12 @@ impl Recording {
 
     /// The name of vessel `i`: an agent's, or for i ≥ the agents' count a traffic ship's.
     pub fn name(&self, i: usize) -> &str {
-        self.names
-            .get(i)
-            .unwrap_or_else(|| &self.traffic_names[i - self.names.len()])
+        let (n, s) = (self.names.len(), self.traffic_names.len());
+        match i {
+            _ if i < n => &self.names[i],
+            _ if i < n + s => &self.traffic_names[i - n],
+            _ => &self.obstacle_names[i - n - s],
+        }
     }
 
     /// The controlled point of vessel or agent `i` (an agent index, or the agents' count plus
@@ -439,19 +451,7 @@ impl StepObserver for Recording {
             }
         }
         // Before the pairs, which end the metrics' sample.
-        let first_obstacle = self.names.len() + traffic.len();
-        for (i, footprint) in self.footprints.iter().enumerate().take(self.names.len()) {
-            let Some(footprint) = footprint else { continue };
-            let mut nearest = f64::INFINITY;
-            for (k, obstacle) in self.obstacles.iter().enumerate() {
-                let clearance = obstacle.clearance(footprint);
-                nearest = nearest.min(clearance);
-                self.metrics.obstacle(t, i, first_obstacle + k, clearance);
-            }
-            if full && !self.obstacles.is_empty() {
-                self.obstacle_clearances.push(nearest);
-            }
-        }
+        self.examine_obstacles(t, self.names.len() + traffic.len());
         self.examine_pairs(t);
         for k in 0..self.judges.len() {
             let (i, j) = self.judges[k].0;
@@ -465,6 +465,49 @@ impl StepObserver for Recording {
 }
 
 impl Recording {
+    /// Each USV hull's clearance to each obstacle (numbered from `first_obstacle`): metrics,
+    /// the nearest one's time series, and contact events.
+    fn examine_obstacles(&mut self, t: f64, first_obstacle: usize) {
+        let full = self.detail == Detail::Full;
+        for i in 0..self.names.len() {
+            let Some(footprint) = self.footprints[i] else {
+                continue;
+            };
+            let mut nearest = f64::INFINITY;
+            for k in 0..self.obstacles.len() {
+                let obstacle = &self.obstacles[k];
+                let clearance = obstacle.clearance(&footprint);
+                nearest = nearest.min(clearance);
+                self.metrics.obstacle(t, i, first_obstacle + k, clearance);
+                if !full {
+                    continue;
+                }
+                let touching = self.aground.binary_search(&(i, k));
+                let kind = match (clearance <= 0.0, touching) {
+                    (true, Err(at)) => {
+                        self.aground.insert(at, (i, k));
+                        EventKind::ObstacleContact
+                    }
+                    (false, Ok(at)) => {
+                        self.aground.remove(at);
+                        EventKind::ObstacleClear
+                    }
+                    _ => continue,
+                };
+                // The report of the nearest shore point, as the avoidance law sees it.
+                let own = self.states[i];
+                let (point, _) = self.obstacles[k].nearest(&own.position);
+                let shore = VesselState::new(point, Vec2::zeros(), own.heading);
+                let r = self.classifier.pair(&own, &shore);
+                self.events
+                    .push(Event::new(kind, t, (i, first_obstacle + k), &r, clearance));
+            }
+            if full && !self.obstacles.is_empty() {
+                self.obstacle_clearances.push(nearest);
+            }
+        }
+    }
+
     /// Into `seen`, every ordered vessel pair within r₃, and into `near`, every pair (i < j)
     /// within `hull_range`, both sorted (all pairs for small fleets). Whether the fleet is
     /// small.

@@ -114,7 +114,7 @@ fn a_formation_passes_an_island_without_contact_and_without_it_runs_aground() {
         .copied()
         .fold(f64::INFINITY, f64::min);
     assert!((least - clearance).abs() < 1e-12, "{least} vs {clearance}");
-    let (_, twin) = run(&formation(&ABREAST, NOTHING, 60.0, ISLAND), true);
+    let (aground, twin) = run(&formation(&ABREAST, NOTHING, 60.0, ISLAND), true);
     assert_eq!(
         twin.obstacle_contacts.len(),
         1,
@@ -123,6 +123,22 @@ fn a_formation_passes_an_island_without_contact_and_without_it_runs_aground() {
     );
     assert_eq!(twin.obstacle_contacts[0].pair, ["USV2", "Island"]);
     assert!(twin.min_obstacle_clearance_m.unwrap() < -1.0);
+    // The event log has the contact's start and end, at the episode's times.
+    let mut log = Vec::new();
+    aground.write_events_csv(&mut log).unwrap();
+    let log = String::from_utf8(log).unwrap();
+    let rows: Vec<&str> = log.lines().filter(|l| l.contains("obstacle_")).collect();
+    assert_eq!(rows.len(), 2, "{rows:?}");
+    let episode = &twin.obstacle_contacts[0];
+    assert!(rows[0].starts_with(&format!(
+        "{},obstacle_contact,USV2,Island,",
+        episode.start_s
+    )));
+    assert!(
+        rows[1].contains(",obstacle_clear,USV2,Island,"),
+        "{}",
+        rows[1]
+    );
 }
 
 #[test]
