@@ -32,11 +32,33 @@ impl SplitMix64 {
     pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.next_f64()
     }
+
+    /// A standard normal sample (Box–Muller, from two uniforms; the second normal of the
+    /// pair is not kept, so the sequence depends only on how many samples were drawn).
+    pub fn normal(&mut self) -> f64 {
+        // 1 − u lies in (0, 1]: the logarithm is finite.
+        let r = (-2.0 * (1.0 - self.next_f64()).ln()).sqrt();
+        r * (std::f64::consts::TAU * self.next_f64()).cos()
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Mean, variance and the 2σ tail of 200 000 normals, against 0, 1 and 4.55 %.
+    #[test]
+    fn normal_samples_have_the_standard_moments() {
+        let mut g = SplitMix64::new(7);
+        let n = 200_000;
+        let xs: Vec<f64> = (0..n).map(|_| g.normal()).collect();
+        let mean = xs.iter().sum::<f64>() / f64::from(n);
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / f64::from(n);
+        let tail = xs.iter().filter(|x| x.abs() > 2.0).count() as f64 / f64::from(n);
+        assert!(mean.abs() < 0.01, "mean {mean}");
+        assert!((var - 1.0).abs() < 0.01, "variance {var}");
+        assert!((tail - 0.0455).abs() < 0.002, "tail {tail}");
+    }
 
     #[test]
     fn deterministic_and_in_range() {

@@ -20,7 +20,8 @@ use crate::offsets::OffsetPath;
 use crate::record::{Detail, Recording};
 use crate::scenario::{AgentConfig, NeighbourSearchSpec, Scenario};
 use petrel_colregs::{Course, Guidance};
-use petrel_core::Vec2;
+use petrel_core::rng::SplitMix64;
+use petrel_core::{Mat2, Vec2};
 use petrel_formation::petrel_altitude::AltitudeController;
 use petrel_formation::petrel_apf::{CollisionAvoidance, NeighbourGrid, VesselState};
 use petrel_formation::petrel_observer::DisturbanceObserver;
@@ -85,7 +86,39 @@ pub struct Simulation<O = Observer, A = Avoidance, H = Altitude, C = (), S = Saf
     /// COLREGs guidance of the USVs' references, with each agent's course and the vessels
     /// near the one being steered (when the scenario asks for guidance).
     guidance: Option<Guided>,
+    /// Noise on the agents' own measurements, and what they sensed this step (when the
+    /// scenario asks for noise): the controller, its observers and the guidance see these,
+    /// the recorder the truth.
+    sensor: Option<Sensor>,
+    sensed: Vec<AgentMeasurement>,
     step: usize,
+}
+
+/// Seeded Gaussian noise on measurements (`[sensing]`), drawn in agent order, five normals
+/// per agent and step whatever the σ, so a run is a pure function of its scenario.
+#[derive(Debug, Clone)]
+struct Sensor {
+    rng: SplitMix64,
+    /// σ of position (m), velocity (m/s) and heading (rad).
+    sigma: (f64, f64, f64),
+}
+
+impl Sensor {
+    /// What an agent senses of its true state `truth`. A USV's input matrix G(ψ) turns with
+    /// the heading it believes, as the law would compute it from the compass.
+    fn sense(&mut self, truth: &AgentMeasurement, usv: bool) -> AgentMeasurement {
+        let (p, v, h) = self.sigma;
+        let mut m = *truth;
+        m.position += Vec2::new(self.rng.normal(), self.rng.normal()) * p;
+        m.velocity += Vec2::new(self.rng.normal(), self.rng.normal()) * v;
+        let error = self.rng.normal() * h;
+        m.heading += error;
+        if usv {
+            let (sin, cos) = error.sin_cos();
+            m.input_matrix = Mat2::new(cos, -sin, sin, cos) * m.input_matrix;
+        }
+        m
+    }
 }
 
 /// The guidance's state between steps.
@@ -155,6 +188,20 @@ impl Simulation {
             grid: NeighbourGrid::new(law.params().range),
             nearby: Vec::new(),
         });
+        let sensing = scenario.sensing();
+        let sensor = sensing.noisy().then(|| Sensor {
+            rng: SplitMix64::new(sensing.seed),
+            sigma: (
+                sensing.position_sigma_m,
+                sensing.velocity_sigma_m_s,
+                sensing.heading_sigma_deg.to_radians(),
+            ),
+        });
+        let sensed = if sensor.is_some() {
+            measurements.clone()
+        } else {
+            Vec::new()
+        };
         // A team whose offsets are all fixed and unguided never touches them again.
         let offset_paths = if guidance.is_some() || paths.iter().any(OffsetPath::moves) {
             paths
@@ -177,6 +224,8 @@ impl Simulation {
             traffic: Vec::with_capacity(scenario.traffic().len()),
             traffic_views: Vec::with_capacity(scenario.traffic().len()),
             guidance,
+            sensed,
+            sensor,
             step: 0,
         }
     }
@@ -229,6 +278,8 @@ where
             traffic: self.traffic,
             traffic_views: self.traffic_views,
             guidance: self.guidance,
+            sensor: self.sensor,
+            sensed: self.sensed,
             step: self.step,
         }
     }
@@ -287,8 +338,12 @@ where
         }
         if let Some(g) = &mut self.guidance {
             let vessel = |m: &AgentMeasurement| VesselState::new(m.position, m.velocity, m.heading);
-            let usvs = self
-                .measurements
+            let seen = if self.sensor.is_some() {
+                &self.sensed
+            } else {
+                &self.measurements
+            };
+            let usvs = seen
                 .iter()
                 .enumerate()
                 .filter(|(i, _)| !s.agents()[*i].is_uav())
@@ -331,13 +386,28 @@ where
         for (m, b) in self.measurements.iter_mut().zip(&self.bodies) {
             *m = measure(b);
         }
+        if let Some(sensor) = &mut self.sensor {
+            for ((seen, truth), b) in self
+                .sensed
+                .iter_mut()
+                .zip(&self.measurements)
+                .zip(&self.bodies)
+            {
+                *seen = sensor.sense(truth, matches!(b, Body::Usv { .. }));
+            }
+        }
         self.move_world(t, &leader_state);
         let s = &self.scenario;
         let altitude_reference = s.altitude_reference(t);
+        let seen = if self.sensor.is_some() {
+            &self.sensed
+        } else {
+            &self.measurements
+        };
         self.controller
             .compute(
                 t,
-                &self.measurements,
+                seen,
                 &leader_state,
                 &altitude_reference,
                 s.dt(),
@@ -368,9 +438,13 @@ where
             *input = b.input(&applied.xy, applied.vertical);
         }
         let (bodies, inputs) = (&self.bodies, &self.inputs);
-        self.controller.observe(&self.measurements, |i| {
-            bodies[i].applied_acceleration(&inputs[i])
-        });
+        let seen = if self.sensor.is_some() {
+            &self.sensed
+        } else {
+            &self.measurements
+        };
+        self.controller
+            .observe(seen, |i| bodies[i].applied_acceleration(&inputs[i]));
         observer.observe(&StepContext {
             t,
             step: self.step,
@@ -472,5 +546,53 @@ fn measure(b: &Body) -> AgentMeasurement {
         yaw_rate: b.body_velocity().map_or(0.0, |v| v.z),
         input_matrix: b.input_matrix(),
         altitude: b.altitude(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The sensed errors have the configured σ on every component, and the USV's G turns
+    /// with the heading error.
+    #[test]
+    fn the_sensor_adds_noise_of_the_configured_sigma() {
+        let truth = AgentMeasurement {
+            position: Vec2::new(1.0, 2.0),
+            velocity: Vec2::new(0.5, 0.0),
+            heading: 0.3,
+            yaw_rate: 0.0,
+            input_matrix: Mat2::new(0.04, -0.1, 0.01, 0.5),
+            altitude: None,
+        };
+        let mut sensor = Sensor {
+            rng: SplitMix64::new(3),
+            sigma: (0.2, 0.05, 0.02),
+        };
+        let n = 20_000;
+        let mut sq = [0.0; 5];
+        for _ in 0..n {
+            let m = sensor.sense(&truth, true);
+            let e = [
+                m.position.x - 1.0,
+                m.position.y - 2.0,
+                m.velocity.x - 0.5,
+                m.velocity.y,
+                m.heading - 0.3,
+            ];
+            for (s, e) in sq.iter_mut().zip(e) {
+                *s += e * e;
+            }
+            let (sin, cos) = (m.heading - 0.3).sin_cos();
+            let turned = Mat2::new(cos, -sin, sin, cos) * truth.input_matrix;
+            assert!((m.input_matrix - turned).norm() < 1e-15);
+        }
+        for (k, sigma) in [0.2, 0.2, 0.05, 0.05, 0.02].into_iter().enumerate() {
+            let measured = (sq[k] / f64::from(n)).sqrt();
+            assert!(
+                (measured / sigma - 1.0).abs() < 0.03,
+                "component {k}: σ {measured} against {sigma}"
+            );
+        }
     }
 }

@@ -25,8 +25,8 @@ mod validate;
 pub use schema::{
     AgentFile, AltitudeLaw, AltitudeSpec, AvoidanceLaw, AvoidanceSpec, CollisionCriterion,
     ControllerSpec, DisturbanceSpec, GraphSpec, GuidanceKind, GuidanceSpec, Limits,
-    NeighbourSearchSpec, ObserverSpec, SafetyFilterKind, SafetySpec, ScenarioFile, SimulationSpec,
-    UavModel,
+    NeighbourSearchSpec, ObserverSpec, SafetyFilterKind, SafetySpec, ScenarioFile, SensingSpec,
+    SimulationSpec, UavModel,
 };
 
 /// One invalid field.
@@ -351,6 +351,11 @@ impl Scenario {
                 Some(Guidance::new(self.file.guidance.params).expect("validated scenario"))
             }
         }
+    }
+
+    /// The noise on the agents' own measurements.
+    pub fn sensing(&self) -> &SensingSpec {
+        &self.file.sensing
     }
 
     /// The static obstacles, with their names.

@@ -241,6 +241,28 @@ impl std::str::FromStr for SafetyFilterKind {
     }
 }
 
+/// `[sensing]`: seeded Gaussian noise on what each agent measures of itself, in the x-y
+/// plane (`docs/sensing.md`). Zero by default: the true state.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SensingSpec {
+    /// σ of each position component (m), as GNSS would give. Default 0.
+    pub position_sigma_m: f64,
+    /// σ of each velocity component (m/s). Default 0.
+    pub velocity_sigma_m_s: f64,
+    /// σ of the heading, as a compass would give (degrees). Default 0.
+    pub heading_sigma_deg: f64,
+    /// Seed of the noise. Default 0.
+    pub seed: u64,
+}
+
+impl SensingSpec {
+    /// Whether any noise is asked for.
+    pub fn noisy(&self) -> bool {
+        self.position_sigma_m > 0.0 || self.velocity_sigma_m_s > 0.0 || self.heading_sigma_deg > 0.0
+    }
+}
+
 /// `[guidance]`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -607,6 +629,9 @@ pub struct ScenarioFile {
     /// COLREGs guidance of the USVs' references (`docs/colregs.md`).
     #[serde(default)]
     pub guidance: GuidanceSpec,
+    /// Noise on the agents' own measurements.
+    #[serde(default)]
+    pub sensing: SensingSpec,
     /// Altitude control.
     #[serde(default)]
     pub altitude: AltitudeSpec,

@@ -49,6 +49,7 @@ pub(super) fn validate(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
     if let Err(e) = file.colregs.validate() {
         errs.push(&format!("colregs.{}", e.field()), e.to_string());
     }
+    validate_sensing(&file, &mut errs);
     if let Err(e) = file.guidance.params.validate() {
         errs.push(&format!("guidance.params.{}", e.field()), e.to_string());
     }
@@ -525,6 +526,22 @@ fn validate_obstacles<'a>(
                     }
                 }
             }
+        }
+    }
+}
+
+/// Every σ of `[sensing]` non-negative and finite.
+fn validate_sensing(file: &ScenarioFile, errs: &mut Errors) {
+    for (field, value) in [
+        ("position_sigma_m", file.sensing.position_sigma_m),
+        ("velocity_sigma_m_s", file.sensing.velocity_sigma_m_s),
+        ("heading_sigma_deg", file.sensing.heading_sigma_deg),
+    ] {
+        if !(value >= 0.0 && value.is_finite()) {
+            errs.push(
+                &format!("sensing.{field}"),
+                format!("must be non-negative and finite, got {value}"),
+            );
         }
     }
 }
