@@ -665,6 +665,7 @@ fn check(path: &Path, exact: bool) -> Result<(), Failure> {
         },
         interval(e.min)
     );
+    print_delay_margin(g.kind(), &k, e.max.upper);
     if let Some(p) = s.eso_params() {
         let b = petrel_observer::EsoBound::new(&p, &nalgebra::Matrix3::identity())
             .map_err(|e| failure(e.to_string()))?;
@@ -693,6 +694,23 @@ fn check(path: &Path, exact: bool) -> Result<(), Failure> {
     }
     print_collision_laws(&s);
     Ok(())
+}
+
+/// `check`'s line on the delay margin of the consensus part, for gains `k` and the largest
+/// eigenvalue `lambda_max` of L + B (`docs/paper-deviations.md`).
+fn print_delay_margin(kind: GraphKind, k: &[f64], lambda_max: f64) {
+    if kind == GraphKind::Undirected {
+        // The largest mode k·λ bounds the margin from below (exact for equal gains).
+        let mu = k.iter().copied().fold(0.0, f64::max) * lambda_max;
+        say!(
+            "  delay margin: errors (22)-(23) up to {:.4} s old keep the team stable \
+             (k_max * lambda_max = {mu:.4} 1/s^2, oscillating at {:.3} rad/s beyond)",
+            petrel_consensus::delay::delay_margin(mu),
+            petrel_consensus::delay::crossover(mu)
+        );
+    } else {
+        say!("  delay margin: not computed for directed graphs");
+    }
 }
 
 /// `check`'s lines on the avoidance law and, with the CBF filter, whether its range sees every

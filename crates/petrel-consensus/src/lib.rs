@@ -21,6 +21,7 @@
 //! assert!((verdict.min_eigenvalue - 0.100).abs() < 0.005);
 //! ```
 
+pub mod delay;
 pub mod gains;
 mod graph;
 pub mod reference;
