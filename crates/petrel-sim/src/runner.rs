@@ -91,7 +91,70 @@ pub struct Simulation<O = Observer, A = Avoidance, H = Altitude, C = (), S = Saf
     /// the recorder the truth.
     sensor: Option<Sensor>,
     sensed: Vec<AgentMeasurement>,
+    /// The team's detection of the traffic ships, when it is not perfect.
+    radar: Option<Radar>,
     step: usize,
+}
+
+/// The team's shared picture of the traffic ships (`[sensing.traffic]`): every `period` a
+/// ship within `range` of some agent (a USV, or a UAV overhead) is detected, with noise; in between each detection is
+/// extrapolated at its detected velocity and ages. A ship out of every USV's range is lost.
+#[derive(Debug, Clone)]
+struct Radar {
+    rng: SplitMix64,
+    range: f64,
+    /// Between refreshes (s); 0 refreshes every step.
+    period: f64,
+    /// σ of position (m) and velocity (m/s).
+    sigma: (f64, f64),
+    next: f64,
+    /// Each ship's last detection and its time.
+    last: Vec<Option<(VesselState, f64)>>,
+}
+
+impl Radar {
+    /// Into `views`, the ships (`truth`, numbered from `first`) as the team sees them at `t`,
+    /// from the positions of `agents`, which carry the sensors.
+    fn detect(
+        &mut self,
+        t: f64,
+        truth: &[VesselState],
+        agents: &[AgentMeasurement],
+        first: usize,
+        views: &mut Vec<NeighbourView>,
+    ) {
+        let due = t + 1e-9 >= self.next;
+        if due {
+            self.next += self.period;
+        }
+        for (k, ship) in truth.iter().enumerate() {
+            let in_range = agents
+                .iter()
+                .any(|m| (m.position - ship.position).norm() <= self.range);
+            if !in_range {
+                self.last[k] = None;
+                continue;
+            }
+            if due {
+                let (p, v) = self.sigma;
+                let noise =
+                    |rng: &mut SplitMix64, s: f64| Vec2::new(rng.normal(), rng.normal()) * s;
+                let position = ship.position + noise(&mut self.rng, p);
+                let velocity = ship.velocity + noise(&mut self.rng, v);
+                let heading = velocity.y.atan2(velocity.x);
+                self.last[k] = Some((VesselState::new(position, velocity, heading), t));
+            }
+            if let Some((d, at)) = self.last[k] {
+                views.push(NeighbourView {
+                    agent: first + k,
+                    position: d.position + d.velocity * (t - at),
+                    velocity: d.velocity,
+                    heading: d.heading,
+                    age: t - at,
+                });
+            }
+        }
+    }
 }
 
 /// Seeded Gaussian noise on measurements (`[sensing]`), drawn in agent order, five normals
@@ -197,6 +260,16 @@ impl Simulation {
                 sensing.heading_sigma_deg.to_radians(),
             ),
         });
+        let detection = sensing.traffic;
+        let radar = detection.imperfect().then(|| Radar {
+            // Its own stream, so the agents' noise does not depend on the traffic.
+            rng: SplitMix64::new(sensing.seed ^ 0x5241_4441_5200_0000),
+            range: detection.range_m.unwrap_or(f64::INFINITY),
+            period: detection.rate_hz.map_or(0.0, |r| 1.0 / r),
+            sigma: (detection.position_sigma_m, detection.velocity_sigma_m_s),
+            next: 0.0,
+            last: vec![None; scenario.traffic().len()],
+        });
         let sensed = if sensor.is_some() {
             measurements.clone()
         } else {
@@ -226,6 +299,7 @@ impl Simulation {
             guidance,
             sensed,
             sensor,
+            radar,
             step: 0,
         }
     }
@@ -280,6 +354,7 @@ where
             guidance: self.guidance,
             sensor: self.sensor,
             sensed: self.sensed,
+            radar: self.radar,
             step: self.step,
         }
     }
@@ -320,14 +395,24 @@ where
             self.traffic
                 .extend(s.traffic().iter().map(|ship| ship.at(t)));
             self.traffic_views.clear();
-            self.traffic_views
-                .extend(self.traffic.iter().enumerate().map(|(k, v)| NeighbourView {
-                    agent: n + k,
-                    position: v.position,
-                    velocity: v.velocity,
-                    heading: v.heading,
-                    age: 0.0,
-                }));
+            if let Some(radar) = &mut self.radar {
+                radar.detect(
+                    t,
+                    &self.traffic,
+                    &self.measurements,
+                    n,
+                    &mut self.traffic_views,
+                );
+            } else {
+                self.traffic_views
+                    .extend(self.traffic.iter().enumerate().map(|(k, v)| NeighbourView {
+                        agent: n + k,
+                        position: v.position,
+                        velocity: v.velocity,
+                        heading: v.heading,
+                        age: 0.0,
+                    }));
+            }
             self.controller.set_traffic(&self.traffic_views);
         }
         if self.offset_paths.is_empty() {
@@ -348,12 +433,10 @@ where
                 .enumerate()
                 .filter(|(i, _)| !s.agents()[*i].is_uav())
                 .map(|(i, m)| (i, vessel(m)));
-            let n = self.bodies.len();
-            g.grid.rebuild(
-                usvs.clone()
-                    .chain(self.traffic.iter().enumerate().map(|(k, v)| (n + k, *v))),
-                |(_, v)| v.position,
-            );
+            // The ships as the team sees them.
+            let ships = self.traffic_views.iter().map(|v| (v.agent, v.vessel()));
+            g.grid
+                .rebuild(usvs.clone().chain(ships), |(_, v)| v.position);
             for (i, own) in usvs {
                 g.nearby.clear();
                 g.grid.for_each_candidate(&own.position, |&(j, v)| {

@@ -69,3 +69,74 @@ fn a_negative_sigma_is_named() {
         ["sensing.position_sigma_m", "sensing.heading_sigma_deg"]
     );
 }
+
+/// USV1 on its own route east at 1 m/s, with the COLREGs guidance, the APF and the filter,
+/// and a ship crossing from starboard (`tests/colregs_encounters.rs`), seen through
+/// `detection` (a `[sensing.traffic]` table).
+fn crossing(detection: &str) -> (petrel_sim::record::Recording, Summary) {
+    let text = format!(
+        "[simulation]\nduration = 40.0\n\
+         [leader]\nkind = \"line\"\nstart = [0.0, 0.0]\nvelocity = [0.0, 0.0]\n\
+         [graph]\nleader = [1.0]\nlinks = []\n[disturbance]\nkind = \"none\"\n\
+         [safety]\nfilter = \"cbf\"\nparams = {{ max_speed = 2.0 }}\n\
+         [guidance]\nlaw = \"colregs\"\n[sensing.traffic]\n{detection}\n\
+         [[agents]]\nkind = \"usv\"\nname = \"USV1\"\nposition = [-14.0, 0.0]\nsurge = 1.0\n\
+         offset = [-14.0, 0.0]\noffset_velocity = [1.0, 0.0]\n\
+         limits = {{ tau_u = 30.0, tau_r = 10.0 }}\n\
+         [[traffic]]\nname = \"Ship\"\nposition = [0.0, -14.0]\nheading_deg = 90.0\nspeed = 1.0\n"
+    );
+    let scenario = Scenario::parse(&text).unwrap();
+    let rec = Simulation::new(&scenario)
+        .run_recorded(Detail::Full, |_| {})
+        .unwrap();
+    let summary = Summary::of(&rec, "crossing", "improved", 40.0);
+    (rec, summary)
+}
+
+/// A radar at 1 Hz with 0.3 m and 0.1 m/s of noise still lets the give-way vessel act early;
+/// one that sees only 6 m makes it late. The filter keeps both clear.
+#[test]
+fn the_give_way_vessel_acts_on_what_it_detects() {
+    let verdict = |rec: &petrel_sim::record::Recording| {
+        let all = rec.assessments();
+        assert_eq!(all.len(), 1);
+        all[0].2.verdict.clone()
+    };
+    let (rec, s) = crossing("rate_hz = 1.0\nposition_sigma_m = 0.3\nvelocity_sigma_m_s = 0.1");
+    eprintln!(
+        "radar at 1 Hz: closest {:.3} m, {:?}",
+        s.min_distance_m.unwrap(),
+        verdict(&rec)
+    );
+    assert!(s.collisions.is_empty());
+    assert!(verdict(&rec).compliant, "{:?}", verdict(&rec));
+    let (rec, s) = crossing("range_m = 6.0");
+    let late = verdict(&rec);
+    eprintln!(
+        "range 6 m: closest {:.3} m, {late:?}",
+        s.min_distance_m.unwrap()
+    );
+    assert!(s.collisions.is_empty());
+    assert!(
+        !late.compliant && late.reasons.iter().any(|r| r.contains("late")),
+        "{late:?}"
+    );
+}
+
+#[test]
+fn a_bad_detection_is_named() {
+    let text = Scenario::PAPER_TOML.to_string()
+        + "\n[sensing.traffic]\nrange_m = 0.0\nrate_hz = -1.0\nposition_sigma_m = -0.1\n";
+    let Err(ScenarioError::Invalid(errors)) = Scenario::parse(&text) else {
+        panic!("accepted");
+    };
+    let paths: Vec<&str> = errors.iter().map(|e| e.path.as_str()).collect();
+    assert_eq!(
+        paths,
+        [
+            "sensing.traffic.range_m",
+            "sensing.traffic.rate_hz",
+            "sensing.traffic.position_sigma_m"
+        ]
+    );
+}

@@ -254,12 +254,40 @@ pub struct SensingSpec {
     pub heading_sigma_deg: f64,
     /// Seed of the noise. Default 0.
     pub seed: u64,
+    /// How the team detects traffic ships (radar or AIS). Default: every ship, exactly, at
+    /// every step.
+    pub traffic: DetectionSpec,
+}
+
+/// `[sensing.traffic]`: the team's picture of the traffic ships, shared by its vessels.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DetectionSpec {
+    /// A ship is detected only within this range of some USV (m). Default unlimited.
+    pub range_m: Option<f64>,
+    /// Detections are refreshed at this rate (Hz); in between each is extrapolated at its
+    /// detected velocity, and its age grows. Default: every control step.
+    pub rate_hz: Option<f64>,
+    /// σ of each position component of a detection (m). Default 0.
+    pub position_sigma_m: f64,
+    /// σ of each velocity component of a detection (m/s). Default 0.
+    pub velocity_sigma_m_s: f64,
 }
 
 impl SensingSpec {
-    /// Whether any noise is asked for.
+    /// Whether any noise is asked for on the agents' own measurements.
     pub fn noisy(&self) -> bool {
         self.position_sigma_m > 0.0 || self.velocity_sigma_m_s > 0.0 || self.heading_sigma_deg > 0.0
+    }
+}
+
+impl DetectionSpec {
+    /// Whether the picture differs from the truth.
+    pub fn imperfect(&self) -> bool {
+        self.range_m.is_some()
+            || self.rate_hz.is_some()
+            || self.position_sigma_m > 0.0
+            || self.velocity_sigma_m_s > 0.0
     }
 }
 

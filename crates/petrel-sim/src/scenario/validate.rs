@@ -530,12 +530,26 @@ fn validate_obstacles<'a>(
     }
 }
 
-/// Every σ of `[sensing]` non-negative and finite.
+/// Every σ of `[sensing]` non-negative and finite, a detection's range and rate positive.
 fn validate_sensing(file: &ScenarioFile, errs: &mut Errors) {
+    let d = &file.sensing.traffic;
+    for (field, value) in [
+        ("traffic.range_m", d.range_m),
+        ("traffic.rate_hz", d.rate_hz),
+    ] {
+        if let Some(value) = value.filter(|v| !(*v > 0.0 && v.is_finite())) {
+            errs.push(
+                &format!("sensing.{field}"),
+                format!("must be positive and finite, got {value}"),
+            );
+        }
+    }
     for (field, value) in [
         ("position_sigma_m", file.sensing.position_sigma_m),
         ("velocity_sigma_m_s", file.sensing.velocity_sigma_m_s),
         ("heading_sigma_deg", file.sensing.heading_sigma_deg),
+        ("traffic.position_sigma_m", d.position_sigma_m),
+        ("traffic.velocity_sigma_m_s", d.velocity_sigma_m_s),
     ] {
         if !(value >= 0.0 && value.is_finite()) {
             errs.push(
