@@ -97,8 +97,9 @@ pub struct Simulation<O = Observer, A = Avoidance, H = Altitude, C = (), S = Saf
 }
 
 /// The team's shared picture of the traffic ships (`[sensing.traffic]`): every `period` a
-/// ship within `range` of some agent (a USV, or a UAV overhead) is detected, with noise; in between each detection is
-/// extrapolated at its detected velocity and ages. A ship out of every USV's range is lost.
+/// ship within `range` of some agent (a USV, or a UAV overhead) is detected, with noise; in
+/// between each detection is extrapolated at its detected velocity and ages. A ship out of
+/// every agent's range is lost.
 #[derive(Debug, Clone)]
 struct Radar {
     rng: SplitMix64,
