@@ -648,9 +648,9 @@ where
     /// that pushes into a nearby obstacle, turned along the obstacle's boundary: added to the
     /// nominal, a vessel whose slot lies behind an obstacle slides around it instead of
     /// stalling where the push and the repulsion balance (the local minimum of potential
-    /// fields). It slides toward its slot (the leader's position
-    /// plus `offset`); when the slot is straight behind the obstacle, toward the leader; when
-    /// that too is straight behind, to starboard. The turned part grows from nothing at the
+    /// fields). It slides toward its slot (the leader's position plus `offset`); when the
+    /// slot is straight behind the obstacle, toward the leader; when that too is straight
+    /// behind, to starboard. The turned part grows from nothing at the
     /// range (the avoidance law's or the filter's, the larger) to all of it at half of it
     /// (`docs/safety.md`).
     fn slide(&self, m: &AgentMeasurement, tracking: Vec2, leader: &Vec2, offset: &Vec2) -> Vec2 {
