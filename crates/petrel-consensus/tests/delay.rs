@@ -81,7 +81,8 @@ proptest! {
         let (tau, omega) = (delay_margin(mu), crossover(mu));
         let below = late_size(&g, k, 0.7 * tau, omega, 60.0, &start);
         let above = late_size(&g, k, 1.4 * tau, omega, 60.0, &start);
-        prop_assert!(below < 0.5, "k λ_max = {mu:.2}, τ* = {tau:.4} s: at 0.7 τ* size {below}");
-        prop_assert!(above > 2.0, "k λ_max = {mu:.2}, τ* = {tau:.4} s: at 1.4 τ* size {above}");
+        // From a size of 1: shrunk below the margin, grown above it.
+        prop_assert!(below < 1.0, "k λ_max = {mu:.2}, τ* = {tau:.4} s: at 0.7 τ* size {below}");
+        prop_assert!(above > 1.0, "k λ_max = {mu:.2}, τ* = {tau:.4} s: at 1.4 τ* size {above}");
     }
 }

@@ -1,6 +1,7 @@
 //! Fuzzing parse → validate → a one-second run: arbitrary text, random mutations of the
 //! paper's scenario, and structured scenarios (every section in the schema's shape, values
-//! mostly in their domains). Nothing may panic; a run either completes or stops with its error.
+//! mostly in their domains, with COLREGs guidance, sensing noise, a traffic ship and
+//! obstacles sometimes added). Nothing may panic; a run either completes or stops with its error.
 //! The number of cases is `PETREL_FUZZ_CASES` (default 300 each, for CI); set it to 100000
 //! for a long local campaign.
 
@@ -132,6 +133,83 @@ fn agent() -> impl Strategy<Value = String> {
     prop_oneof![3 => usv, 1 => uav]
 }
 
+/// The world beyond the team, each part maybe absent: COLREGs guidance, noise on the agents'
+/// measurements and on the detection of traffic, a traffic ship, and obstacles (random
+/// polygons are often not convex, and agents may start inside one: validation's errors).
+fn world() -> impl Strategy<Value = String> {
+    let circle =
+        ((number(-30.0, 30.0), number(-30.0, 30.0)), number(0.2, 5.0)).prop_map(|((x, y), r)| {
+            format!("[[obstacles]]\nkind = \"circle\"\ncenter = [{x}, {y}]\nradius = {r}\n")
+        });
+    // Regular polygons, convex by construction; one time in 41 vertices of stressors.
+    let regular = (
+        (-40.0..40.0f64, -40.0..40.0f64),
+        0.5..4.0f64,
+        3usize..7,
+        0.0..1.0f64,
+    )
+        .prop_map(|((cx, cy), r, sides, turn)| {
+            (0..sides)
+                .map(|k| {
+                    let a = (k as f64 + turn) * std::f64::consts::TAU / sides as f64;
+                    format!("[{:?}, {:?}]", cx + r * a.cos(), cy + r * a.sin())
+                })
+                .collect::<Vec<_>>()
+        });
+    let stressed = proptest::collection::vec((value(), value()), 0..5).prop_map(|v| {
+        v.iter()
+            .map(|(x, y)| format!("[{x}, {y}]"))
+            .collect::<Vec<_>>()
+    });
+    let polygon = prop_oneof![40 => regular, 1 => stressed].prop_map(|vertices| {
+        format!(
+            "[[obstacles]]\nkind = \"polygon\"\nvertices = [{}]\n",
+            vertices.join(", ")
+        )
+    });
+    (
+        proptest::option::of((number(5.0, 30.0), number(2.0, 5.0))),
+        proptest::option::of((
+            (number(0.0, 0.2), number(0.0, 0.2), number(0.0, 5.0)),
+            proptest::option::of((number(1.0, 40.0), number(0.2, 10.0), number(0.0, 1.0))),
+        )),
+        proptest::option::of((
+            (number(-20.0, 20.0), number(-20.0, 20.0)),
+            number(-180.0, 180.0),
+            number(0.0, 2.0),
+        )),
+        proptest::collection::vec(prop_oneof![circle, polygon], 0..3),
+    )
+        .prop_map(|(guidance, sensing, ship, obstacles)| {
+            let mut text = String::new();
+            if let Some((range, safe)) = guidance {
+                let _ = write!(
+                    text,
+                    "[guidance]\nlaw = \"colregs\"\n[guidance.params]\nrange = {range}\nsafe_cpa = {safe}\n"
+                );
+            }
+            if let Some(((p, v, h), detection)) = sensing {
+                let _ = write!(
+                    text,
+                    "[sensing]\nposition_sigma_m = {p}\nvelocity_sigma_m_s = {v}\nheading_sigma_deg = {h}\nseed = 3\n"
+                );
+                if let Some((range, rate, sigma)) = detection {
+                    let _ = write!(
+                        text,
+                        "[sensing.traffic]\nrange_m = {range}\nrate_hz = {rate}\nposition_sigma_m = {sigma}\n"
+                    );
+                }
+            }
+            if let Some(((x, y), heading, speed)) = ship {
+                let _ = write!(
+                    text,
+                    "[[traffic]]\nname = \"Ship\"\nposition = [{x}, {y}]\nheading_deg = {heading}\nspeed = {speed}\n"
+                );
+            }
+            text + &obstacles.concat()
+        })
+}
+
 /// A whole scenario in the schema's shape: every section present with its real keys, values
 /// mostly in their domains, so that validation and the run, not the TOML parser, are fuzzed.
 fn structured() -> impl Strategy<Value = String> {
@@ -157,9 +235,10 @@ fn structured() -> impl Strategy<Value = String> {
             number(0.3, 1.5),
             number(0.0, 4.0),
         ),
+        world(),
     )
         .prop_map(
-            |(agents, links, pins, (duration, (vx, vy)), (law, r1), disturbance, safety)| {
+            |(agents, links, pins, (duration, (vx, vy)), (law, r1), disturbance, safety, world)| {
                 let n = agents.len();
                 // Two distinct agents per link (a self-loop is an error the mutation fuzzer
                 // already makes often).
@@ -186,7 +265,7 @@ fn structured() -> impl Strategy<Value = String> {
                 for (k, a) in agents.iter().enumerate() {
                     let _ = write!(text, "[[agents]]\nname = \"A{k}\"\n{a}");
                 }
-                text
+                text + &world
             },
         )
 }
@@ -203,7 +282,8 @@ proptest! {
 }
 
 /// The structured generator reaches validation and the run: a good share of its scenarios
-/// are valid (measured: 185 of 300), and every error of the rest names its field. (It found
+/// are valid (measured: 141 of 300, with guidance, noise, traffic and obstacles in the mix;
+/// 185 without), and every error of the rest names its field. (It found
 /// that a number given as an array, `gamma = [1.0]`, was reported at "scenario" rather than
 /// at `safety.params.gamma`.)
 #[test]
@@ -228,6 +308,7 @@ fn structured_scenarios_are_often_valid_and_errors_name_a_field() {
             }
         }
     }
+    eprintln!("{valid} of 300 structured scenarios are valid");
     assert!(
         valid >= 120,
         "only {valid} of 300 structured scenarios are valid"
