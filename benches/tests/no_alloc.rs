@@ -45,15 +45,20 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// Heap allocations made by 100 calls of `step`.
+fn allocations_in(mut step: impl FnMut()) -> usize {
+    let before = allocations();
+    for _ in 0..100 {
+        step();
+    }
+    allocations() - before
+}
+
 #[test]
 fn a_control_step_of_the_paper_study_does_not_allocate() {
     // Start inside the encounter phase, where the avoidance law is busiest.
     let mut sim = petrel_benches::paper_after(50);
-    let before = allocations();
-    for _ in 0..100 {
-        sim.step(&mut ()).unwrap();
-    }
-    let during = allocations() - before;
+    let during = allocations_in(|| sim.step(&mut ()).unwrap());
     assert_eq!(during, 0, "{during} heap allocations in 100 control steps");
 }
 
@@ -75,11 +80,7 @@ fn a_control_step_of_a_100_agent_fleet_does_not_allocate() {
     for _ in 0..50 {
         sim.step(&mut ()).unwrap();
     }
-    let before = allocations();
-    for _ in 0..100 {
-        sim.step(&mut ()).unwrap();
-    }
-    let during = allocations() - before;
+    let during = allocations_in(|| sim.step(&mut ()).unwrap());
     assert_eq!(
         during, 0,
         "{during} heap allocations in 100 control steps of 100 agents"
@@ -98,11 +99,7 @@ fn a_recorded_step_keeping_only_metrics_does_not_allocate() {
     for _ in 0..50 {
         sim.step(&mut rec).unwrap();
     }
-    let before = allocations();
-    for _ in 0..100 {
-        sim.step(&mut rec).unwrap();
-    }
-    let during = allocations() - before;
+    let during = allocations_in(|| sim.step(&mut rec).unwrap());
     assert_eq!(during, 0, "{during} heap allocations in 100 recorded steps");
 }
 
@@ -130,10 +127,6 @@ fn a_guided_step_among_traffic_and_obstacles_does_not_allocate() {
     for _ in 0..50 {
         sim.step(&mut rec).unwrap();
     }
-    let before = allocations();
-    for _ in 0..100 {
-        sim.step(&mut rec).unwrap();
-    }
-    let during = allocations() - before;
+    let during = allocations_in(|| sim.step(&mut rec).unwrap());
     assert_eq!(during, 0, "{during} heap allocations in 100 guided steps");
 }

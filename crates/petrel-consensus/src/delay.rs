@@ -23,8 +23,7 @@ pub fn delay_margin(mu: f64) -> f64 {
     if mu <= 0.0 {
         return f64::INFINITY;
     }
-    let mu2 = mu * mu;
-    let omega = (0.5 * (mu2 + (mu2 * mu2 + 4.0 * mu2).sqrt())).sqrt();
+    let omega = crossover(mu);
     omega.atan() / omega
 }
 

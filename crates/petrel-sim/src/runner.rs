@@ -424,11 +424,7 @@ where
         }
         if let Some(g) = &mut self.guidance {
             let vessel = |m: &AgentMeasurement| VesselState::new(m.position, m.velocity, m.heading);
-            let seen = if self.sensor.is_some() {
-                &self.sensed
-            } else {
-                &self.measurements
-            };
+            let seen = sensed_or_true(self.sensor.as_ref(), &self.sensed, &self.measurements);
             let usvs = seen
                 .iter()
                 .enumerate()
@@ -483,11 +479,7 @@ where
         self.move_world(t, &leader_state);
         let s = &self.scenario;
         let altitude_reference = s.altitude_reference(t);
-        let seen = if self.sensor.is_some() {
-            &self.sensed
-        } else {
-            &self.measurements
-        };
+        let seen = sensed_or_true(self.sensor.as_ref(), &self.sensed, &self.measurements);
         self.controller
             .compute(
                 t,
@@ -522,11 +514,7 @@ where
             *input = b.input(&applied.xy, applied.vertical);
         }
         let (bodies, inputs) = (&self.bodies, &self.inputs);
-        let seen = if self.sensor.is_some() {
-            &self.sensed
-        } else {
-            &self.measurements
-        };
+        let seen = sensed_or_true(self.sensor.as_ref(), &self.sensed, &self.measurements);
         self.controller
             .observe(seen, |i| bodies[i].applied_acceleration(&inputs[i]));
         observer.observe(&StepContext {
@@ -619,6 +607,16 @@ where
         }
         Ok(rec)
     }
+}
+
+/// What the agents measured this step: the sensed measurements when there is a sensor, else
+/// the true ones.
+fn sensed_or_true<'a>(
+    sensor: Option<&Sensor>,
+    sensed: &'a [AgentMeasurement],
+    truth: &'a [AgentMeasurement],
+) -> &'a [AgentMeasurement] {
+    if sensor.is_some() { sensed } else { truth }
 }
 
 /// What the controller measures of a body.
