@@ -3,7 +3,7 @@
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use petrel_benches::{FrozenStep, fleet, paper, paper_after};
+use petrel_benches::{FrozenStep, fleet, fleet_with, paper, paper_after};
 use petrel_sim::Simulation;
 use petrel_sim::record::Detail;
 use petrel_sim::sweep::{SweepSpec, sweep};
@@ -65,6 +65,19 @@ fn fleet_step(c: &mut Criterion) {
             });
         });
     }
+    // The same 1000 with a radio at 30 % loss in bursts of 3 and 0.1 s latency: the clock
+    // advances every step, so every step broadcasts and every link draws its packet.
+    let radio = "\n[communication]\nloss = 0.3\nburst = 3.0\nlatency_s = 0.1\n";
+    let mut sim = Simulation::new(&fleet_with(1000, 10.0, radio));
+    sim.step(&mut ()).unwrap();
+    let mut frozen = FrozenStep::of(&sim);
+    group.bench_function("usvs_1000_lossy", |b| {
+        b.iter(|| {
+            frozen.t += 0.01;
+            frozen.step();
+            black_box(frozen.out[0].input)
+        });
+    });
     group.finish();
 }
 

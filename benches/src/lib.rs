@@ -46,6 +46,14 @@ pub fn measurements(sim: &Simulation) -> Vec<petrel_formation::AgentMeasurement>
 /// # Panics
 /// If generation fails (it does not for `usvs` ≥ 1).
 pub fn fleet(usvs: usize, duration: f64) -> Scenario {
+    fleet_with(usvs, duration, "")
+}
+
+/// [`fleet`] with `extra` appended to its scenario text (a `[communication]` section, say).
+///
+/// # Panics
+/// If generation fails, or `extra` makes the scenario invalid.
+pub fn fleet_with(usvs: usize, duration: f64, extra: &str) -> Scenario {
     use petrel_sim::generate::{GenerateSpec, GraphShape, Layout, generate};
     // Judged by hand points: the filter benchmarks measure the paper's criterion.
     let spec = GenerateSpec {
@@ -55,7 +63,7 @@ pub fn fleet(usvs: usize, duration: f64) -> Scenario {
     };
     // Without the filter, so the step costs stay comparable across releases; the safety
     // benchmarks turn it on.
-    Scenario::parse(&generate(&spec).expect("valid spec"))
+    Scenario::parse(&(generate(&spec).expect("valid spec") + extra))
         .expect("generated scenarios are valid")
         .with_safety(petrel_sim::scenario::SafetyFilterKind::None)
 }
@@ -70,7 +78,7 @@ pub struct FrozenStep {
         petrel_sim::laws::Observer,
         petrel_sim::laws::Avoidance,
         petrel_sim::laws::Altitude,
-        (),
+        petrel_sim::laws::Channel,
         petrel_sim::laws::Safety,
     >,
     /// The measurements at the current time.

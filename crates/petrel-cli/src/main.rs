@@ -474,6 +474,28 @@ fn write_atomic(
     std::fs::rename(&tmp, path).map_err(io)
 }
 
+/// The run table's lines on the radio and on a team that did not settle.
+fn print_communication_lines(s: &Summary) {
+    if let Some(c) = &s.communication {
+        say!(
+            "  communication          {:.1} % of {} packets delivered, states {:.3} s old on \
+             average, {} link changes",
+            100.0 * c.delivered_fraction,
+            c.packets,
+            c.mean_age_s,
+            c.link_changes
+        );
+    }
+    if let Some(u) = &s.unsettled {
+        say!(
+            "  warning: the tracking error did not settle: {}'s swung by {:.3} m over the last \
+             10 s (the team oscillates or diverges)",
+            u.agent,
+            u.swing_m
+        );
+    }
+}
+
 fn print_table(s: &Summary, rec: &Recording, out: &Path) {
     let opt = |v: Option<f64>, unit: &str| {
         v.map_or_else(|| "—".to_string(), |v| format!("{v:.3} {unit}"))
@@ -522,6 +544,7 @@ fn print_table(s: &Summary, rec: &Recording, out: &Path) {
             s.obstacle_contacts.len()
         );
     }
+    print_communication_lines(s);
     let criterion = if s.collision_criterion == "hull" {
         "hulls touching".to_string()
     } else {
@@ -665,7 +688,8 @@ fn check(path: &Path, exact: bool) -> Result<(), Failure> {
         },
         interval(e.min)
     );
-    print_delay_margin(g.kind(), &k, e.max.upper);
+    let margin = print_delay_margin(g.kind(), &k, e.max.upper);
+    print_communication(&s, margin);
     if let Some(p) = s.eso_params() {
         let b = petrel_observer::EsoBound::new(&p, &nalgebra::Matrix3::identity())
             .map_err(|e| failure(e.to_string()))?;
@@ -697,19 +721,82 @@ fn check(path: &Path, exact: bool) -> Result<(), Failure> {
 }
 
 /// `check`'s line on the delay margin of the consensus part, for gains `k` and the largest
-/// eigenvalue `lambda_max` of L + B (`docs/paper-deviations.md`).
-fn print_delay_margin(kind: GraphKind, k: &[f64], lambda_max: f64) {
+/// eigenvalue `lambda_max` of L + B (`docs/paper-deviations.md`); the margin (s) when computed.
+fn print_delay_margin(kind: GraphKind, k: &[f64], lambda_max: f64) -> Option<f64> {
     if kind == GraphKind::Undirected {
         // The largest mode k·λ bounds the margin from below (exact for equal gains).
         let mu = k.iter().copied().fold(0.0, f64::max) * lambda_max;
+        let margin = petrel_consensus::delay::delay_margin(mu);
         say!(
-            "  delay margin: errors (22)-(23) up to {:.4} s old keep the team stable \
+            "  delay margin: errors (22)-(23) up to {margin:.4} s old keep the team stable \
              (k_max * lambda_max = {mu:.4} 1/s^2, oscillating at {:.3} rad/s beyond)",
-            petrel_consensus::delay::delay_margin(mu),
             petrel_consensus::delay::crossover(mu)
         );
+        Some(margin)
     } else {
         say!("  delay margin: not computed for directed graphs");
+        None
+    }
+}
+
+/// `check`'s lines on the radio (`docs/communication.md`): its parameters, and warnings when
+/// its worst age exceeds the delay `margin` or its range leaves agents cut off at t = 0.
+fn print_communication(s: &Scenario, margin: Option<f64>) {
+    let c = s.communication();
+    if c.is_ideal() {
+        say!("communication: ideal");
+        return;
+    }
+    let channel = petrel_formation::RadioChannel::new(*c, s.agents().len(), s.dt())
+        .expect("validated scenario");
+    say!(
+        "communication: {:.1} packets/s, latency {} s + jitter {} s, loss {}{}, range {} m, {}, \
+         own state {}",
+        1.0 / channel.period(),
+        c.latency_s,
+        c.jitter_s,
+        c.loss,
+        if c.burst > 0.0 {
+            format!(" in bursts of {} packets", c.burst)
+        } else {
+            String::new()
+        },
+        c.range_m,
+        if c.extrapolate {
+            "extrapolated"
+        } else {
+            "held"
+        },
+        if c.self_delay { "delayed" } else { "current" }
+    );
+    // The age of a state in use when no packet is lost: the latency, the jitter and up to a
+    // broadcast period.
+    let age = c.latency_s + c.jitter_s + channel.period();
+    if let Some(margin) = margin.filter(|m| age > *m) {
+        say!(
+            "  warning: states up to {age:.4} s old exceed the delay margin {margin:.4} s; \
+             it is exact when own state is delayed too (self_delay), and conservative when \
+             it is current"
+        );
+    }
+    if let Some(mut watch) = petrel_sim::links::LinkWatch::of(s) {
+        let sim = Simulation::new(s);
+        let positions: Vec<_> = sim
+            .bodies()
+            .iter()
+            .map(petrel_sim::body::Body::position)
+            .collect();
+        watch.update(&positions, |_| {});
+        let cut: Vec<&str> = watch.cut_off().map(|i| s.agents()[i].name()).collect();
+        if !cut.is_empty() {
+            say!(
+                "  warning: at t = 0 the graph within {} m leaves {} without a path to the \
+                 leader: {}",
+                c.range_m,
+                cut.len(),
+                cut.join(", ")
+            );
+        }
     }
 }
 

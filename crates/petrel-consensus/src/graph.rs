@@ -366,7 +366,7 @@ impl CommGraph {
         );
         let relative = |j: usize| (positions[j] - offsets[j], velocities[j] - offset_rates[j]);
         for i in 0..n {
-            (e1[i], e2[i]) = self.error_with(i, relative, leader);
+            (e1[i], e2[i]) = self.error_with(i, |j| Some(relative(j)), leader);
         }
     }
 
@@ -383,28 +383,33 @@ impl CommGraph {
         relative: &[(Vec2, Vec2)],
         leader: (&Vec2, &Vec2),
     ) -> (Vec2, Vec2) {
-        self.error_with(i, |j| relative[j], leader)
+        self.error_with(i, |j| Some(relative[j]), leader)
     }
 
     /// Agent `i`'s consensus errors of (22)–(23) with the formation-relative state of each
     /// agent j given by `relative(j)` — what agent i knows of it, for a channel that delays or
-    /// drops states. [`Self::error`] is this with an array.
+    /// drops states; `None` for a link that is down, whose term then drops out (a switching
+    /// graph). [`Self::error`] is this with an array.
+    ///
+    /// # Panics
+    /// If `relative(i)`, agent i's own state, is `None`.
     #[inline]
     pub fn error_with(
         &self,
         i: usize,
-        relative: impl Fn(usize) -> (Vec2, Vec2),
+        mut relative: impl FnMut(usize) -> Option<(Vec2, Vec2)>,
         (x_l, v_l): (&Vec2, &Vec2),
     ) -> (Vec2, Vec2) {
         // Formation-relative states x̄_i = x_i − δ_i: the common x_l cancels in differences.
-        let (xi, vi) = relative(i);
+        let (xi, vi) = relative(i).expect("agent i knows its own state");
         let mut a = Vec2::zeros();
         let mut b = Vec2::zeros();
         let range = self.row_start[i]..self.row_start[i + 1];
         for (&j, &w) in self.cols[range.clone()].iter().zip(&self.weights[range]) {
-            let (xj, vj) = relative(j);
-            a += (xi - xj) * w;
-            b += (vi - vj) * w;
+            if let Some((xj, vj)) = relative(j) {
+                a += (xi - xj) * w;
+                b += (vi - vj) * w;
+            }
         }
         let bi = self.leader[i];
         (a + (xi - x_l) * bi, b + (vi - v_l) * bi)

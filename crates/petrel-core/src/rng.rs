@@ -42,6 +42,17 @@ impl SplitMix64 {
     }
 }
 
+/// A uniform sample in [0, 1) that depends only on `seed` and the `key` (53 bits of the
+/// SplitMix64 finaliser chained over them): a counter-based draw, the same whichever order
+/// or however often the keys are asked for.
+pub fn keyed_uniform(seed: u64, key: [u64; 3]) -> f64 {
+    let mut h = seed;
+    for k in key {
+        h = SplitMix64::new(h ^ k.wrapping_mul(0xD605_BBB5_8C8A_BE4D)).next_u64();
+    }
+    (h >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -27,10 +27,13 @@ use petrel_core::obstacle::Obstacle;
 use petrel_core::{Mat2, Vec2};
 use petrel_observer::DisturbanceObserver;
 
+pub mod channel;
 pub mod stages;
 
+pub use channel::{ChannelError, ChannelParams, RadioChannel};
 pub use stages::{
-    InputSet, NeighbourChannel, NeighbourView, SafetyFilter, SafetyInput, SafetyReport,
+    ChannelStats, InputSet, NeighbourChannel, NeighbourView, SafetyFilter, SafetyInput,
+    SafetyReport,
 };
 
 pub use petrel_altitude;
@@ -241,6 +244,7 @@ fn boundary_view(own: &VesselState, obstacle: &Obstacle, id: usize) -> Neighbour
         velocity: own.velocity - normal * own.velocity.dot(&normal),
         heading: own.heading,
         age: 0.0,
+        extrapolated: false,
     }
 }
 
@@ -567,30 +571,31 @@ where
             "one measurement and command per agent"
         );
         self.channel.broadcast(t, measurements);
+        let ideal = C::IDEAL || self.channel.is_ideal();
         for (i, m) in measurements.iter().enumerate() {
             self.relative[i] = (
                 m.position - self.offsets[i],
                 m.velocity - self.offset_rates[i],
             );
         }
-        self.avoid(measurements);
-        self.uav_views(measurements);
+        self.avoid(measurements, ideal);
+        self.uav_views(measurements, ideal);
         let leader = (&leader.position, &leader.velocity);
         for i in 0..n {
             let m = &measurements[i];
-            let (e1, e2) = if C::IDEAL {
+            let (e1, e2) = if ideal {
                 self.graph.error(i, &self.relative, leader)
             } else {
-                let (channel, offsets, rates) = (&self.channel, &self.offsets, &self.offset_rates);
-                let relative = &self.relative;
+                let (channel, offsets, rates) =
+                    (&mut self.channel, &self.offsets, &self.offset_rates);
                 self.graph.error_with(
                     i,
                     |j| {
-                        if j == i {
-                            return relative[i];
+                        if j != i && !channel.linked(i, j) {
+                            return None;
                         }
                         let v = channel.view(i, j, &measurements[j]);
-                        (v.position - offsets[j], v.velocity - rates[j])
+                        Some((v.position - offsets[j], v.velocity - rates[j]))
                     },
                     leader,
                 )
@@ -688,7 +693,7 @@ where
     /// safety filter into `views`. Each vessel's neighbours are the other USVs within range,
     /// seen through the channel, in index order whatever the search, so the grid and all
     /// pairs give bit-identical forces.
-    fn avoid(&mut self, measurements: &[AgentMeasurement]) {
+    fn avoid(&mut self, measurements: &[AgentMeasurement], ideal: bool) {
         let n = measurements.len();
         let Self {
             kinds,
@@ -734,7 +739,7 @@ where
             let start = views.len();
             for &(j, truth) in found {
                 // One view per pair, shared by avoidance and the filter.
-                let view = (!C::IDEAL).then(|| channel.view(i, j, &measurements[j]));
+                let view = (!ideal).then(|| channel.view(i, j, &measurements[j]));
                 let seen = view.map_or(truth, |v| v.vessel());
                 // Candidates are within the larger range already.
                 if avoid_range >= range || within(avoid_range, own, &truth) {
@@ -796,7 +801,7 @@ where
     /// Every UAV's neighbours for the safety filter into `views`: the other UAVs within its
     /// range in the x-y plane, whatever their altitudes (so horizontal separation keeps them
     /// apart in 3-D too), seen through the channel. All pairs: teams carry few UAVs.
-    fn uav_views(&mut self, measurements: &[AgentMeasurement]) {
+    fn uav_views(&mut self, measurements: &[AgentMeasurement], ideal: bool) {
         let range = self.filter.range();
         if S::PASS_THROUGH || range <= 0.0 {
             return;
@@ -814,7 +819,7 @@ where
             for j in uavs().filter(|&j| j != i) {
                 let gap = measurements[j].position - measurements[i].position;
                 if gap.norm_squared() <= range * range {
-                    views.push(if C::IDEAL {
+                    views.push(if ideal {
                         NeighbourView::current(j, &measurements[j])
                     } else {
                         channel.view(i, j, &measurements[j])

@@ -26,6 +26,10 @@ pub struct NeighbourView {
     pub heading: f64,
     /// How old the state is (s): 0 for the true current state.
     pub age: f64,
+    /// Whether `position` was moved on from the state received at its velocity over `age`
+    /// (then it is off the truth by at most ½·a·age² for accelerations up to a; held, by up
+    /// to the distance covered in `age`).
+    pub extrapolated: bool,
 }
 
 impl NeighbourView {
@@ -37,6 +41,7 @@ impl NeighbourView {
             velocity: m.velocity,
             heading: m.heading,
             age: 0.0,
+            extrapolated: false,
         }
     }
 
@@ -46,12 +51,51 @@ impl NeighbourView {
     }
 }
 
+/// What a channel has carried so far.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ChannelStats {
+    /// Packets whose fate was drawn, over every link.
+    pub packets: u64,
+    /// Of those, the ones delivered.
+    pub delivered: u64,
+    /// Neighbour views served (own excluded).
+    pub views: u64,
+    /// The sum of their ages (s).
+    pub age_sum: f64,
+}
+
+impl ChannelStats {
+    /// The fraction of packets delivered (1 when none was sent).
+    pub fn delivered_fraction(&self) -> f64 {
+        if self.packets == 0 {
+            1.0
+        } else {
+            self.delivered as f64 / self.packets as f64
+        }
+    }
+
+    /// The mean age of the neighbour states used (s; 0 when none was).
+    pub fn mean_age(&self) -> f64 {
+        if self.views == 0 {
+            0.0
+        } else {
+            self.age_sum / self.views as f64
+        }
+    }
+}
+
 /// Stage 1: what agent `receiver` knows of agent `sender` — the consensus errors (22)–(23),
 /// avoidance and the safety filter all read neighbours through it.
 pub trait NeighbourChannel {
-    /// Whether every view is the true current state. The controller then reads the
-    /// measurements directly, so the ideal channel costs nothing.
+    /// Whether every view is the true current state, for every value of the type. The
+    /// controller then reads the measurements directly, so the ideal channel costs nothing.
     const IDEAL: bool = false;
+
+    /// Whether this channel's views are the true current states (a channel type whose
+    /// values may be ideal or not, such as a radio with no loss, latency or range).
+    fn is_ideal(&self) -> bool {
+        Self::IDEAL
+    }
 
     /// Called once per control step, at time `t` (s), with every agent's true measurement,
     /// before any view is asked for (a channel that models packets sends them here).
@@ -59,15 +103,28 @@ pub trait NeighbourChannel {
         let _ = (t, measurements);
     }
 
-    /// What `receiver` knows of `sender`; `truth` is the sender's true current measurement.
-    fn view(&self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView;
+    /// What `receiver` knows of `sender` now; `truth` is the sender's true current
+    /// measurement. With `receiver == sender`, the own state the consensus errors use.
+    fn view(&mut self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView;
+
+    /// Whether the link from `sender` to `receiver` is up now: a link that is down drops
+    /// out of the consensus errors (a switching graph). Default: always up.
+    fn linked(&self, receiver: usize, sender: usize) -> bool {
+        let _ = (receiver, sender);
+        true
+    }
+
+    /// What the channel has carried, if it counts.
+    fn stats(&self) -> Option<ChannelStats> {
+        None
+    }
 }
 
 /// The ideal channel: every agent knows every other's true current state.
 impl NeighbourChannel for () {
     const IDEAL: bool = true;
 
-    fn view(&self, _receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
+    fn view(&mut self, _receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
         NeighbourView::current(sender, truth)
     }
 }

@@ -15,7 +15,7 @@ use petrel_observer::NoObserver;
 struct Truthful;
 
 impl NeighbourChannel for Truthful {
-    fn view(&self, _receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
+    fn view(&mut self, _receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
         NeighbourView::current(sender, truth)
     }
 }
@@ -24,7 +24,10 @@ impl NeighbourChannel for Truthful {
 struct Stale;
 
 impl NeighbourChannel for Stale {
-    fn view(&self, _receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
+    fn view(&mut self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
+        if receiver == sender {
+            return NeighbourView::current(sender, truth);
+        }
         NeighbourView {
             position: truth.position - truth.velocity * 0.5,
             age: 0.5,

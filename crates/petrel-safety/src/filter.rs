@@ -5,7 +5,7 @@ use crate::barrier::PairBarrier;
 use crate::qp::{HalfPlane, closest_point, least_violation};
 use petrel_apf::{Role, role_toward};
 use petrel_core::Vec2;
-use petrel_formation::{InputSet, SafetyFilter, SafetyInput, SafetyReport};
+use petrel_formation::{InputSet, NeighbourView, SafetyFilter, SafetyInput, SafetyReport};
 
 /// The filter's parameters. Defaults: `docs/safety.md`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -55,6 +55,12 @@ pub struct CbfParams {
     /// instead (at 1.5 it still turns to port first, `tests/encounters.rs`), and that UAVs
     /// swapping across a circle circulate instead of jamming (`tests/safety.rs`). Default 2.6.
     pub starboard_bias: f64,
+    /// Bound on any other vessel's acceleration (m/s²) for a neighbour's state that is
+    /// `age` old: its barrier's safe distance grows by the farthest the other may be from
+    /// the view, ½·a·age² (plus speed × age when the view is held, not extrapolated), so the
+    /// barrier holds on stale states (`docs/communication.md`). About the largest G·u of a
+    /// USV at 30 N and 10 N·m plus its drift. Default 1.5.
+    pub max_acceleration: f64,
 }
 
 impl Default for CbfParams {
@@ -70,6 +76,7 @@ impl Default for CbfParams {
             max_yaw_rate: 1.0,
             max_speed: 0.8,
             starboard_bias: 2.6,
+            max_acceleration: 1.5,
         }
     }
 }
@@ -156,6 +163,7 @@ impl CbfParams {
             ("margin", self.margin),
             ("estimate_error", self.estimate_error),
             ("starboard_bias", self.starboard_bias),
+            ("max_acceleration", self.max_acceleration),
         ] {
             if !(value >= 0.0 && value.is_finite()) {
                 return Err(SafetyError::Negative { field, value });
@@ -219,6 +227,21 @@ fn least_along(inputs: &InputSet, n: &Vec2) -> f64 {
         }
     };
     -(reach(0) + reach(1))
+}
+
+/// How far (m) the other vessel may now be from where `view`, `age` seconds old, puts it:
+/// ½·a·age² for accelerations up to `max_acceleration` when the view was extrapolated at
+/// its velocity, plus speed × age when it is held. 0 for a current view.
+fn stale_spread(view: &NeighbourView, p: &CbfParams) -> f64 {
+    if view.age <= 0.0 {
+        return 0.0;
+    }
+    let drift = if view.extrapolated {
+        0.0
+    } else {
+        view.velocity.norm() * view.age
+    };
+    0.5 * p.max_acceleration * view.age * view.age + drift
 }
 
 /// Bounds shrink by this relative amount in the QP, so rounding in G⁻¹ cannot put the
@@ -454,7 +477,7 @@ impl SafetyFilter for CbfFilter {
                 view.position,
                 view.velocity,
                 alpha,
-                reach_own + self.reach[view.agent] + p.margin,
+                reach_own + self.reach[view.agent] + p.margin + stale_spread(view, p),
             );
             if barrier.value < report.min_barrier {
                 report.min_barrier = barrier.value;

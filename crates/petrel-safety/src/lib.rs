@@ -39,6 +39,7 @@
 //!     velocity: Vec2::new(-0.6, 0.0),
 //!     heading: std::f64::consts::PI,
 //!     age: 0.0,
+//!     extrapolated: false,
 //! };
 //! let mut filter = CbfFilter::new(CbfParams::default(), vec![0.5, 0.5]).unwrap();
 //! let (command, report) = filter.filter(&SafetyInput {

@@ -52,6 +52,7 @@ proptest! {
                 velocity: v,
                 heading: 0.0,
                 age: 0.0,
+                extrapolated: false,
             })
             .collect();
         let mut filter = CbfFilter::new(params, vec![alpha; others.len() + 1]).unwrap();

@@ -6,7 +6,10 @@ use petrel_altitude::{
 };
 use petrel_apf::{ClassicApf, CollisionAvoidance, ImprovedApf, VesselState};
 use petrel_core::{Vec2, Vec3};
-use petrel_formation::{SafetyFilter, SafetyInput, SafetyReport};
+use petrel_formation::{
+    AgentMeasurement, ChannelStats, NeighbourChannel, NeighbourView, RadioChannel, SafetyFilter,
+    SafetyInput, SafetyReport,
+};
 use petrel_observer::{DisturbanceObserver, Eso, NoObserver};
 use petrel_safety::CbfFilter;
 use petrel_vehicles::Disturbance;
@@ -88,7 +91,56 @@ impl CollisionAvoidance for Avoidance {
     }
 }
 
+/// The neighbour channel: ideal (the paper), or the radio of `[communication]`.
+// One per run, read every step: not worth an indirection.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone)]
+pub enum Channel {
+    /// Every agent knows every other's true current state.
+    Ideal,
+    /// Broadcasts at a rate, late, lossy and range-limited.
+    Radio(RadioChannel),
+}
+
+impl NeighbourChannel for Channel {
+    fn is_ideal(&self) -> bool {
+        match self {
+            Self::Ideal => true,
+            Self::Radio(r) => r.is_ideal(),
+        }
+    }
+
+    fn broadcast(&mut self, t: f64, measurements: &[AgentMeasurement]) {
+        if let Self::Radio(r) = self {
+            r.broadcast(t, measurements);
+        }
+    }
+
+    fn view(&mut self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
+        match self {
+            Self::Ideal => NeighbourView::current(sender, truth),
+            Self::Radio(r) => r.view(receiver, sender, truth),
+        }
+    }
+
+    fn linked(&self, receiver: usize, sender: usize) -> bool {
+        match self {
+            Self::Ideal => true,
+            Self::Radio(r) => r.linked(receiver, sender),
+        }
+    }
+
+    fn stats(&self) -> Option<ChannelStats> {
+        match self {
+            Self::Ideal => None,
+            Self::Radio(r) => r.stats(),
+        }
+    }
+}
+
 /// The safety filter of the USVs and UAVs.
+// One per run, read every step: not worth an indirection.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum Safety {
     /// None: the nominal command passes (the paper).

@@ -31,6 +31,7 @@ pub mod body;
 pub mod generate;
 pub mod laws;
 pub mod leader;
+pub mod links;
 pub mod locate;
 pub mod metrics;
 pub mod observe;

@@ -12,6 +12,20 @@ pub const FINAL_WINDOW_S: f64 = 10.0;
 pub const TRANSIENT_S: f64 = 10.0;
 /// An agent this close to its slot at the end has reached it (m).
 pub const SLOT_TOLERANCE_M: f64 = 0.5;
+/// A tracking error that swings by more than this over the final window (m) does not
+/// settle: the team oscillates or diverges (a steady offset, such as that of held states of
+/// a moving team, does not swing).
+pub const SWING_TOLERANCE_M: f64 = 0.2;
+
+/// A team whose tracking error did not settle: the agent whose error swung most over the
+/// final window, and by how much.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Unsettled {
+    /// The agent.
+    pub agent: String,
+    /// Its tracking error's largest less smallest value over the final window (m).
+    pub swing_m: f64,
+}
 
 /// A time interval during which a pair collided: hand points at or inside the collision
 /// distance, or hull footprints touching, by the criterion it was judged by.
@@ -99,6 +113,19 @@ impl Episodes {
         });
         all
     }
+}
+
+/// What the radio between the agents carried over a run (`[communication]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CommunicationSummary {
+    /// The fraction of packets delivered, over every link.
+    pub delivered_fraction: f64,
+    /// The mean age of the neighbour states the agents used (s).
+    pub mean_age_s: f64,
+    /// Packets whose fate was drawn.
+    pub packets: u64,
+    /// How many times a link of the graph went out of range or came back.
+    pub link_changes: usize,
 }
 
 /// What the safety filter did over a run.
@@ -219,6 +246,13 @@ pub struct Summary {
     /// obstacles.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub obstacle_contacts: Vec<Collision>,
+    /// What the radio carried (absent for the ideal channel).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub communication: Option<CommunicationSummary>,
+    /// Present when the tracking error did not settle over the final window: it swung by
+    /// more than [`SWING_TOLERANCE_M`] (an oscillating or diverging team).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unsettled: Option<Unsettled>,
     /// What the safety filter did.
     pub safety: SafetySummary,
     /// Largest ‖x₁ − x_l − δ‖ over the last 10 s, per agent (m).
@@ -260,6 +294,8 @@ pub struct Summary {
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 struct AgentAcc {
     track_max: f64,
+    /// Smallest tracking error in the final window (+∞ before it).
+    track_min: f64,
     track_sum: f64,
     track_last: f64,
     window_samples: usize,
@@ -344,6 +380,20 @@ impl Accumulator {
         }
     }
 
+    /// The agent whose tracking error swung most over the final window, if by more than
+    /// [`SWING_TOLERANCE_M`].
+    fn unsettled(&self) -> Option<Unsettled> {
+        (self.agents.iter().enumerate())
+            .filter(|(_, a)| a.window_samples > 0)
+            .map(|(i, a)| (i, a.track_max - a.track_min))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .filter(|&(_, swing)| swing > SWING_TOLERANCE_M)
+            .map(|(i, swing)| Unsettled {
+                agent: self.names[i].clone(),
+                swing_m: swing,
+            })
+    }
+
     pub(crate) fn begin_sample(&mut self, t: f64) {
         self.t = t;
         self.safety_acting = false;
@@ -358,6 +408,11 @@ impl Accumulator {
         if t >= self.window_start {
             let e = m.track_last;
             m.track_max = m.track_max.max(e);
+            m.track_min = if m.window_samples == 0 {
+                e
+            } else {
+                m.track_min.min(e)
+            };
             m.track_sum += e;
             m.window_samples += 1;
             m.velocity_max = m.velocity_max.max(a.velocity_error.norm());
@@ -499,6 +554,8 @@ impl Accumulator {
             min_obstacle_clearance_pair: m.closest_obstacle.map(|c| names(c.2, c.3)),
             min_obstacle_clearance_t_s: m.closest_obstacle.map(|c| c.1),
             obstacle_contacts,
+            communication: None,
+            unsettled: m.unsettled(),
             safety: SafetySummary {
                 filter: m.safety_filter.to_string(),
                 active_fraction: m.safety_active_samples as f64 / m.samples.max(1) as f64,

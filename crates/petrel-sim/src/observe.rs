@@ -9,7 +9,7 @@ use crate::scenario::Scenario;
 use petrel_altitude::AltitudeReference;
 use petrel_apf::VesselState;
 use petrel_core::Vec2;
-use petrel_formation::{AgentCommand, AgentMeasurement};
+use petrel_formation::{AgentCommand, AgentMeasurement, ChannelStats};
 
 /// One control sample at time `t`: the states measured at t, the commands computed from them
 /// and the inputs the plants will hold over [t, t + dt).
@@ -39,6 +39,8 @@ pub struct StepContext<'a> {
     pub applied: &'a [AppliedInput],
     /// The traffic ships at t, in the scenario's order.
     pub traffic: &'a [VesselState],
+    /// What the neighbour channel has carried so far (`None` for the ideal channel).
+    pub channel: Option<ChannelStats>,
 }
 
 /// Receives every control sample of a run.

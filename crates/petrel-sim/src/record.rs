@@ -2,7 +2,8 @@
 //! encounter events and COLREGs assessments, and the CSV outputs.
 
 use crate::leader::LeaderSample;
-use crate::metrics::{Accumulator, ColregsSummary, Summary};
+use crate::links::{LinkChange, LinkWatch};
+use crate::metrics::{Accumulator, ColregsSummary, CommunicationSummary, Summary};
 use crate::observe::{StepContext, StepObserver};
 use crate::scenario::{AgentConfig, Scenario};
 use petrel_apf::{
@@ -12,6 +13,7 @@ use petrel_colregs::{AssessParams, Assessment, EncounterJudge};
 use petrel_core::footprint::Footprint;
 use petrel_core::obstacle::Obstacle;
 use petrel_core::{Vec2, Vec3};
+use petrel_formation::{AgentMeasurement, ChannelStats};
 use petrel_vehicles::hull::Hull;
 use std::io::{self, Write};
 
@@ -30,6 +32,14 @@ pub enum EventKind {
     ObstacleContact,
     /// It is clear of the obstacle again.
     ObstacleClear,
+    /// A link of the graph went out of the radio's range (own < other).
+    LinkDown,
+    /// It is within range again.
+    LinkUp,
+    /// No path of links within range leads from the leader to own (other = own).
+    LeaderLost,
+    /// A path leads to it again.
+    LeaderRegained,
 }
 
 impl EventKind {
@@ -41,6 +51,10 @@ impl EventKind {
             Self::HullClear => "hull_clear",
             Self::ObstacleContact => "obstacle_contact",
             Self::ObstacleClear => "obstacle_clear",
+            Self::LinkDown => "link_down",
+            Self::LinkUp => "link_up",
+            Self::LeaderLost => "leader_lost",
+            Self::LeaderRegained => "leader_regained",
         }
     }
 }
@@ -164,6 +178,12 @@ pub struct Recording {
     obstacle_names: Vec<String>,
     /// (USV, obstacle index) of the hulls touching an obstacle, sorted ([`Detail::Full`]).
     aground: Vec<(usize, usize)>,
+    /// The graph's links under a limited radio range (`None` when unlimited).
+    links: Option<LinkWatch>,
+    /// What the channel has carried, at the last sample (`None` for the ideal channel).
+    channel: Option<ChannelStats>,
+    /// Every agent's position at the current sample (for the links).
+    positions: Vec<Vec2>,
     /// Each vessel's footprint at the current sample (agents, then traffic; `None` for a UAV).
     footprints: Vec<Option<Footprint>>,
     /// Vessels farther apart than this (m) cannot touch: twice the largest reach of a
@@ -201,8 +221,11 @@ impl Summary {
     /// logged.
     pub fn of(rec: &Recording, scenario: &str, avoidance: &str, duration: f64) -> Self {
         let colregs = ColregsSummary::of(&rec.assessments(), &rec.colregs);
-        rec.metrics
-            .summary(rec.event_count, colregs, scenario, avoidance, duration)
+        let mut summary =
+            rec.metrics
+                .summary(rec.event_count, colregs, scenario, avoidance, duration);
+        summary.communication = rec.communication();
+        summary
     }
 }
 
@@ -284,6 +307,9 @@ impl Recording {
             obstacles: scenario.obstacles().into_iter().map(|(_, o)| o).collect(),
             obstacle_names: scenario.obstacles().into_iter().map(|(n, _)| n).collect(),
             aground: Vec::new(),
+            links: LinkWatch::of(scenario),
+            channel: None,
+            positions: Vec::with_capacity(n),
             footprints: Vec::with_capacity(scenario.agents().len()),
             hull_range,
             near: Vec::with_capacity(tracked),
@@ -450,6 +476,8 @@ impl StepObserver for Recording {
                 self.clearances.push(self.clearance(i, j));
             }
         }
+        self.channel = step.channel;
+        self.examine_links(t, measurements);
         // Before the pairs, which end the metrics' sample.
         self.examine_obstacles(t, self.names.len() + traffic.len());
         self.examine_pairs(t);
@@ -465,6 +493,41 @@ impl StepObserver for Recording {
 }
 
 impl Recording {
+    /// The graph's links under the radio's range: link and leader-reach events.
+    fn examine_links(&mut self, t: f64, measurements: &[AgentMeasurement]) {
+        let Some(watch) = &mut self.links else {
+            return;
+        };
+        self.positions.clear();
+        self.positions
+            .extend(measurements.iter().map(|m| m.position));
+        let (states, classifier, events) = (&self.states, &self.classifier, &mut self.events);
+        let full = self.detail == Detail::Full;
+        watch.update(&self.positions, |change| {
+            let (kind, pair) = match change {
+                LinkChange::Down(i, j) => (EventKind::LinkDown, (i, j)),
+                LinkChange::Up(i, j) => (EventKind::LinkUp, (i, j)),
+                LinkChange::LeaderLost(i) => (EventKind::LeaderLost, (i, i)),
+                LinkChange::LeaderRegained(i) => (EventKind::LeaderRegained, (i, i)),
+            };
+            if full {
+                let r = classifier.pair(&states[pair.0], &states[pair.1]);
+                events.push(Event::new(kind, t, pair, &r, f64::NAN));
+            }
+        });
+    }
+
+    /// What the channel carried, and how often the graph switched (`None` for the ideal
+    /// channel).
+    pub fn communication(&self) -> Option<CommunicationSummary> {
+        self.channel.map(|c| CommunicationSummary {
+            delivered_fraction: c.delivered_fraction(),
+            mean_age_s: c.mean_age(),
+            packets: c.packets,
+            link_changes: self.links.as_ref().map_or(0, LinkWatch::changes),
+        })
+    }
+
     /// Each USV hull's clearance to each obstacle (numbered from `first_obstacle`): metrics,
     /// the nearest one's time series, and contact events.
     fn examine_obstacles(&mut self, t: f64, first_obstacle: usize) {
@@ -902,7 +965,12 @@ impl Recording {
                 self.name(e.own),
                 self.name(e.other),
                 e.range,
-                e.clearance,
+                // None for an event that is not about hulls (a link's).
+                if e.clearance.is_finite() {
+                    e.clearance.to_string()
+                } else {
+                    String::new()
+                },
                 e.zone,
                 e.ring,
                 e.role,

@@ -14,7 +14,7 @@
 
 use crate::actuators::{AppliedInput, Limits};
 use crate::body::{Body, BodyInput};
-use crate::laws::{Altitude, Avoidance, DisturbanceModel, Observer, Safety};
+use crate::laws::{Altitude, Avoidance, Channel, DisturbanceModel, Observer, Safety};
 use crate::observe::{StepContext, StepObserver};
 use crate::offsets::OffsetPath;
 use crate::record::{Detail, Recording};
@@ -63,7 +63,7 @@ pub enum SimError {
 
 /// A scenario being simulated, with the controller's laws `O`, `A`, `H` and stages `C`, `S`.
 #[derive(Debug, Clone)]
-pub struct Simulation<O = Observer, A = Avoidance, H = Altitude, C = (), S = Safety> {
+pub struct Simulation<O = Observer, A = Avoidance, H = Altitude, C = Channel, S = Safety> {
     scenario: Scenario,
     controller: FormationController<O, A, H, C, S>,
     bodies: Vec<Body>,
@@ -152,6 +152,7 @@ impl Radar {
                     velocity: d.velocity,
                     heading: d.heading,
                     age: t - at,
+                    extrapolated: true,
                 });
             }
         }
@@ -220,14 +221,14 @@ impl Simulation {
                 input_bound: a.input_bound(),
             })
             .collect();
-        let search = match scenario.neighbour_search() {
-            NeighbourSearchSpec::Grid => NeighbourSearch::Grid,
-            NeighbourSearchSpec::AllPairs => NeighbourSearch::AllPairs,
-        };
         let mut controller =
             FormationController::new(scenario.graph().clone(), specs, scenario.avoidance())
                 .expect("validated scenario")
-                .with_neighbour_search(search)
+                .with_neighbour_search(match scenario.neighbour_search() {
+                    NeighbourSearchSpec::Grid => NeighbourSearch::Grid,
+                    NeighbourSearchSpec::AllPairs => NeighbourSearch::AllPairs,
+                })
+                .with_channel(scenario.channel())
                 .with_safety_filter(scenario.safety());
         let obstacles: Vec<_> = scenario.obstacles().into_iter().map(|(_, o)| o).collect();
         controller.set_obstacles(&obstacles, bodies.len() + scenario.traffic().len());
@@ -412,6 +413,7 @@ where
                         velocity: v.velocity,
                         heading: v.heading,
                         age: 0.0,
+                        extrapolated: false,
                     }));
             }
             self.controller.set_traffic(&self.traffic_views);
@@ -530,6 +532,7 @@ where
             offsets: self.controller.offsets(),
             applied: &self.applied,
             traffic: &self.traffic,
+            channel: self.controller.channel().stats(),
         });
         let (dt, substeps) = (s.dt(), s.substeps());
         for ((b, input), d) in self

@@ -13,6 +13,7 @@ use petrel_colregs::{AssessParams, Guidance};
 use petrel_consensus::CommGraph;
 use petrel_core::Vec2;
 use petrel_core::obstacle::Obstacle;
+use petrel_formation::{ChannelParams, RadioChannel};
 use petrel_observer::EsoParams;
 use petrel_safety::CbfParams;
 use petrel_vehicles::hull::Hull;
@@ -350,6 +351,26 @@ impl Scenario {
             GuidanceKind::Colregs => {
                 Some(Guidance::new(self.file.guidance.params).expect("validated scenario"))
             }
+        }
+    }
+
+    /// The radio between the agents.
+    pub fn communication(&self) -> &ChannelParams {
+        &self.file.communication
+    }
+
+    /// The neighbour channel of `[communication]`: ideal unless it asks for a radio.
+    ///
+    /// # Panics
+    /// Never: validation built it.
+    pub fn channel(&self) -> crate::laws::Channel {
+        let p = self.file.communication;
+        if p.is_ideal() {
+            crate::laws::Channel::Ideal
+        } else {
+            crate::laws::Channel::Radio(
+                RadioChannel::new(p, self.agents().len(), self.dt()).expect("validated scenario"),
+            )
         }
     }
 

@@ -11,6 +11,7 @@ use petrel_altitude::{AdaptiveAltitudeParams, PdParams, Reference};
 use petrel_apf::ApfParams;
 use petrel_colregs::{AssessParams, GuidanceParams};
 use petrel_core::Vec2;
+use petrel_formation::ChannelParams;
 use petrel_observer::EsoParams;
 use petrel_safety::CbfParams;
 use petrel_vehicles::disturbance::UsvReading;
@@ -657,6 +658,9 @@ pub struct ScenarioFile {
     /// COLREGs guidance of the USVs' references (`docs/colregs.md`).
     #[serde(default)]
     pub guidance: GuidanceSpec,
+    /// The radio between the agents (`docs/communication.md`); ideal by default.
+    #[serde(default)]
+    pub communication: ChannelParams,
     /// Noise on the agents' own measurements.
     #[serde(default)]
     pub sensing: SensingSpec,

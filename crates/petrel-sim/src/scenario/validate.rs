@@ -50,6 +50,12 @@ pub(super) fn validate(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
         errs.push(&format!("colregs.{}", e.field()), e.to_string());
     }
     validate_sensing(&file, &mut errs);
+    if dt_valid {
+        let channel = petrel_formation::RadioChannel::new(file.communication, 1, dt);
+        if let Err(e) = channel {
+            errs.push(&format!("communication.{}", e.field()), e.to_string());
+        }
+    }
     if let Err(e) = file.guidance.params.validate() {
         errs.push(&format!("guidance.params.{}", e.field()), e.to_string());
     }

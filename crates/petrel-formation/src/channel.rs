@@ -1,0 +1,503 @@
+//! A radio between the agents, as the neighbour-channel stage: each agent broadcasts its state
+//! at a rate, every link loses packets in bursts (a Gilbert–Elliott chain), delivers the rest
+//! late (a fixed latency plus uniform jitter) and only while the two are within range. A
+//! receiver uses the newest state it has received, held or extrapolated at constant velocity,
+//! and knows its age (`docs/communication.md`).
+//!
+//! Every random draw is keyed by (receiver, sender, packet) through
+//! [`petrel_core::rng::keyed_uniform`], so a link's history does not depend on when or how
+//! often it is read. Links are kept per receiver, sorted by sender, and made when first read:
+//! a step allocates only when a pair talks for the first time.
+
+use crate::AgentMeasurement;
+use crate::stages::{ChannelStats, NeighbourChannel, NeighbourView};
+use petrel_core::Vec2;
+use petrel_core::rng::keyed_uniform;
+
+/// How many packets may be in flight on a link at once: `(latency + jitter) × rate` must
+/// stay below it.
+pub const MAX_IN_FLIGHT: usize = 120;
+
+/// The channel's parameters. Defaults: the ideal channel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(default, deny_unknown_fields)
+)]
+pub struct ChannelParams {
+    /// Broadcasts per second of each agent (Hz); 0 broadcasts at every control step.
+    /// Default 0.
+    pub rate_hz: f64,
+    /// Fixed delay of every packet (s). Default 0.
+    pub latency_s: f64,
+    /// Extra delay of each packet, uniform in [0, jitter] (s); packets may then arrive out of
+    /// order, and the newest one sent wins. Default 0.
+    pub jitter_s: f64,
+    /// Long-run fraction of a link's packets lost, in [0, 1). Default 0.
+    pub loss: f64,
+    /// Mean length of a run of lost packets (packets): a Gilbert–Elliott chain that loses
+    /// every packet in its bad state, leaving it with probability 1/burst. 0 makes losses
+    /// independent (Bernoulli, whose mean run is 1/(1 − loss)). Default 0.
+    pub burst: f64,
+    /// Distance beyond which a link carries nothing (m): the graph switches as the vessels
+    /// move. Default ∞.
+    pub range_m: f64,
+    /// Whether a receiver moves a held state on at its velocity over its age. Default false.
+    pub extrapolate: bool,
+    /// Whether an agent uses its own state at the latency too, as a law computed where the
+    /// packets meet would (a ground station), or one that aligns time stamps: the delayed
+    /// consensus that the delay margin of `petrel check` is about. Default false: own state
+    /// is current.
+    pub self_delay: bool,
+    /// Seed of the loss and jitter draws. Default 1.
+    pub seed: u64,
+}
+
+impl Default for ChannelParams {
+    fn default() -> Self {
+        Self {
+            rate_hz: 0.0,
+            latency_s: 0.0,
+            jitter_s: 0.0,
+            loss: 0.0,
+            burst: 0.0,
+            range_m: f64::INFINITY,
+            extrapolate: false,
+            self_delay: false,
+            seed: 1,
+        }
+    }
+}
+
+/// A channel parameter out of its range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ChannelError {
+    /// A parameter outside its range.
+    #[error("{field} = {value}: {expected}")]
+    Invalid {
+        /// The parameter.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must be.
+        expected: &'static str,
+    },
+    /// Too many packets in flight for the link's window.
+    #[error(
+        "latency_s + jitter_s = {delay} s at {rate} packets/s puts {packets} packets in flight, \
+         more than {MAX_IN_FLIGHT}: lower rate_hz"
+    )]
+    InFlight {
+        /// latency + jitter (s).
+        delay: f64,
+        /// Packets per second.
+        rate: f64,
+        /// Packets in flight.
+        packets: usize,
+    },
+}
+
+impl ChannelError {
+    /// The parameter at fault.
+    pub fn field(&self) -> &'static str {
+        match self {
+            Self::Invalid { field, .. } => field,
+            Self::InFlight { .. } => "latency_s",
+        }
+    }
+}
+
+impl ChannelParams {
+    /// Checks every parameter.
+    ///
+    /// # Errors
+    /// The first one out of range, by name.
+    pub fn validate(&self) -> Result<(), ChannelError> {
+        let invalid = |field, value, expected| {
+            Err(ChannelError::Invalid {
+                field,
+                value,
+                expected,
+            })
+        };
+        for (field, value) in [
+            ("rate_hz", self.rate_hz),
+            ("latency_s", self.latency_s),
+            ("jitter_s", self.jitter_s),
+        ] {
+            if !(value >= 0.0 && value.is_finite()) {
+                return invalid(field, value, "must be finite and not negative");
+            }
+        }
+        if !(0.0..1.0).contains(&self.loss) {
+            return invalid("loss", self.loss, "must lie in [0, 1)");
+        }
+        let shortest = (self.loss / (1.0 - self.loss)).max(1.0);
+        if !(self.burst == 0.0 || (self.burst >= shortest && self.burst.is_finite())) {
+            return invalid(
+                "burst",
+                self.burst,
+                "must be 0 (independent losses) or at least max(1, loss/(1 − loss)) packets",
+            );
+        }
+        if self.range_m.is_nan() || self.range_m <= 0.0 {
+            return invalid("range_m", self.range_m, "must be positive (∞ for no limit)");
+        }
+        Ok(())
+    }
+
+    /// Whether the channel is ideal: every state arrives at once, from any distance.
+    pub fn is_ideal(&self) -> bool {
+        self.rate_hz == 0.0
+            && self.latency_s == 0.0
+            && self.jitter_s == 0.0
+            && self.loss == 0.0
+            && self.range_m == f64::INFINITY
+    }
+
+    /// The Gilbert–Elliott chain's probabilities (good → bad, bad → good) per packet.
+    fn transitions(&self) -> (f64, f64) {
+        if self.burst == 0.0 {
+            (self.loss, 1.0 - self.loss)
+        } else {
+            let leave = 1.0 / self.burst;
+            (self.loss * leave / (1.0 - self.loss), leave)
+        }
+    }
+}
+
+/// One broadcast: the sender's state and when it was sent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Packet {
+    sent: f64,
+    position: Vec2,
+    velocity: Vec2,
+    heading: f64,
+}
+
+impl Packet {
+    fn of(t: f64, m: &AgentMeasurement) -> Self {
+        Self {
+            sent: t,
+            position: m.position,
+            velocity: m.velocity,
+            heading: m.heading,
+        }
+    }
+}
+
+/// What a receiver knows of one sender.
+#[derive(Debug, Clone, Copy)]
+struct Link {
+    sender: usize,
+    /// The next packet whose fate is not yet drawn.
+    next: u64,
+    /// The Gilbert–Elliott chain's state after packet `next − 1`.
+    bad: bool,
+    /// Bit b: packet `next − 1 − b` was delivered and is not yet in use (in flight, or
+    /// arrived after a newer one).
+    pending: u128,
+    /// The newest packet in use, and its number.
+    held: Packet,
+    held_seq: u64,
+}
+
+/// Draw salts: which random quantity a key is for.
+const LOSS: u64 = 1;
+const JITTER: u64 = 2;
+const START: u64 = 3;
+
+/// The radio channel of a team.
+#[derive(Debug, Clone)]
+pub struct RadioChannel {
+    params: ChannelParams,
+    /// The loss chain's (good → bad, bad → good) probabilities.
+    transitions: (f64, f64),
+    /// Between broadcasts (s); the control period when `rate_hz` is 0.
+    period: f64,
+    /// Packets kept per sender: every one that may still be in flight, and two more.
+    depth: usize,
+    /// Each sender's last `depth` packets, packet s at `s % depth`.
+    history: Vec<Packet>,
+    /// Each sender's packets sent so far.
+    sent: Vec<u64>,
+    /// Each sender's packets that the fixed latency has let through by now: packet s may
+    /// have arrived only if s < `due[sender]` (the jitter may hold it longer).
+    due: Vec<u64>,
+    /// When each sender next broadcasts (s).
+    next_send: Vec<f64>,
+    /// Each agent's first state: known to all before any packet (the mission's plan).
+    first: Vec<Packet>,
+    /// Each agent's true position now (for the range).
+    now_position: Vec<Vec2>,
+    now: f64,
+    links: Vec<Vec<Link>>,
+    stats: ChannelStats,
+}
+
+impl RadioChannel {
+    /// A channel among `agents` agents stepped every `control_period` seconds.
+    ///
+    /// # Errors
+    /// A parameter out of range, or a window of more than [`MAX_IN_FLIGHT`] packets.
+    pub fn new(
+        params: ChannelParams,
+        agents: usize,
+        control_period: f64,
+    ) -> Result<Self, ChannelError> {
+        params.validate()?;
+        if !(control_period > 0.0 && control_period.is_finite()) {
+            return Err(ChannelError::Invalid {
+                field: "control_period",
+                value: control_period,
+                expected: "must be positive and finite",
+            });
+        }
+        let period = if params.rate_hz > 0.0 {
+            (1.0 / params.rate_hz).max(control_period)
+        } else {
+            control_period
+        };
+        let delay = params.latency_s + params.jitter_s;
+        // Packets sent within the delay, rounded up, plus the one being sent.
+        let in_flight = (delay / period * (1.0 + 1e-9)).ceil() as usize + 1;
+        if in_flight > MAX_IN_FLIGHT {
+            return Err(ChannelError::InFlight {
+                delay,
+                rate: 1.0 / period,
+                packets: in_flight,
+            });
+        }
+        let depth = in_flight + 2;
+        let blank = Packet {
+            sent: 0.0,
+            position: Vec2::zeros(),
+            velocity: Vec2::zeros(),
+            heading: 0.0,
+        };
+        Ok(Self {
+            transitions: params.transitions(),
+            params,
+            period,
+            depth,
+            history: vec![blank; agents * depth],
+            sent: vec![0; agents],
+            due: vec![1; agents],
+            next_send: vec![f64::NAN; agents],
+            first: vec![blank; agents],
+            now_position: vec![Vec2::zeros(); agents],
+            now: f64::NAN,
+            links: vec![Vec::new(); agents],
+            stats: ChannelStats::default(),
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &ChannelParams {
+        &self.params
+    }
+
+    /// The time between one agent's broadcasts (s).
+    pub fn period(&self) -> f64 {
+        self.period
+    }
+
+    fn packet(&self, sender: usize, seq: u64) -> &Packet {
+        &self.history[sender * self.depth + (seq % self.depth as u64) as usize]
+    }
+
+    fn arrival(&self, receiver: usize, sender: usize, seq: u64) -> f64 {
+        let p = &self.params;
+        let jitter = if p.jitter_s > 0.0 {
+            p.jitter_s * keyed_uniform(p.seed ^ JITTER, [receiver as u64, sender as u64, seq])
+        } else {
+            0.0
+        };
+        self.packet(sender, seq).sent + p.latency_s + jitter
+    }
+
+    /// Whether the packet has arrived by now (within a millionth of a period: rounding of t).
+    fn arrived(&self, receiver: usize, sender: usize, seq: u64) -> bool {
+        self.arrival(receiver, sender, seq) <= self.now + 1e-6 * self.period
+    }
+
+    fn in_range(&self, a: usize, b: usize) -> bool {
+        let r = self.params.range_m;
+        r == f64::INFINITY || (self.now_position[a] - self.now_position[b]).norm_squared() <= r * r
+    }
+
+    /// The link from `sender` to `receiver`, made on first use (the state from the plan,
+    /// the chain in its long-run distribution).
+    fn link(&mut self, receiver: usize, sender: usize) -> usize {
+        let links = &self.links[receiver];
+        match links.binary_search_by_key(&sender, |l| l.sender) {
+            Ok(k) => k,
+            Err(k) => {
+                let bad = keyed_uniform(
+                    self.params.seed ^ START,
+                    [receiver as u64, sender as u64, 0],
+                ) < self.params.loss;
+                let oldest = self.sent[sender].saturating_sub(self.depth as u64).max(1);
+                self.links[receiver].insert(
+                    k,
+                    Link {
+                        sender,
+                        next: oldest,
+                        bad,
+                        pending: 0,
+                        held: self.first[sender],
+                        held_seq: 0,
+                    },
+                );
+                k
+            }
+        }
+    }
+
+    /// Draws the fate of every packet `sender` has sent since the link was last read, and
+    /// puts the newest one that has arrived in use.
+    fn advance(&mut self, receiver: usize, k: usize) {
+        let (to_bad, to_good) = self.transitions;
+        let seed = self.params.seed ^ LOSS;
+        let up = self.in_range(receiver, self.links[receiver][k].sender);
+        let depth = self.depth as u64;
+        let mut link = self.links[receiver][k];
+        let sent = self.sent[link.sender];
+        // Unread for longer than the history: what is older is gone.
+        let oldest = sent.saturating_sub(depth).max(1);
+        if link.next < oldest {
+            link.next = oldest;
+            link.pending = 0;
+        }
+        while link.next < sent {
+            let u = keyed_uniform(seed, [receiver as u64, link.sender as u64, link.next]);
+            link.bad = if link.bad { u >= to_good } else { u < to_bad };
+            let delivered = up && !link.bad;
+            link.pending = (link.pending << 1) | u128::from(delivered);
+            self.stats.packets += 1;
+            self.stats.delivered += u64::from(delivered);
+            link.next += 1;
+        }
+        // The newest arrived: among the delivered packets the latency has let through,
+        // newest first, the first the jitter has too.
+        let top = self.due[link.sender];
+        if top > link.held_seq + 1 {
+            let skip = link.next - top;
+            let mut candidates = link.pending.checked_shr(skip as u32).unwrap_or(0);
+            while candidates != 0 {
+                let b = u64::from(candidates.trailing_zeros()) + skip;
+                let seq = link.next - 1 - b;
+                if seq <= link.held_seq || b >= depth {
+                    break;
+                }
+                if self.params.jitter_s == 0.0 || self.arrived(receiver, link.sender, seq) {
+                    link.held = *self.packet(link.sender, seq);
+                    link.held_seq = seq;
+                    // Older packets can no longer be used.
+                    link.pending &= (1u128 << b) - 1;
+                    break;
+                }
+                candidates &= candidates - 1;
+            }
+        }
+        self.links[receiver][k] = link;
+    }
+
+    /// Own state as the law uses it with `self_delay`: the newest own packet the latency has
+    /// let through (none is lost).
+    fn own_delayed(&self, agent: usize) -> Packet {
+        let sent = self.sent[agent];
+        let oldest = sent.saturating_sub(self.depth as u64).max(1);
+        (oldest..sent)
+            .rev()
+            .find(|&seq| self.arrived(agent, agent, seq))
+            .map_or(self.first[agent], |seq| *self.packet(agent, seq))
+    }
+
+    fn view_of(&self, sender: usize, held: &Packet) -> NeighbourView {
+        let age = (self.now - held.sent).max(0.0);
+        let extrapolate = self.params.extrapolate && age > 0.0;
+        NeighbourView {
+            agent: sender,
+            position: if extrapolate {
+                held.position + held.velocity * age
+            } else {
+                held.position
+            },
+            velocity: held.velocity,
+            heading: held.heading,
+            age,
+            extrapolated: extrapolate,
+        }
+    }
+}
+
+impl NeighbourChannel for RadioChannel {
+    fn is_ideal(&self) -> bool {
+        self.params.is_ideal()
+    }
+
+    fn broadcast(&mut self, t: f64, measurements: &[AgentMeasurement]) {
+        let first = self.now.is_nan();
+        self.now = t;
+        for (j, m) in measurements.iter().enumerate() {
+            self.now_position[j] = m.position;
+            if first {
+                self.first[j] = Packet::of(t, m);
+                // Unsynchronised radios: each starts at its own phase of the period.
+                let phase = if self.params.rate_hz > 0.0 {
+                    keyed_uniform(self.params.seed ^ START, [j as u64, u64::MAX, 1])
+                } else {
+                    0.0
+                };
+                self.next_send[j] = t + phase * self.period;
+                // Packet 0 is the plan, known to all.
+                self.sent[j] = 1;
+            }
+            // Within a thousandth of a period counts as on time (rounding of t).
+            if t >= self.next_send[j] - 1e-3 * self.period {
+                let seq = self.sent[j];
+                let slot = j * self.depth + (seq % self.depth as u64) as usize;
+                self.history[slot] = Packet::of(t, m);
+                self.sent[j] += 1;
+                self.next_send[j] += self.period;
+                // A period shorter than the control step still sends one packet a step.
+                if self.next_send[j] <= t {
+                    self.next_send[j] = t + self.period;
+                }
+            }
+            let tolerance = 1e-6 * self.period;
+            while self.due[j] < self.sent[j]
+                && self.packet(j, self.due[j]).sent + self.params.latency_s <= t + tolerance
+            {
+                self.due[j] += 1;
+            }
+        }
+    }
+
+    fn view(&mut self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
+        if receiver == sender {
+            let own = if self.params.self_delay {
+                self.own_delayed(receiver)
+            } else {
+                Packet::of(self.now, truth)
+            };
+            return self.view_of(sender, &own);
+        }
+        let k = self.link(receiver, sender);
+        self.advance(receiver, k);
+        let view = self.view_of(sender, &self.links[receiver][k].held);
+        self.stats.views += 1;
+        self.stats.age_sum += view.age;
+        view
+    }
+
+    fn linked(&self, receiver: usize, sender: usize) -> bool {
+        self.in_range(receiver, sender)
+    }
+
+    fn stats(&self) -> Option<ChannelStats> {
+        Some(self.stats)
+    }
+}
