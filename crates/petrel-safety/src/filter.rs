@@ -58,8 +58,8 @@ pub struct CbfParams {
     /// Bound on any other vessel's acceleration (m/s²) for a neighbour's state that is
     /// `age` old: its barrier's safe distance grows by the farthest the other may be from
     /// the view, ½·a·age² (plus speed × age when the view is held, not extrapolated), so the
-    /// barrier holds on stale states (`docs/communication.md`). About the largest G·u of a
-    /// USV at 30 N and 10 N·m plus its drift. Default 1.5.
+    /// barrier holds on stale states (`docs/communication.md`). A bound to set for the
+    /// team's vessels; the default is not derived from a hull. Default 1.5.
     pub max_acceleration: f64,
 }
 
