@@ -338,12 +338,12 @@ impl RadioChannel {
                     self.params.seed ^ START,
                     [receiver as u64, sender as u64, 0],
                 ) < self.params.loss;
-                let oldest = self.sent[sender].saturating_sub(self.depth as u64).max(1);
+                let next = self.oldest(sender);
                 self.links[receiver].insert(
                     k,
                     Link {
                         sender,
-                        next: oldest,
+                        next,
                         bad,
                         pending: 0,
                         held: self.first[sender],
@@ -360,16 +360,16 @@ impl RadioChannel {
     fn advance(&mut self, receiver: usize, k: usize) {
         let (to_bad, to_good) = self.transitions;
         let seed = self.params.seed ^ LOSS;
-        let up = self.in_range(receiver, self.links[receiver][k].sender);
         let depth = self.depth as u64;
         let mut link = self.links[receiver][k];
         let sent = self.sent[link.sender];
         // Unread for longer than the history: what is older is gone.
-        let oldest = sent.saturating_sub(depth).max(1);
+        let oldest = self.oldest(link.sender);
         if link.next < oldest {
             link.next = oldest;
             link.pending = 0;
         }
+        let up = link.next < sent && self.in_range(receiver, link.sender);
         while link.next < sent {
             let u = keyed_uniform(seed, [receiver as u64, link.sender as u64, link.next]);
             link.bad = if link.bad { u >= to_good } else { u < to_bad };
@@ -404,12 +404,16 @@ impl RadioChannel {
         self.links[receiver][k] = link;
     }
 
-    /// Own state as the law uses it with `self_delay`: the newest own packet the latency has
-    /// let through (none is lost).
+    /// The oldest packet of `sender` still in its history (packet 0, the plan, is never in
+    /// it).
+    fn oldest(&self, sender: usize) -> u64 {
+        self.sent[sender].saturating_sub(self.depth as u64).max(1)
+    }
+
+    /// Own state as the law uses it with `self_delay`: the newest own packet the latency and
+    /// the jitter have let through (none is lost).
     fn own_delayed(&self, agent: usize) -> Packet {
-        let sent = self.sent[agent];
-        let oldest = sent.saturating_sub(self.depth as u64).max(1);
-        (oldest..sent)
+        (self.oldest(agent)..self.due[agent])
             .rev()
             .find(|&seq| self.arrived(agent, agent, seq))
             .map_or(self.first[agent], |seq| *self.packet(agent, seq))
