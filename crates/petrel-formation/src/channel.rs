@@ -218,7 +218,14 @@ pub struct RadioChannel {
     period: f64,
     /// Packets kept per sender: every one that may still be in flight, and two more.
     depth: usize,
-    /// Each sender's last `depth` packets, packet s at `s % depth`.
+    /// Slots of the history ring: `depth` rounded up to a power of two, so that a packet's
+    /// slot is a mask, not a division.
+    ring: usize,
+    /// The agents.
+    agents: usize,
+    /// The last `ring` packets of every sender, slot-major: packet s of sender j at
+    /// `(s % ring) · agents + j`. The senders broadcast at one rate, so the packets read
+    /// within a step sit together rather than one sender's history apart.
     history: Vec<Packet>,
     /// Each sender's packets sent so far.
     sent: Vec<u64>,
@@ -270,6 +277,7 @@ impl RadioChannel {
             });
         }
         let depth = in_flight + 2;
+        let ring = depth.next_power_of_two();
         let blank = Packet {
             sent: 0.0,
             position: Vec2::zeros(),
@@ -281,7 +289,9 @@ impl RadioChannel {
             params,
             period,
             depth,
-            history: vec![blank; agents * depth],
+            ring,
+            agents,
+            history: vec![blank; agents * ring],
             sent: vec![0; agents],
             due: vec![1; agents],
             next_send: vec![f64::NAN; agents],
@@ -303,8 +313,12 @@ impl RadioChannel {
         self.period
     }
 
+    fn slot(&self, sender: usize, seq: u64) -> usize {
+        (seq as usize & (self.ring - 1)) * self.agents + sender
+    }
+
     fn packet(&self, sender: usize, seq: u64) -> &Packet {
-        &self.history[sender * self.depth + (seq % self.depth as u64) as usize]
+        &self.history[self.slot(sender, seq)]
     }
 
     fn arrival(&self, receiver: usize, sender: usize, seq: u64) -> f64 {
@@ -462,7 +476,7 @@ impl NeighbourChannel for RadioChannel {
             // Within a thousandth of a period counts as on time (rounding of t).
             if t >= self.next_send[j] - 1e-3 * self.period {
                 let seq = self.sent[j];
-                let slot = j * self.depth + (seq % self.depth as u64) as usize;
+                let slot = self.slot(j, seq);
                 self.history[slot] = Packet::of(t, m);
                 self.sent[j] += 1;
                 self.next_send[j] += self.period;
