@@ -130,3 +130,36 @@ fn a_guided_step_among_traffic_and_obstacles_does_not_allocate() {
     let during = allocations_in(|| sim.step(&mut rec).unwrap());
     assert_eq!(during, 0, "{during} heap allocations in 100 guided steps");
 }
+
+/// The radio and a switching graph: the paper's study with 30 % loss in bursts, latency and
+/// jitter, the filter on, and the graph switched to a chain and back inside the 100 steps
+/// measured, recorded with metrics. A link allocates when its pair first talks: the warm-up
+/// runs through the encounters, where every pair of USVs has met.
+#[test]
+fn a_step_over_a_lossy_radio_and_a_switching_graph_does_not_allocate() {
+    use petrel_sim::record::{Detail, Recording};
+    let text = petrel_sim::Scenario::PAPER_TOML.replacen(
+        "filter = \"none\"",
+        "filter = \"cbf\"",
+        1,
+    ) + "\n[communication]\nloss = 0.3\nburst = 3.0\nlatency_s = 0.1\njitter_s = 0.05\n\
+           rate_hz = 50.0\nextrapolate = true\n\
+           [[graph.switch]]\nt_s = 40.2\nlinks = [[4, 0, 1.0], [0, 1, 1.0], [1, 2, 1.0], [2, 3, 1.0]]\n\
+           [[graph.switch]]\nt_s = 40.6\nlinks = [[4, 0, 1.0], [0, 1, 1.0], [0, 2, 1.0], [1, 2, 1.0], [1, 3, 1.0]]\n";
+    let scenario = petrel_sim::Scenario::parse(&text).unwrap();
+    let mut sim = petrel_sim::Simulation::new(&scenario);
+    let mut rec = Recording::new(&scenario, Detail::Metrics);
+    for _ in 0..4000 {
+        sim.step(&mut rec).unwrap();
+    }
+    let during = allocations_in(|| sim.step(&mut rec).unwrap());
+    assert_eq!(
+        sim.controller().graph_in_use(),
+        2,
+        "both switches fell in the window"
+    );
+    assert_eq!(
+        during, 0,
+        "{during} heap allocations in 100 steps over the radio"
+    );
+}

@@ -474,8 +474,20 @@ fn write_atomic(
     std::fs::rename(&tmp, path).map_err(io)
 }
 
-/// The run table's lines on the radio and on a team that did not settle.
+/// The run table's lines on the radio, the switching graph and a team that did not settle.
 fn print_communication_lines(s: &Summary) {
+    if let Some(w) = &s.switching {
+        let times: Vec<String> = w
+            .time_in_graph_s
+            .iter()
+            .map(|t| format!("{t:.1}"))
+            .collect();
+        say!(
+            "  graph switches         {}, time in each graph [{}] s",
+            w.switches,
+            times.join(", ")
+        );
+    }
     if let Some(c) = &s.communication {
         say!(
             "  communication          {:.1} % of {} packets delivered, states {:.3} s old on \
@@ -689,6 +701,7 @@ fn check(path: &Path, exact: bool) -> Result<(), Failure> {
         interval(e.min)
     );
     let margin = print_delay_margin(g.kind(), &k, e.max.upper);
+    let margin = print_switching(&s, &k, strategy, margin)?;
     print_communication(&s, margin);
     if let Some(p) = s.eso_params() {
         let b = petrel_observer::EsoBound::new(&p, &nalgebra::Matrix3::identity())
@@ -737,6 +750,61 @@ fn print_delay_margin(kind: GraphKind, k: &[f64], lambda_max: f64) -> Option<f64
         say!("  delay margin: not computed for directed graphs");
         None
     }
+}
+
+/// `check`'s lines on the graphs the team switches to (`[[graph.switch]]`), each with its
+/// Theorem 4 verdict and delay margin, for gains `k`; the smallest margin of all the graphs,
+/// `margin` being `[graph]`'s.
+fn print_switching(
+    s: &Scenario,
+    k: &[f64],
+    strategy: Strategy,
+    mut margin: Option<f64>,
+) -> Result<Option<f64>, Failure> {
+    let schedule = s.graph_schedule();
+    match &schedule {
+        petrel_sim::switching::GraphSchedule::Fixed => return Ok(margin),
+        petrel_sim::switching::GraphSchedule::Timed(_) => {
+            say!("switching: {} graphs at given times", s.graphs().len());
+        }
+        petrel_sim::switching::GraphSchedule::Markov { mean_dwell_s, .. } => say!(
+            "switching: a Markov chain among {} graphs, {mean_dwell_s} s between jumps on average",
+            s.graphs().len()
+        ),
+    }
+    let times = match schedule {
+        petrel_sim::switching::GraphSchedule::Timed(t) => t,
+        _ => Vec::new(),
+    };
+    for (n, g) in s.graphs().iter().enumerate().skip(1) {
+        let analysis = g
+            .analyse(strategy, None)
+            .map_err(|e| failure(e.to_string()))?;
+        let e = &analysis.extremes;
+        let when = times
+            .iter()
+            .find(|&&(_, graph)| graph == n)
+            .map_or(String::new(), |(t, _)| format!(" from t = {t} s"));
+        let mode_margin = (g.kind() == GraphKind::Undirected).then(|| {
+            let mu = k.iter().copied().fold(0.0, f64::max) * e.max.upper;
+            petrel_consensus::delay::delay_margin(mu)
+        });
+        say!(
+            "  graph.switch[{}]{when}: {} links, L + B {} (smallest eigenvalue {}){}",
+            n - 1,
+            g.link_count(),
+            match analysis.theorem4 {
+                Verdict::Holds => "satisfies Theorem 4",
+                Verdict::Fails => "does NOT satisfy Theorem 4",
+                Verdict::Undecided => "is undecided at this tolerance (try --exact)",
+            },
+            interval(e.min),
+            mode_margin.map_or(String::new(), |m| format!(", delay margin {m:.4} s"))
+        );
+        // Every graph has `[graph]`'s direction: both margins or neither.
+        margin = margin.zip(mode_margin).map(|(a, b)| a.min(b));
+    }
+    Ok(margin)
 }
 
 /// `check`'s lines on the radio (`docs/communication.md`): its parameters, and warnings when

@@ -143,6 +143,14 @@ pub enum FormationError {
         /// Agents given.
         given: usize,
     },
+    /// A switch to a graph the controller was not given ([`FormationController::with_graphs`]).
+    #[error("no graph {graph}: the controller has {graphs}")]
+    NoGraph {
+        /// The graph asked for.
+        graph: usize,
+        /// How many it has.
+        graphs: usize,
+    },
     /// A gain that is not positive and finite.
     #[error("agent {agent}: formation gain k must be positive and finite, got {value}")]
     Gain {
@@ -191,7 +199,11 @@ struct Laws<O, A, H, C, S> {
 /// step.
 #[derive(Debug, Clone)]
 pub struct FormationController<O, A, H, C = (), S = ()> {
-    graph: CommGraph,
+    /// The graphs the team may switch between ([`Self::with_graphs`]); the first is the one
+    /// given to [`Self::new`].
+    graphs: Vec<CommGraph>,
+    /// The one in use.
+    graph_in_use: usize,
     kinds: Vec<AgentKind>,
     gains: Vec<f64>,
     offsets: Vec<Vec2>,
@@ -302,7 +314,8 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
             }
         }
         Ok(Self {
-            graph,
+            graphs: vec![graph],
+            graph_in_use: 0,
             kinds,
             gains,
             offsets,
@@ -425,7 +438,8 @@ where
         });
         let radius = laws.avoidance.detection_radius().max(laws.filter.range());
         FormationController {
-            graph: self.graph,
+            graphs: self.graphs,
+            graph_in_use: self.graph_in_use,
             kinds: self.kinds,
             gains: self.gains,
             offsets: self.offsets,
@@ -479,9 +493,51 @@ where
         self.kinds.is_empty()
     }
 
-    /// The communication graph.
+    /// The communication graph in use.
     pub fn graph(&self) -> &CommGraph {
-        &self.graph
+        &self.graphs[self.graph_in_use]
+    }
+
+    /// The same controller able to switch to `others` too ([`Self::use_graph`]): graph k is
+    /// `others[k − 1]`, graph 0 the one it was built with.
+    ///
+    /// # Errors
+    /// A graph with another number of agents.
+    pub fn with_graphs(
+        mut self,
+        others: impl IntoIterator<Item = CommGraph>,
+    ) -> Result<Self, FormationError> {
+        for graph in others {
+            if graph.len() != self.len() {
+                return Err(FormationError::AgentCount {
+                    graph: graph.len(),
+                    given: self.len(),
+                });
+            }
+            self.graphs.push(graph);
+        }
+        Ok(self)
+    }
+
+    /// Switches the consensus errors (22)–(23) to graph `k` from the next step (a switching
+    /// topology); does not allocate.
+    ///
+    /// # Errors
+    /// There is no graph `k`.
+    pub fn use_graph(&mut self, k: usize) -> Result<(), FormationError> {
+        if k >= self.graphs.len() {
+            return Err(FormationError::NoGraph {
+                graph: k,
+                graphs: self.graphs.len(),
+            });
+        }
+        self.graph_in_use = k;
+        Ok(())
+    }
+
+    /// The index of the graph in use.
+    pub fn graph_in_use(&self) -> usize {
+        self.graph_in_use
     }
 
     /// The formation offsets δ_i (m).
@@ -584,11 +640,11 @@ where
         for i in 0..n {
             let m = &measurements[i];
             let (e1, e2) = if ideal {
-                self.graph.error(i, &self.relative, leader)
+                self.graphs[self.graph_in_use].error(i, &self.relative, leader)
             } else {
                 let (channel, offsets, rates) =
                     (&mut self.channel, &self.offsets, &self.offset_rates);
-                self.graph.error_with(
+                self.graphs[self.graph_in_use].error_with(
                     i,
                     |j| {
                         if j != i && !channel.linked(i, j) {

@@ -10,6 +10,7 @@
 //! * [`StepObserver`]: sees every control sample ([`StepContext`]); [`Recording`] is one.
 //! * [`offsets`]: formation offsets that move ([`offsets::OffsetPath`]): at a velocity, or
 //!   through scheduled knots.
+//! * [`switching`]: the communication graph switched at given times or by a Markov chain.
 //! * [`traffic`]: traffic ships, kinematic and non-cooperative ([`traffic::TrafficSpec`]).
 //! * [`actuators`]: the plant side of a step, each vehicle's actuator [`actuators::Limits`].
 //! * [`Recording`]: per-agent samples, pairwise distances and encounter events, written as CSV.
@@ -42,6 +43,7 @@ pub mod runner;
 pub mod sample;
 pub mod scenario;
 pub mod sweep;
+pub mod switching;
 pub mod traffic;
 
 pub use metrics::{SafetySummary, Summary};

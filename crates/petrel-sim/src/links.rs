@@ -30,7 +30,10 @@ pub struct LinkWatch {
     reached: Vec<bool>,
     /// How many link changes so far.
     changes: usize,
+    /// Whether every link's state is to be reported at the next update (the first), and
+    /// whether the leader's reach is to be judged again (the graph switched).
     started: bool,
+    rejudge: bool,
 }
 
 impl LinkWatch {
@@ -41,15 +44,10 @@ impl LinkWatch {
             return None;
         }
         let graph = scenario.graph().clone();
-        let mut links: Vec<(usize, usize, bool)> = (0..graph.len())
-            .flat_map(|i| {
-                graph
-                    .neighbours(i)
-                    .map(move |(j, _)| (i.min(j), i.max(j), true))
-            })
+        let links = pairs(&graph)
+            .into_iter()
+            .map(|(i, j)| (i, j, true))
             .collect();
-        links.sort_unstable_by_key(|&(i, j, _)| (i, j));
-        links.dedup();
         let reached = vec![true; graph.len()];
         Some(Self {
             range,
@@ -58,7 +56,25 @@ impl LinkWatch {
             reached,
             changes: 0,
             started: false,
+            rejudge: false,
         })
+    }
+
+    /// Watches `graph` from now on (the team switched to it): a link it shares with the
+    /// graph before keeps its state, a new one counts as up until the next update judges it.
+    pub fn use_graph(&mut self, graph: &CommGraph) {
+        let old = std::mem::take(&mut self.links);
+        self.links = pairs(graph)
+            .into_iter()
+            .map(|(i, j)| {
+                let up = old
+                    .binary_search_by_key(&(i, j), |&(a, b, _)| (a, b))
+                    .map_or(true, |k| old[k].2);
+                (i, j, up)
+            })
+            .collect();
+        self.graph = graph.clone();
+        self.rejudge = true;
     }
 
     /// How many links went down or came up.
@@ -75,7 +91,8 @@ impl LinkWatch {
     /// first call reports the links down and the agents cut off from the start).
     pub fn update(&mut self, positions: &[Vec2], mut change: impl FnMut(LinkChange)) {
         let r2 = self.range * self.range;
-        let mut any = !self.started;
+        let mut any = !self.started || self.rejudge;
+        self.rejudge = false;
         for (i, j, up) in &mut self.links {
             let now = (positions[*i] - positions[*j]).norm_squared() <= r2;
             if now != *up || (!self.started && !now) {
@@ -105,6 +122,16 @@ impl LinkWatch {
         }
         self.reached = reached;
     }
+}
+
+/// Every linked pair (i < j) of `graph`, in order.
+pub fn pairs(graph: &CommGraph) -> Vec<(usize, usize)> {
+    let mut pairs: Vec<(usize, usize)> = (0..graph.len())
+        .flat_map(|i| graph.neighbours(i).map(move |(j, _)| (i.min(j), i.max(j))))
+        .collect();
+    pairs.sort_unstable();
+    pairs.dedup();
+    pairs
 }
 
 /// Which agents the leader reaches through the graph's links that are up: agent i hears the
@@ -155,6 +182,7 @@ mod tests {
             reached: vec![true; 3],
             changes: 0,
             started: false,
+            rejudge: false,
         };
         let at = |x2: f64| [Vec2::zeros(), Vec2::new(4.0, 0.0), Vec2::new(x2, 0.0)];
         let mut seen = Vec::new();

@@ -128,6 +128,15 @@ pub struct CommunicationSummary {
     pub link_changes: usize,
 }
 
+/// How the communication graph switched over a run (`[[graph.switch]]`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SwitchingSummary {
+    /// How many times the graph in use changed.
+    pub switches: usize,
+    /// How long each graph was in use (s): `[graph]` first, then each `[[graph.switch]]`.
+    pub time_in_graph_s: Vec<f64>,
+}
+
 /// What the safety filter did over a run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SafetySummary {
@@ -249,6 +258,9 @@ pub struct Summary {
     /// What the radio carried (absent for the ideal channel).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub communication: Option<CommunicationSummary>,
+    /// How the graph switched (absent for a fixed graph).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub switching: Option<SwitchingSummary>,
     /// Present when the tracking error did not settle over the final window: it swung by
     /// more than [`SWING_TOLERANCE_M`] (an oscillating or diverging team).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -555,6 +567,7 @@ impl Accumulator {
             min_obstacle_clearance_t_s: m.closest_obstacle.map(|c| c.1),
             obstacle_contacts,
             communication: None,
+            switching: None,
             unsettled: m.unsettled(),
             safety: SafetySummary {
                 filter: m.safety_filter.to_string(),

@@ -41,6 +41,8 @@ pub struct StepContext<'a> {
     pub traffic: &'a [VesselState],
     /// What the neighbour channel has carried so far (`None` for the ideal channel).
     pub channel: Option<ChannelStats>,
+    /// The communication graph in use: an index into [`Scenario::graphs`].
+    pub graph: usize,
 }
 
 /// Receives every control sample of a run.

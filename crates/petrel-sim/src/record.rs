@@ -2,8 +2,10 @@
 //! encounter events and COLREGs assessments, and the CSV outputs.
 
 use crate::leader::LeaderSample;
-use crate::links::{LinkChange, LinkWatch};
-use crate::metrics::{Accumulator, ColregsSummary, CommunicationSummary, Summary};
+use crate::links::{self, LinkChange, LinkWatch};
+use crate::metrics::{
+    Accumulator, ColregsSummary, CommunicationSummary, Summary, SwitchingSummary,
+};
 use crate::observe::{StepContext, StepObserver};
 use crate::scenario::{AgentConfig, Scenario};
 use petrel_apf::{
@@ -40,6 +42,10 @@ pub enum EventKind {
     LeaderLost,
     /// A path leads to it again.
     LeaderRegained,
+    /// The graph switched to one without this link (own < other).
+    LinkRemoved,
+    /// The graph switched to one with this link.
+    LinkAdded,
 }
 
 impl EventKind {
@@ -55,6 +61,8 @@ impl EventKind {
             Self::LinkUp => "link_up",
             Self::LeaderLost => "leader_lost",
             Self::LeaderRegained => "leader_regained",
+            Self::LinkRemoved => "link_removed",
+            Self::LinkAdded => "link_added",
         }
     }
 }
@@ -124,6 +132,28 @@ impl Event {
     }
 }
 
+/// The communication graph in use at the last sample, how many times it switched, and how
+/// many samples each graph was in use.
+#[derive(Debug, Clone)]
+struct GraphLog {
+    graph: usize,
+    switches: usize,
+    samples: Vec<usize>,
+    /// The control period (s).
+    dt: f64,
+}
+
+impl GraphLog {
+    fn new(scenario: &Scenario) -> Self {
+        Self {
+            graph: 0,
+            switches: 0,
+            samples: vec![0; scenario.graphs().len()],
+            dt: scenario.dt(),
+        }
+    }
+}
+
 /// Everything recorded along a run.
 #[derive(Debug, Clone)]
 pub struct Recording {
@@ -180,6 +210,8 @@ pub struct Recording {
     aground: Vec<(usize, usize)>,
     /// The graph's links under a limited radio range (`None` when unlimited).
     links: Option<LinkWatch>,
+    /// The communication graph in use, and how it switched.
+    graphs: GraphLog,
     /// What the channel has carried, at the last sample (`None` for the ideal channel).
     channel: Option<ChannelStats>,
     /// Every agent's position at the current sample (for the links).
@@ -225,6 +257,7 @@ impl Summary {
             rec.metrics
                 .summary(rec.event_count, colregs, scenario, avoidance, duration);
         summary.communication = rec.communication();
+        summary.switching = rec.switching();
         summary
     }
 }
@@ -308,6 +341,7 @@ impl Recording {
             obstacle_names: scenario.obstacles().into_iter().map(|(n, _)| n).collect(),
             aground: Vec::new(),
             links: LinkWatch::of(scenario),
+            graphs: GraphLog::new(scenario),
             channel: None,
             positions: Vec::with_capacity(n),
             footprints: Vec::with_capacity(scenario.agents().len()),
@@ -477,6 +511,7 @@ impl StepObserver for Recording {
             }
         }
         self.channel = step.channel;
+        self.examine_graph(t, step.scenario, step.graph);
         self.examine_links(t, measurements);
         // Before the pairs, which end the metrics' sample.
         self.examine_obstacles(t, self.names.len() + traffic.len());
@@ -493,6 +528,46 @@ impl StepObserver for Recording {
 }
 
 impl Recording {
+    /// A switch of the communication graph to `graph`: the links it removed and added, as
+    /// events.
+    fn examine_graph(&mut self, t: f64, scenario: &Scenario, graph: usize) {
+        let log = &mut self.graphs;
+        log.samples[graph] += 1;
+        if graph == log.graph {
+            return;
+        }
+        let (before, after) = (&scenario.graphs()[log.graph], &scenario.graphs()[graph]);
+        log.graph = graph;
+        log.switches += 1;
+        if let Some(watch) = &mut self.links {
+            watch.use_graph(after);
+        }
+        if self.detail != Detail::Full {
+            return;
+        }
+        let (before, after) = (links::pairs(before), links::pairs(after));
+        let removed = before.iter().filter(|p| after.binary_search(p).is_err());
+        let added = after.iter().filter(|p| before.binary_search(p).is_err());
+        let changes = (removed.map(|&p| (EventKind::LinkRemoved, p)))
+            .chain(added.map(|&p| (EventKind::LinkAdded, p)));
+        for (kind, pair) in changes {
+            let r = self
+                .classifier
+                .pair(&self.states[pair.0], &self.states[pair.1]);
+            self.events.push(Event::new(kind, t, pair, &r, f64::NAN));
+        }
+    }
+
+    /// How often the communication graph switched, and how long each was in use (`None`
+    /// for a fixed graph).
+    pub fn switching(&self) -> Option<SwitchingSummary> {
+        let log = &self.graphs;
+        (log.samples.len() > 1).then(|| SwitchingSummary {
+            switches: log.switches,
+            time_in_graph_s: log.samples.iter().map(|&k| k as f64 * log.dt).collect(),
+        })
+    }
+
     /// The graph's links under the radio's range: link and leader-reach events.
     fn examine_links(&mut self, t: f64, measurements: &[AgentMeasurement]) {
         let Some(watch) = &mut self.links else {

@@ -19,6 +19,7 @@ use crate::observe::{StepContext, StepObserver};
 use crate::offsets::OffsetPath;
 use crate::record::{Detail, Recording};
 use crate::scenario::{AgentConfig, NeighbourSearchSpec, Scenario};
+use crate::switching::Switcher;
 use petrel_colregs::{Course, Guidance};
 use petrel_core::rng::SplitMix64;
 use petrel_core::{Mat2, Vec2};
@@ -93,6 +94,8 @@ pub struct Simulation<O = Observer, A = Avoidance, H = Altitude, C = Channel, S 
     sensed: Vec<AgentMeasurement>,
     /// The team's detection of the traffic ships, when it is not perfect.
     radar: Option<Radar>,
+    /// Which communication graph is in use.
+    switcher: Switcher,
     step: usize,
 }
 
@@ -186,6 +189,38 @@ impl Sensor {
     }
 }
 
+/// The formation controller of `scenario`: its agents, graphs, laws and stages.
+fn controller_of(
+    scenario: &Scenario,
+) -> FormationController<Observer, Avoidance, Altitude, Channel, Safety> {
+    let specs = scenario
+        .agents()
+        .iter()
+        .map(|a| AgentSpec {
+            kind: if a.is_uav() {
+                AgentKind::Uav
+            } else {
+                AgentKind::Usv
+            },
+            gain: a.gain(),
+            offset: a.offset(),
+            observer: scenario.observer(),
+            altitude: a.is_uav().then(|| scenario.altitude_law()),
+            input_bound: a.input_bound(),
+        })
+        .collect();
+    FormationController::new(scenario.graph().clone(), specs, scenario.avoidance())
+        .expect("validated scenario")
+        .with_neighbour_search(match scenario.neighbour_search() {
+            NeighbourSearchSpec::Grid => NeighbourSearch::Grid,
+            NeighbourSearchSpec::AllPairs => NeighbourSearch::AllPairs,
+        })
+        .with_channel(scenario.channel())
+        .with_safety_filter(scenario.safety())
+        .with_graphs(scenario.graphs()[1..].iter().cloned())
+        .expect("validated scenario")
+}
+
 /// The guidance's state between steps.
 #[derive(Debug, Clone)]
 struct Guided {
@@ -205,31 +240,7 @@ impl Simulation {
         let bodies: Vec<Body> = (0..scenario.agents().len())
             .map(|i| scenario.initial_body(i))
             .collect();
-        let specs = scenario
-            .agents()
-            .iter()
-            .map(|a| AgentSpec {
-                kind: if a.is_uav() {
-                    AgentKind::Uav
-                } else {
-                    AgentKind::Usv
-                },
-                gain: a.gain(),
-                offset: a.offset(),
-                observer: scenario.observer(),
-                altitude: a.is_uav().then(|| scenario.altitude_law()),
-                input_bound: a.input_bound(),
-            })
-            .collect();
-        let mut controller =
-            FormationController::new(scenario.graph().clone(), specs, scenario.avoidance())
-                .expect("validated scenario")
-                .with_neighbour_search(match scenario.neighbour_search() {
-                    NeighbourSearchSpec::Grid => NeighbourSearch::Grid,
-                    NeighbourSearchSpec::AllPairs => NeighbourSearch::AllPairs,
-                })
-                .with_channel(scenario.channel())
-                .with_safety_filter(scenario.safety());
+        let mut controller = controller_of(scenario);
         let obstacles: Vec<_> = scenario.obstacles().into_iter().map(|(_, o)| o).collect();
         controller.set_obstacles(&obstacles, bodies.len() + scenario.traffic().len());
         let disturbances = (0..bodies.len()).map(|i| scenario.disturbance(i)).collect();
@@ -302,6 +313,7 @@ impl Simulation {
             sensed,
             sensor,
             radar,
+            switcher: Switcher::new(scenario.graph_schedule(), scenario.dt()),
             step: 0,
         }
     }
@@ -357,6 +369,7 @@ where
             sensor: self.sensor,
             sensed: self.sensed,
             radar: self.radar,
+            switcher: self.switcher,
             step: self.step,
         }
     }
@@ -479,6 +492,12 @@ where
             }
         }
         self.move_world(t, &leader_state);
+        let graph = self.switcher.at(self.step, t);
+        if graph != self.controller.graph_in_use() {
+            self.controller
+                .use_graph(graph)
+                .map_err(|source| SimError::Controller { t, source })?;
+        }
         let s = &self.scenario;
         let altitude_reference = s.altitude_reference(t);
         let seen = sensed_or_true(self.sensor.as_ref(), &self.sensed, &self.measurements);
@@ -533,6 +552,7 @@ where
             applied: &self.applied,
             traffic: &self.traffic,
             channel: self.controller.channel().stats(),
+            graph,
         });
         let (dt, substeps) = (s.dt(), s.substeps());
         for ((b, input), d) in self

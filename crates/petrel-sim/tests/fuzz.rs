@@ -1,7 +1,7 @@
 //! Fuzzing parse → validate → a one-second run: arbitrary text, random mutations of the
 //! paper's scenario, and structured scenarios (every section in the schema's shape, values
-//! mostly in their domains, with COLREGs guidance, sensing noise, a traffic ship and
-//! obstacles sometimes added). Nothing may panic; a run either completes or stops with its error.
+//! mostly in their domains, with COLREGs guidance, sensing noise, a traffic ship, obstacles,
+//! a radio and a switching graph sometimes added). Nothing may panic; a run either completes or stops with its error.
 //! The number of cases is `PETREL_FUZZ_CASES` (default 300 each, for CI); set it to 100000
 //! for a long local campaign.
 
@@ -179,9 +179,10 @@ fn world() -> impl Strategy<Value = String> {
             number(0.0, 2.0),
         )),
         proptest::collection::vec(prop_oneof![circle, polygon], 0..3),
+        proptest::option::of(radio()),
     )
-        .prop_map(|(guidance, sensing, ship, obstacles)| {
-            let mut text = String::new();
+        .prop_map(|(guidance, sensing, ship, obstacles, radio)| {
+            let mut text = radio.unwrap_or_default();
             if let Some((range, safe)) = guidance {
                 let _ = write!(
                     text,
@@ -210,6 +211,25 @@ fn world() -> impl Strategy<Value = String> {
         })
 }
 
+/// A `[communication]` section: rate, latency, jitter, loss in bursts or not, range, and the
+/// two switches.
+fn radio() -> impl Strategy<Value = String> {
+    (
+        (number(0.0, 50.0), number(0.0, 0.3), number(0.0, 0.1)),
+        (number(0.0, 0.6), prop_oneof![Just(0.0), 1.0..8.0f64]),
+        proptest::option::of(number(2.0, 40.0)),
+        (any::<bool>(), any::<bool>()),
+    )
+        .prop_map(|((rate, latency, jitter), (loss, burst), range, (extrapolate, own))| {
+            let range = range.map_or(String::new(), |r| format!("range_m = {r}\n"));
+            format!(
+                "[communication]\nrate_hz = {rate}\nlatency_s = {latency}\njitter_s = {jitter}\n\
+                 loss = {loss}\nburst = {burst:?}\n{range}extrapolate = {extrapolate}\n\
+                 self_delay = {own}\nseed = 2\n"
+            )
+        })
+}
+
 /// A whole scenario in the schema's shape: every section present with its real keys, values
 /// mostly in their domains, so that validation and the run, not the TOML parser, are fuzzed.
 fn structured() -> impl Strategy<Value = String> {
@@ -235,21 +255,53 @@ fn structured() -> impl Strategy<Value = String> {
             number(0.3, 1.5),
             number(0.0, 4.0),
         ),
-        world(),
+        (
+            world(),
+            proptest::option::of((
+                proptest::collection::vec((0usize..7, 0usize..7, number(0.1, 3.0)), 0..8),
+                prop_oneof![number(0.0, 2.0).prop_map(Some), Just(None)],
+            )),
+        ),
     )
         .prop_map(
-            |(agents, links, pins, (duration, (vx, vy)), (law, r1), disturbance, safety, world)| {
+            |(
+                agents,
+                links,
+                pins,
+                (duration, (vx, vy)),
+                (law, r1),
+                disturbance,
+                safety,
+                (world, switch),
+            )| {
                 let n = agents.len();
                 // Two distinct agents per link (a self-loop is an error the mutation fuzzer
                 // already makes often).
-                let links: Vec<String> = links
-                    .iter()
-                    .filter(|_| n > 1)
-                    .map(|(i, j, w)| {
-                        let (i, j) = (i % n, (i % n + 1 + j % (n - 1)) % n);
-                        format!("[{i}, {j}, {w}]")
-                    })
-                    .collect();
+                let links_of = |links: &[(usize, usize, String)]| -> Vec<String> {
+                    links
+                        .iter()
+                        .filter(|_| n > 1)
+                        .map(|(i, j, w)| {
+                            let (i, j) = (i % n, (i % n + 1 + j % (n - 1)) % n);
+                            format!("[{i}, {j}, {w}]")
+                        })
+                        .collect()
+                };
+                let links = links_of(&links);
+                // Another graph: switched to at a time, or one a Markov chain jumps to.
+                let switch = switch.map_or(String::new(), |(links, t)| {
+                    let (markov, at) = match t {
+                        Some(t) => (String::new(), format!("t_s = {t}\n")),
+                        None => (
+                            "[graph.markov]\nmean_dwell_s = 0.3\n".to_string(),
+                            String::new(),
+                        ),
+                    };
+                    format!(
+                        "{markov}[[graph.switch]]\n{at}links = [{}]\n",
+                        links_of(&links).join(", ")
+                    )
+                });
                 let (filter, gamma, max_speed, bias) = safety;
                 let mut text = format!(
                     "name = \"fuzz\"\n[simulation]\nduration = {duration}\ncontrol_rate = 100.0\n\
@@ -265,7 +317,7 @@ fn structured() -> impl Strategy<Value = String> {
                 for (k, a) in agents.iter().enumerate() {
                     let _ = write!(text, "[[agents]]\nname = \"A{k}\"\n{a}");
                 }
-                text + &world
+                text + &world + &switch
             },
         )
 }
@@ -282,8 +334,8 @@ proptest! {
 }
 
 /// The structured generator reaches validation and the run: a good share of its scenarios
-/// are valid (measured: 141 of 300, with guidance, noise, traffic and obstacles in the mix;
-/// 185 without), and every error of the rest names its field. (It found
+/// are valid (measured: 130 of 300, with guidance, noise, traffic, obstacles, a radio and a
+/// switching graph in the mix; 185 without), and every error of the rest names its field. (It found
 /// that a number given as an array, `gamma = [1.0]`, was reported at "scenario" rather than
 /// at `safety.params.gamma`.)
 #[test]

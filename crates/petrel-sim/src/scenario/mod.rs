@@ -6,6 +6,7 @@
 
 use crate::leader::Leader;
 use crate::offsets::OffsetPath;
+use crate::switching::GraphSchedule;
 use crate::traffic::TrafficSpec;
 use petrel_altitude::AltitudeReference;
 use petrel_apf::ApfParams;
@@ -25,9 +26,9 @@ mod validate;
 
 pub use schema::{
     AgentFile, AltitudeLaw, AltitudeSpec, AvoidanceLaw, AvoidanceSpec, CollisionCriterion,
-    ControllerSpec, DisturbanceSpec, GraphSpec, GuidanceKind, GuidanceSpec, Limits,
-    NeighbourSearchSpec, ObserverSpec, SafetyFilterKind, SafetySpec, ScenarioFile, SensingSpec,
-    SimulationSpec, UavModel,
+    ControllerSpec, DisturbanceSpec, GraphModeSpec, GraphSpec, GuidanceKind, GuidanceSpec, Limits,
+    MarkovSpec, NeighbourSearchSpec, ObserverSpec, SafetyFilterKind, SafetySpec, ScenarioFile,
+    SensingSpec, SimulationSpec, UavModel,
 };
 
 /// One invalid field.
@@ -165,7 +166,8 @@ pub struct Scenario {
     dt: f64,
     steps: usize,
     leader: Leader,
-    graph: CommGraph,
+    /// `[graph]`, then each `[[graph.switch]]`.
+    graphs: Vec<CommGraph>,
     agents: Vec<AgentConfig>,
 }
 
@@ -311,9 +313,32 @@ impl Scenario {
         &self.leader
     }
 
-    /// The communication graph.
+    /// The communication graph at the start (`[graph]`).
     pub fn graph(&self) -> &CommGraph {
-        &self.graph
+        &self.graphs[0]
+    }
+
+    /// Every graph the team may use: `[graph]`, then each `[[graph.switch]]`.
+    pub fn graphs(&self) -> &[CommGraph] {
+        &self.graphs
+    }
+
+    /// When the graph in use changes.
+    pub fn graph_schedule(&self) -> GraphSchedule {
+        let g = &self.file.graph;
+        match g.markov {
+            Some(m) => GraphSchedule::Markov {
+                graphs: self.graphs.len(),
+                mean_dwell_s: m.mean_dwell_s,
+                seed: m.seed,
+            },
+            None if g.switch.is_empty() => GraphSchedule::Fixed,
+            None => GraphSchedule::Timed(
+                (g.switch.iter().enumerate())
+                    .filter_map(|(k, mode)| mode.t_s.map(|t| (t, k + 1)))
+                    .collect(),
+            ),
+        }
     }
 
     /// The agents, in graph order.

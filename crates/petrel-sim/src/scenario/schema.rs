@@ -88,6 +88,45 @@ pub struct GraphSpec {
     /// Directed links. Default false (the paper's undirected graph).
     #[serde(default)]
     pub directed: bool,
+    /// Other graphs the team switches to (`[[graph.switch]]`): at given times, or between
+    /// which a Markov chain jumps (`graph.markov`). Default none: the graph is fixed.
+    #[serde(default)]
+    pub switch: Vec<GraphModeSpec>,
+    /// Markov switching among this graph and the `switch` graphs. Default none.
+    pub markov: Option<MarkovSpec>,
+}
+
+/// `[[graph.switch]]`: a graph the team switches to, given as `[graph]` is, with the same
+/// agents and direction.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GraphModeSpec {
+    /// When the team switches to it (s), increasing along the list; absent under
+    /// `graph.markov`, whose chain decides.
+    pub t_s: Option<f64>,
+    /// Adjacency rows, as in `[graph]`.
+    pub adjacency: Option<Vec<Vec<f64>>>,
+    /// Links `[i, j, a_ij]`, as in `[graph]`.
+    pub links: Option<Vec<(usize, usize, f64)>>,
+    /// Leader weights b_i. Default `[graph]`'s.
+    pub leader: Option<Vec<f64>>,
+}
+
+/// `[graph.markov]`: the graph in use jumps, at random times, to another of the graphs
+/// (`[graph]` and each `[[graph.switch]]`), chosen uniformly.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MarkovSpec {
+    /// The mean time between jumps (s): each control step jumps with probability
+    /// 1 − exp(−dt / mean_dwell_s).
+    pub mean_dwell_s: f64,
+    /// Seed of the jumps. Default 1.
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+}
+
+fn default_seed() -> u64 {
+    1
 }
 
 /// `[controller]`: the formation law (24).
