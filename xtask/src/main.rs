@@ -4,7 +4,8 @@
 //!   suite, the benchmarks in criterion's test mode, and the docs with warnings denied.
 //! * `figures`: the paper's study (`scenarios/paper.toml`) with and without collision
 //!   avoidance: full outputs into `out/paper/{with,without}_avoidance/`, and the figures copied
-//!   into `docs/figures/` for the README.
+//!   into `docs/figures/` for the README; and the radio's curves (`petrel curve`) into
+//!   `docs/figures/communication/`.
 //! * `tidy` (first step of `ci`): the README and ARCHITECTURE.md name every crate and every
 //!   `petrel` subcommand; no file points outside the repository; the benches' lint table is
 //!   the workspace's; the study figures the README quotes are those of the pinned
@@ -127,6 +128,40 @@ fn figures() -> Result<(), String> {
         std::fs::copy(&summary, docs.join("summary.json"))
             .map_err(|e| format!("cannot copy {}: {e}", summary.display()))?;
         eprintln!("xtask: {case}: figures in {}", docs.display());
+    }
+    communication_curves(&root)
+}
+
+/// The radio's curves for `docs/communication.md`: the paper's team, tracking error against
+/// loss and against latency, 5 seeds a point, held and extrapolated states.
+fn communication_curves(root: &std::path::Path) -> Result<(), String> {
+    for (name, x) in [
+        ("loss", "communication.loss=0..0.5:11"),
+        ("latency", "communication.latency_s=0..0.5:11"),
+    ] {
+        let out = root.join("docs/figures/communication").join(name);
+        let out = out.display().to_string();
+        cargo(
+            &[
+                "run",
+                "--release",
+                "--quiet",
+                "-p",
+                "petrel-cli",
+                "--",
+                "curve",
+                "scenarios/paper.toml",
+                "--x",
+                x,
+                "--series",
+                "communication.extrapolate=false,true",
+                "--seeds",
+                "5",
+                "--out",
+                &out,
+            ],
+            &[],
+        )?;
     }
     Ok(())
 }

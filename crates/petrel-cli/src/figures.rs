@@ -82,6 +82,8 @@ struct Panel {
     segments_label: String,
     /// Same scale on both axes (trajectories).
     equal: bool,
+    /// The legend in the upper left corner rather than the upper right.
+    legend_left: bool,
 }
 
 struct Figure {
@@ -607,12 +609,14 @@ fn draw_panel<DB: DrawingBackend>(
     for s in &panel.series {
         let c = s.colour;
         let w = s.width;
-        chart
-            .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(w)))?
-            .label(s.name.as_str())
-            .legend(move |(x, y)| {
+        let line =
+            chart.draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(w)))?;
+        // A series without a name has no legend entry.
+        if !s.name.is_empty() {
+            line.label(s.name.as_str()).legend(move |(x, y)| {
                 PathElement::new([(x, y), (x + 20, y)], c.stroke_width(w.max(2)))
             });
+        }
     }
     if !panel.segments.is_empty() {
         // Magenta, apart from the palette and the red reference lines.
@@ -651,8 +655,85 @@ fn draw_panel<DB: DrawingBackend>(
         .background_style(WHITE.mix(0.85))
         .border_style(RGBColor(180, 180, 180))
         .label_font(("sans-serif", 14))
-        .position(SeriesLabelPosition::UpperRight)
+        .position(if panel.legend_left {
+            SeriesLabelPosition::UpperLeft
+        } else {
+            SeriesLabelPosition::UpperRight
+        })
         .draw()?;
+    Ok(())
+}
+
+/// A curve (`petrel curve`): for each line, its mean against x, thick, and the smallest and
+/// largest run at each point, thin, in a lighter shade of it. Written as `curve.{png,svg}` in `dir`.
+///
+/// # Errors
+/// Font, drawing or I/O failures, naming the file.
+pub fn write_curve(
+    dir: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    lines: &[(String, Vec<&crate::curve::Point>)],
+) -> Result<(), String> {
+    register_font()?;
+    let mut panel = Panel {
+        title: String::new(),
+        x_label: x_label.to_string(),
+        y_label: y_label.to_string(),
+        legend_left: true,
+        ..Panel::default()
+    };
+    for (k, (name, points)) in lines.iter().enumerate() {
+        let colour = PALETTE[k % PALETTE.len()];
+        // Halfway to white.
+        let half = |c: u8| c.midpoint(u8::MAX);
+        let lighter = RGBColor(half(colour.0), half(colour.1), half(colour.2));
+        let finite = |f: fn(&crate::curve::Point) -> f64| -> Vec<(f64, f64)> {
+            points
+                .iter()
+                .map(|p| (p.x, f(p)))
+                .filter(|(_, y)| y.is_finite())
+                .collect()
+        };
+        panel.series.push(Series {
+            name: format!("{name} (mean; thin: smallest and largest run)"),
+            colour,
+            width: 3,
+            points: finite(|p| p.mean),
+        });
+        for f in [(|p| p.min) as fn(&crate::curve::Point) -> f64, |p| p.max] {
+            panel.series.push(Series {
+                name: String::new(),
+                colour: lighter,
+                width: 1,
+                points: finite(f),
+            });
+        }
+    }
+    let fig = Figure {
+        file: "curve",
+        title: title.to_string(),
+        cols: 1,
+        size: (1100, 700),
+        panels: vec![panel],
+    };
+    for ext in ["png", "svg"] {
+        let path = dir.join(format!("curve.{ext}"));
+        let tmp = dir.join(format!(".curve.partial.{ext}"));
+        phase!("drawing {}", path.display());
+        let result = if ext == "png" {
+            draw(
+                &BitMapBackend::new(&tmp, fig.size).into_drawing_area(),
+                &fig,
+            )
+        } else {
+            draw(&SVGBackend::new(&tmp, fig.size).into_drawing_area(), &fig)
+        };
+        result.map_err(|e| format!("drawing {}: {e}", path.display()))?;
+        std::fs::rename(&tmp, &path)
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
     Ok(())
 }
 

@@ -34,6 +34,7 @@ macro_rules! phase {
 }
 
 mod campaign;
+mod curve;
 mod figures;
 
 use clap::{Parser, Subcommand};
@@ -173,6 +174,9 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Plot a metric against a parameter set to given values, a few seeded runs a point, one
+    /// line per value of a second parameter (the radio's curves: `docs/communication.md`).
+    Curve(curve::CurveArgs),
     /// Combine the outputs of sharded sweeps into the files one unsharded sweep writes.
     Merge {
         /// Shard output directories.
@@ -243,6 +247,13 @@ impl From<GenerateError> for Failure {
 
 pub(crate) fn failure(message: String) -> Failure {
     Failure { status: 1, message }
+}
+
+impl Failure {
+    /// A mistake in what the user gave (exit status 2).
+    pub(crate) fn usage(message: String) -> Self {
+        Self { status: 2, message }
+    }
 }
 
 fn main() -> ExitCode {
@@ -316,6 +327,7 @@ fn main() -> ExitCode {
             };
             campaign::sweep(&scenario, &spec, shard, threads, overrides, &out)
         }
+        Command::Curve(args) => curve::curve(&args),
         Command::Merge { dirs, out } => campaign::merge(&dirs, &out),
     };
     match result {

@@ -799,3 +799,72 @@ fn the_jitter_help_says_it_is_plus_or_minus() {
     assert!(help.contains("[−J, +J]"), "{help}");
     assert!(help.contains("avoidance.law=improved,classic"), "{help}");
 }
+
+/// `petrel curve`: one row per run in `curve.csv`, one point per value and line in
+/// `curve.json`, and the figure. Every point runs the same seeds, so a point at no loss is
+/// the same whether or not states are extrapolated; the held line grows with the latency, the
+/// extrapolated one far less. Bad axes are usage errors.
+#[test]
+fn curve_writes_a_point_per_value_and_line() {
+    let dir = scratch("curve");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = paper();
+    let out = dir.join("out");
+    let o = petrel(&[
+        "curve",
+        scenario.to_str().unwrap(),
+        "--x",
+        "communication.latency_s=0..0.2:3",
+        "--series",
+        "communication.extrapolate=false,true",
+        "--seeds",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("curve.csv")).unwrap();
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "communication.latency_s,communication.extrapolate,run,seed,status,tracking_error_max_m"
+    );
+    assert_eq!(csv.lines().count(), 1 + 3 * 2 * 3, "{csv}");
+    let points: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(out.join("curve.json")).unwrap()).unwrap();
+    assert_eq!(points.len(), 6);
+    let mean = |k: usize| points[k]["mean"].as_f64().unwrap();
+    assert_eq!(points[0]["x"], 0.0);
+    assert_eq!(points[3]["series"], "true");
+    assert!(
+        (mean(0) - mean(3)).abs() < 1e-12,
+        "no latency: extrapolation changes nothing"
+    );
+    assert!(
+        mean(2) > 10.0 * mean(0),
+        "held states 0.2 s old: {points:?}"
+    );
+    assert!(mean(5) < 0.1 * mean(2), "extrapolated: {points:?}");
+    assert!(out.join("curve.png").exists() && out.join("curve.svg").exists());
+    for bad in [
+        "communication.loss",
+        "communication.loss=0..0.4:1",
+        "nosuch.field=1,2",
+        "communication.loss=0,2",
+    ] {
+        let o = petrel(&[
+            "curve",
+            scenario.to_str().unwrap(),
+            "--x",
+            bad,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{bad}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

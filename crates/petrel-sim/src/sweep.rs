@@ -5,7 +5,8 @@
 //! Run r of a campaign with seed S draws everything from its own generator, seeded from
 //! (S, r) alone: the starting hand points (uniform within ±`jitter` m) and USV headings
 //! (±`heading_jitter_deg`), every varied parameter (uniform in its range), and the
-//! scenario's `simulation.seed` (so seeded gusts differ per run). A run's row therefore does
+//! scenario's `simulation.seed` (so seeded gusts differ per run), and the seeds of
+//! `[communication]` and `[sensing]` when the file has them. A run's row therefore does
 //! not depend on which thread or shard computed it, and the aggregate is computed from the
 //! rows in run order.
 
@@ -357,6 +358,31 @@ fn set_path(v: &mut toml::Value, path: &[&str], x: &toml::Value) -> usize {
     }
 }
 
+/// Salts of the per-run seeds of `[communication]` and `[sensing]`.
+const RADIO_SALT: u64 = 0x5241_4449_4f00_0000;
+const SENSING_SALT: u64 = 0x5345_4e53_4500_0000;
+
+/// `base` with the field at `path` (a [`Vary`] path: dotted, `[i]`, `*`, `usv`/`uav`) set to
+/// `value` wherever it matches.
+///
+/// # Errors
+/// The path matches nothing.
+pub fn with_field(
+    base: &toml::Value,
+    path: &str,
+    value: &toml::Value,
+) -> Result<toml::Value, SweepError> {
+    let mut v = base.clone();
+    let parts: Vec<&str> = path.split('.').collect();
+    if set_path(&mut v, &parts, value) == 0 {
+        return Err(SweepError::Vary {
+            path: path.to_string(),
+            message: "no such field in the scenario".into(),
+        });
+    }
+    Ok(v)
+}
+
 /// Why a run's scenario could not be made.
 #[derive(Debug, Clone, PartialEq)]
 pub enum RunError {
@@ -405,6 +431,16 @@ pub fn run_scenario(
             "seed".into(),
             toml::Value::Integer(i64::try_from(seed >> 1).unwrap_or(i64::MAX)),
         );
+    }
+    // The radio's losses and the sensors' noise differ per run too, each from its own salt.
+    for (section, salt) in [("communication", RADIO_SALT), ("sensing", SENSING_SALT)] {
+        if let Some(table) = v.get_mut(section).and_then(toml::Value::as_table_mut) {
+            let own = SplitMix64::new(seed ^ salt).next_u64() >> 1;
+            table.insert(
+                "seed".into(),
+                toml::Value::Integer(i64::try_from(own).unwrap_or(i64::MAX)),
+            );
+        }
     }
     if let Some(agents) = v.get_mut("agents").and_then(toml::Value::as_array_mut) {
         for a in agents {
