@@ -46,16 +46,45 @@ impl SplitMix64 {
 /// SplitMix64 finaliser chained over them): a counter-based draw, the same whichever order
 /// or however often the keys are asked for.
 pub fn keyed_uniform(seed: u64, key: [u64; 3]) -> f64 {
-    let mut h = seed;
-    for k in key {
-        h = SplitMix64::new(h ^ k.wrapping_mul(0xD605_BBB5_8C8A_BE4D)).next_u64();
-    }
+    unit(keyed_hash(seed, &key))
+}
+
+/// The hash [`keyed_uniform`] chains over `key` from `seed`; a caller that draws many times
+/// with the same leading keys hashes them once:
+/// `keyed_uniform(s, [a, b, c]) == keyed_uniform_after(keyed_hash(s, &[a, b]), c)`.
+pub fn keyed_hash(seed: u64, key: &[u64]) -> u64 {
+    key.iter().fold(seed, |h, &k| {
+        SplitMix64::new(h ^ k.wrapping_mul(0xD605_BBB5_8C8A_BE4D)).next_u64()
+    })
+}
+
+/// [`keyed_uniform`] from the hash of its leading keys ([`keyed_hash`]) and the last key.
+#[inline]
+pub fn keyed_uniform_after(prefix: u64, last: u64) -> f64 {
+    unit(keyed_hash(prefix, &[last]))
+}
+
+/// 53 random bits as a uniform sample in [0, 1).
+fn unit(h: u64) -> f64 {
     (h >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_draw_after_its_hashed_prefix_is_the_whole_draw() {
+        let mut g = SplitMix64::new(3);
+        for _ in 0..1000 {
+            let (s, a, b, c) = (g.next_u64(), g.next_u64(), g.next_u64(), g.next_u64());
+            let whole = keyed_uniform(s, [a, b, c]);
+            assert_eq!(
+                whole.to_bits(),
+                keyed_uniform_after(keyed_hash(s, &[a, b]), c).to_bits()
+            );
+        }
+    }
 
     /// Mean, variance and the 2σ tail of 200 000 normals, against 0, 1 and 4.55 %.
     #[test]

@@ -12,7 +12,7 @@
 use crate::AgentMeasurement;
 use crate::stages::{ChannelStats, NeighbourChannel, NeighbourView};
 use petrel_core::Vec2;
-use petrel_core::rng::keyed_uniform;
+use petrel_core::rng::{keyed_hash, keyed_uniform, keyed_uniform_after};
 
 /// How many packets may be in flight on a link at once: `(latency + jitter) × rate` must
 /// stay below it.
@@ -191,6 +191,9 @@ impl Packet {
 #[derive(Debug, Clone, Copy)]
 struct Link {
     sender: usize,
+    /// The loss and jitter draws' keys hashed up to the packet number.
+    loss_key: u64,
+    jitter_key: u64,
     /// The next packet whose fate is not yet drawn.
     next: u64,
     /// The Gilbert–Elliott chain's state after packet `next − 1`.
@@ -201,6 +204,8 @@ struct Link {
     /// The newest packet in use, and its number.
     held: Packet,
     held_seq: u64,
+    /// The step it was last brought up to date at: a second read in a step has nothing new.
+    read_at: u64,
 }
 
 /// Draw salts: which random quantity a key is for.
@@ -239,7 +244,12 @@ pub struct RadioChannel {
     /// Each agent's true position now (for the range).
     now_position: Vec<Vec2>,
     now: f64,
+    /// Steps so far.
+    step: u64,
     links: Vec<Vec<Link>>,
+    /// The (receiver, index) of the link found last: readers go through a receiver's senders
+    /// in order, so the next one is usually the one after it.
+    last_found: (usize, usize),
     stats: ChannelStats,
 }
 
@@ -298,7 +308,9 @@ impl RadioChannel {
             first: vec![blank; agents],
             now_position: vec![Vec2::zeros(); agents],
             now: f64::NAN,
+            step: 0,
             links: vec![Vec::new(); agents],
+            last_found: (usize::MAX, 0),
             stats: ChannelStats::default(),
         })
     }
@@ -321,10 +333,12 @@ impl RadioChannel {
         &self.history[self.slot(sender, seq)]
     }
 
-    fn arrival(&self, receiver: usize, sender: usize, seq: u64) -> f64 {
+    /// When packet `seq` of `sender` arrives, its jitter drawn from `jitter_key`, the hash
+    /// of (seed ^ JITTER, receiver, sender).
+    fn arrival(&self, jitter_key: u64, sender: usize, seq: u64) -> f64 {
         let p = &self.params;
         let jitter = if p.jitter_s > 0.0 {
-            p.jitter_s * keyed_uniform(p.seed ^ JITTER, [receiver as u64, sender as u64, seq])
+            p.jitter_s * keyed_uniform_after(jitter_key, seq)
         } else {
             0.0
         };
@@ -332,8 +346,8 @@ impl RadioChannel {
     }
 
     /// Whether the packet has arrived by now (within a millionth of a period: rounding of t).
-    fn arrived(&self, receiver: usize, sender: usize, seq: u64) -> bool {
-        self.arrival(receiver, sender, seq) <= self.now + 1e-6 * self.period
+    fn arrived(&self, jitter_key: u64, sender: usize, seq: u64) -> bool {
+        self.arrival(jitter_key, sender, seq) <= self.now + 1e-6 * self.period
     }
 
     fn in_range(&self, a: usize, b: usize) -> bool {
@@ -345,6 +359,23 @@ impl RadioChannel {
     /// the chain in its long-run distribution).
     fn link(&mut self, receiver: usize, sender: usize) -> usize {
         let links = &self.links[receiver];
+        let (last_receiver, last) = self.last_found;
+        let next = if last_receiver == receiver {
+            last + 1
+        } else {
+            0
+        };
+        if links.get(next).is_some_and(|l| l.sender == sender) {
+            self.last_found = (receiver, next);
+            return next;
+        }
+        let k = self.find_or_make(receiver, sender);
+        self.last_found = (receiver, k);
+        k
+    }
+
+    fn find_or_make(&mut self, receiver: usize, sender: usize) -> usize {
+        let links = &self.links[receiver];
         match links.binary_search_by_key(&sender, |l| l.sender) {
             Ok(k) => k,
             Err(k) => {
@@ -353,15 +384,21 @@ impl RadioChannel {
                     [receiver as u64, sender as u64, 0],
                 ) < self.params.loss;
                 let next = self.oldest(sender);
+                let key =
+                    |salt| keyed_hash(self.params.seed ^ salt, &[receiver as u64, sender as u64]);
+                let (loss_key, jitter_key) = (key(LOSS), key(JITTER));
                 self.links[receiver].insert(
                     k,
                     Link {
                         sender,
+                        loss_key,
+                        jitter_key,
                         next,
                         bad,
                         pending: 0,
                         held: self.first[sender],
                         held_seq: 0,
+                        read_at: u64::MAX,
                     },
                 );
                 k
@@ -370,10 +407,9 @@ impl RadioChannel {
     }
 
     /// Draws the fate of every packet `sender` has sent since the link was last read, and
-    /// puts the newest one that has arrived in use.
-    fn advance(&mut self, receiver: usize, k: usize) {
+    /// puts the newest one that has arrived in use; returns it.
+    fn advance(&mut self, receiver: usize, k: usize) -> Packet {
         let (to_bad, to_good) = self.transitions;
-        let seed = self.params.seed ^ LOSS;
         let depth = self.depth as u64;
         let mut link = self.links[receiver][k];
         let sent = self.sent[link.sender];
@@ -385,7 +421,7 @@ impl RadioChannel {
         }
         let up = link.next < sent && self.in_range(receiver, link.sender);
         while link.next < sent {
-            let u = keyed_uniform(seed, [receiver as u64, link.sender as u64, link.next]);
+            let u = keyed_uniform_after(link.loss_key, link.next);
             link.bad = if link.bad { u >= to_good } else { u < to_bad };
             let delivered = up && !link.bad;
             link.pending = (link.pending << 1) | u128::from(delivered);
@@ -405,7 +441,7 @@ impl RadioChannel {
                 if seq <= link.held_seq || b >= depth {
                     break;
                 }
-                if self.params.jitter_s == 0.0 || self.arrived(receiver, link.sender, seq) {
+                if self.params.jitter_s == 0.0 || self.arrived(link.jitter_key, link.sender, seq) {
                     link.held = *self.packet(link.sender, seq);
                     link.held_seq = seq;
                     // Older packets can no longer be used.
@@ -415,7 +451,9 @@ impl RadioChannel {
                 candidates &= candidates - 1;
             }
         }
+        link.read_at = self.step;
         self.links[receiver][k] = link;
+        link.held
     }
 
     /// The oldest packet of `sender` still in its history (packet 0, the plan, is never in
@@ -427,9 +465,10 @@ impl RadioChannel {
     /// Own state as the law uses it with `self_delay`: the newest own packet the latency and
     /// the jitter have let through (none is lost).
     fn own_delayed(&self, agent: usize) -> Packet {
+        let key = keyed_hash(self.params.seed ^ JITTER, &[agent as u64, agent as u64]);
         (self.oldest(agent)..self.due[agent])
             .rev()
-            .find(|&seq| self.arrived(agent, agent, seq))
+            .find(|&seq| self.arrived(key, agent, seq))
             .map_or(self.first[agent], |seq| *self.packet(agent, seq))
     }
 
@@ -459,6 +498,7 @@ impl NeighbourChannel for RadioChannel {
     fn broadcast(&mut self, t: f64, measurements: &[AgentMeasurement]) {
         let first = self.now.is_nan();
         self.now = t;
+        self.step += 1;
         for (j, m) in measurements.iter().enumerate() {
             self.now_position[j] = m.position;
             if first {
@@ -504,8 +544,12 @@ impl NeighbourChannel for RadioChannel {
             return self.view_of(sender, &own);
         }
         let k = self.link(receiver, sender);
-        self.advance(receiver, k);
-        let view = self.view_of(sender, &self.links[receiver][k].held);
+        let held = if self.links[receiver][k].read_at == self.step {
+            self.links[receiver][k].held
+        } else {
+            self.advance(receiver, k)
+        };
+        let view = self.view_of(sender, &held);
         self.stats.views += 1;
         self.stats.age_sum += view.age;
         view
