@@ -1,7 +1,9 @@
 //! Project automation, run as `cargo xtask <task>`.
 //!
 //! * `ci`: everything CI checks, in order: formatting, clippy with warnings denied, the test
-//!   suite, the benchmarks in criterion's test mode, and the docs with warnings denied.
+//!   suite (which compiles every example), the paper's study as an example program, each
+//!   library crate's package (metadata and `cargo package --list`), the benchmarks in
+//!   criterion's test mode, and the docs with warnings denied.
 //! * `figures`: the paper's study (`scenarios/paper.toml`) with and without collision
 //!   avoidance: full outputs into `out/paper/{with,without}_avoidance/`, and the figures copied
 //!   into `docs/figures/` for the README; and the radio's curves (`petrel curve`) into
@@ -78,12 +80,83 @@ fn ci() -> Result<(), String> {
         &[],
     )?;
     cargo(&["test", "--workspace"], &[])?;
+    // The examples compiled with the tests; the paper's study from code checks its numbers.
+    cargo(
+        &[
+            "run",
+            "--quiet",
+            "-p",
+            "petrel-sim",
+            "--example",
+            "paper_study",
+        ],
+        &[],
+    )?;
+    packages(&root())?;
     // Each criterion benchmark runs once, unmeasured: they compile and do not panic.
     cargo(&["test", "-p", "petrel-benches", "--benches"], &[])?;
     cargo(
         &["doc", "--workspace", "--no-deps"],
         &[("RUSTDOCFLAGS", "-D warnings")],
     )
+}
+
+/// Every library crate is ready to publish: it names its repository, README, keywords and
+/// categories, and `cargo package --list` ships its README, its sources and nothing from
+/// outside it.
+fn packages(root: &std::path::Path) -> Result<(), String> {
+    let mut problems = Vec::new();
+    let dirs = std::fs::read_dir(root.join("crates")).map_err(|e| e.to_string())?;
+    let mut names: Vec<String> = dirs
+        .filter_map(Result::ok)
+        .filter(|d| d.path().join("src/lib.rs").exists())
+        .map(|d| d.file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    for name in &names {
+        let manifest = std::fs::read_to_string(root.join("crates").join(name).join("Cargo.toml"))
+            .map_err(|e| format!("{name}: {e}"))?;
+        for key in [
+            "repository",
+            "readme",
+            "keywords",
+            "categories",
+            "description",
+        ] {
+            if !manifest.lines().any(|l| l.starts_with(key)) {
+                problems.push(format!("crates/{name}/Cargo.toml has no {key}"));
+            }
+        }
+        let out = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+            .args(["package", "--list", "--allow-dirty", "--quiet", "-p", name])
+            .current_dir(root)
+            .output()
+            .map_err(|e| format!("cargo package --list -p {name}: {e}"))?;
+        if !out.status.success() {
+            problems.push(format!(
+                "cargo package --list -p {name} failed: {}",
+                String::from_utf8_lossy(&out.stderr)
+            ));
+            continue;
+        }
+        let list = String::from_utf8_lossy(&out.stdout);
+        for needed in ["README.md", "Cargo.toml", "src/lib.rs"] {
+            if !list.lines().any(|l| l == needed) {
+                problems.push(format!("the {name} package has no {needed}"));
+            }
+        }
+        if let Some(outside) = list.lines().find(|l| l.starts_with("..")) {
+            problems.push(format!(
+                "the {name} package takes {outside} from outside it"
+            ));
+        }
+    }
+    eprintln!("xtask: {} library crates package", names.len());
+    if problems.is_empty() {
+        Ok(())
+    } else {
+        Err(problems.join("\n"))
+    }
 }
 
 fn figures() -> Result<(), String> {

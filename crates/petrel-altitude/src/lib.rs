@@ -15,6 +15,8 @@
 //! let u = law.control(&AltitudeState { z: 10.0, vz: 0.0 }, &r, 0.01);
 //! assert!((u - 19.6).abs() < 1e-9);
 //! ```
+//!
+//! More: `cargo run -p petrel-altitude --example adaptive_altitude`.
 
 mod adaptive;
 mod reference;

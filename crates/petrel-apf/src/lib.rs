@@ -24,6 +24,8 @@
 //! let a = apf.acceleration(&own, &[other]);
 //! assert!(a.x < 0.0 && a.y < 0.0); // pushed back and to starboard (−y when heading +x)
 //! ```
+//!
+//! More: `cargo run -p petrel-apf --example head_on`.
 
 pub mod encounter;
 pub mod geometry;

@@ -13,6 +13,21 @@
 //!
 //! [`Guidance`] (module [`guidance`]) is the other side: the course a vessel steers so that it
 //! gives way early and substantially. Definitions and defaults: `docs/colregs.md`.
+//!
+//! ```
+//! use petrel_apf::VesselState;
+//! use petrel_colregs::{Course, Guidance, GuidanceParams};
+//! use petrel_core::Vec2;
+//! // Own vessel heads north; another comes from starboard on a collision course.
+//! let own = VesselState::new(Vec2::new(0.0, -10.0), Vec2::new(0.0, 1.0), std::f64::consts::FRAC_PI_2);
+//! let other = VesselState::new(Vec2::new(10.0, 0.0), Vec2::new(-1.0, 0.0), std::f64::consts::PI);
+//! let guidance = Guidance::new(GuidanceParams::default()).unwrap();
+//! let mut course = Course::default();
+//! let steered = guidance.steer(&mut course, &own, Vec2::new(0.0, 1.0), &[(1, other)], 0.05);
+//! assert!(steered.x > 0.0); // it gives way to starboard (east, when heading north)
+//! ```
+//!
+//! More: `cargo run -p petrel-colregs --example crossing`.
 
 pub mod guidance;
 

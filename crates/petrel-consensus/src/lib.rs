@@ -20,6 +20,8 @@
 //! assert!(verdict.positive_definite);
 //! assert!((verdict.min_eigenvalue - 0.100).abs() < 0.005);
 //! ```
+//!
+//! More: `cargo run -p petrel-consensus --example theorem4`.
 
 pub mod delay;
 pub mod gains;

@@ -10,6 +10,17 @@
 //! * [`rng`]: a tiny deterministic generator (SplitMix64) so seeded models do not pull in a
 //!   random-number crate.
 //!
+//! ```
+//! use nalgebra::Vector2;
+//! use petrel_core::integrate::zoh_advance;
+//! // ẋ = v, v̇ = −x from (1, 0): after π/2 s the state is (0, −1).
+//! let x = zoh_advance(|_, s| Vector2::new(s.y, -s.x), 0.0, &Vector2::new(1.0, 0.0),
+//!                     std::f64::consts::FRAC_PI_2, 100);
+//! assert!((x - Vector2::new(0.0, -1.0)).norm() < 1e-8);
+//! ```
+//!
+//! More: `cargo run -p petrel-core --example rk4_order`.
+//!
 //! # Units and frames
 //! SI units throughout: m, s, kg, N, N·m, rad. The Earth-fixed frame is x-y in the horizontal
 //! plane with z up (the UAV's altitude). Headings ψ are measured counter-clockwise from +x.

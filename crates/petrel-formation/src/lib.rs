@@ -1,6 +1,36 @@
 //! The distributed formation controller of Section 3.1, eqs. (24)–(26), for any number of
 //! UAVs and USVs on any valid communication graph.
 //!
+//! ```
+//! use petrel_formation::petrel_altitude::{AltitudeReference, PdAltitude};
+//! use petrel_formation::petrel_apf::NoAvoidance;
+//! use petrel_formation::petrel_consensus::CommGraph;
+//! use petrel_formation::petrel_observer::NoObserver;
+//! use petrel_formation::*;
+//! use petrel_core::{Mat2, Vec2};
+//! // Five double integrators (G = I) on the paper's graph, every one 1 m east of its slot.
+//! let offsets: Vec<Vec2> = (0..5).map(|i| Vec2::new(0.0, 2.0 * i as f64)).collect();
+//! let specs = offsets.iter().map(|&offset| AgentSpec::<_, PdAltitude> {
+//!     kind: AgentKind::Usv, gain: 2.0, offset, observer: NoObserver::new(0.01),
+//!     altitude: None, input_bound: Vec2::repeat(f64::INFINITY),
+//! }).collect();
+//! let mut c = FormationController::new(CommGraph::paper_section4(), specs, NoAvoidance).unwrap();
+//! let m: Vec<AgentMeasurement> = offsets.iter().map(|o| AgentMeasurement {
+//!     position: o + Vec2::new(1.0, 0.0), velocity: Vec2::zeros(), heading: 0.0,
+//!     yaw_rate: 0.0, input_matrix: Mat2::identity(), altitude: None,
+//! }).collect();
+//! let leader = LeaderState { position: Vec2::zeros(), velocity: Vec2::zeros() };
+//! let altitude = AltitudeReference { c_p: 0.0, c_v: 0.0, c_v_dot: 0.0 };
+//! let mut out = vec![AgentCommand::default(); 5];
+//! c.step(0.0, &m, &leader, &altitude, 0.01, &mut out).unwrap();
+//! // Only USV4 hears the leader: it alone is pulled back west (−k·b·1 m); the others agree.
+//! assert!((out[4].input.x + 2.0).abs() < 1e-12);
+//! assert!(out[..4].iter().all(|c| c.input.norm() < 1e-12));
+//! ```
+//!
+//! More: `cargo run -p petrel-formation --example formation_step`, and a custom avoidance
+//! law and safety filter in `cargo run -p petrel-sim --example custom_laws`.
+//!
 //! For agent i of the unified model (11) with input matrix G_i:
 //!
 //! ```text

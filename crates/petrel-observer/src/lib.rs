@@ -22,6 +22,8 @@
 //! }
 //! assert!((eso.lumped().x - 1.0).abs() < 1e-3);
 //! ```
+//!
+//! More: `cargo run -p petrel-observer --example eso_signal`.
 
 pub mod bound;
 mod eso;

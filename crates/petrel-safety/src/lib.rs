@@ -54,6 +54,8 @@
 //! assert!(report.active && command.x < 0.0); // it brakes instead
 //! assert!(command.y < 0.0); // and turns to starboard (−y when heading +x)
 //! ```
+//!
+//! More: `cargo run -p petrel-safety --example swap`.
 
 pub mod barrier;
 mod filter;

@@ -26,6 +26,9 @@
 //! let summary = Summary::of(&rec, "paper", "improved", 1.0);
 //! assert!(summary.min_distance_m.unwrap() > 0.0);
 //! ```
+//!
+//! More: `cargo run --release -p petrel-sim --example paper_study`, and your own laws in
+//! `cargo run --release -p petrel-sim --example custom_laws`.
 
 pub mod actuators;
 pub mod body;

@@ -22,6 +22,8 @@
 //! assert!(x1[3] > x0[3]); // surge force speeds the hull up
 //! assert!((usv.position(&x1).x - 0.5).abs() < 1e-2); // hand point is L = 0.5 m ahead
 //! ```
+//!
+//! More: `cargo run -p petrel-vehicles --example usv_turn`.
 
 pub mod disturbance;
 pub mod error;
