@@ -278,14 +278,16 @@ impl RadioChannel {
         };
         let delay = params.latency_s + params.jitter_s;
         // Packets sent within the delay, rounded up, plus the one being sent.
-        let in_flight = (delay / period * (1.0 + 1e-9)).ceil() as usize + 1;
-        if in_flight > MAX_IN_FLIGHT {
+        // In floating point: a huge delay must not overflow the count (the fuzzer's 1e308 s).
+        let in_flight = (delay / period * (1.0 + 1e-9)).ceil() + 1.0;
+        if in_flight > MAX_IN_FLIGHT as f64 {
             return Err(ChannelError::InFlight {
                 delay,
                 rate: 1.0 / period,
-                packets: in_flight,
+                packets: in_flight as usize,
             });
         }
+        let in_flight = in_flight as usize;
         let depth = in_flight + 2;
         let ring = depth.next_power_of_two();
         let blank = Packet {

@@ -261,6 +261,15 @@ fn bad_parameters_name_their_field() {
             },
             "jitter_s",
         ),
+        // Finite but so long that counting the packets in flight overflowed (found by the
+        // fuzzer): refused as too many in flight.
+        (
+            ChannelParams {
+                jitter_s: 1e308,
+                ..ChannelParams::default()
+            },
+            "latency_s",
+        ),
         (
             ChannelParams {
                 rate_hz: f64::INFINITY,
