@@ -6,7 +6,9 @@
 //!   criterion's test mode, and the docs with warnings denied.
 //! * `figures`: the paper's study (`scenarios/paper.toml`) with and without collision
 //!   avoidance: full outputs into `out/paper/{with,without}_avoidance/`, and the figures copied
-//!   into `docs/figures/` for the README; and the radio's curves (`petrel curve`) into
+//!   into `docs/figures/` for the README, with the MCAP file of the first
+//!   (`docs/figures/paper.mcap`); the README's animations (`petrel animate`, into
+//!   `docs/figures/animations/`); and the radio's curves (`petrel curve`) into
 //!   `docs/figures/communication/`.
 //! * `tidy` (first step of `ci`): the README and ARCHITECTURE.md name every crate and every
 //!   `petrel` subcommand; no file points outside the repository; the benches' lint table is
@@ -164,10 +166,12 @@ fn figures() -> Result<(), String> {
         .join("..")
         .canonicalize()
         .map_err(|e| e.to_string())?;
-    for (case, extra) in [
-        ("with_avoidance", None),
-        ("without_avoidance", Some("--no-avoidance")),
-    ] {
+    let mcap = root.join("docs/figures/paper.mcap").display().to_string();
+    let cases: [(&str, &[&str]); 2] = [
+        ("with_avoidance", &["--mcap", &mcap]),
+        ("without_avoidance", &["--no-avoidance"]),
+    ];
+    for (case, extra) in cases {
         let out = root.join("out/paper").join(case);
         let out_str = out.display().to_string();
         let mut args = vec![
@@ -182,7 +186,7 @@ fn figures() -> Result<(), String> {
             "--out",
             &out_str,
         ];
-        args.extend(extra);
+        args.extend_from_slice(extra);
         cargo(&args, &[])?;
         let docs = root.join("docs/figures").join(case);
         std::fs::create_dir_all(&docs)
@@ -202,7 +206,40 @@ fn figures() -> Result<(), String> {
             .map_err(|e| format!("cannot copy {}: {e}", summary.display()))?;
         eprintln!("xtask: {case}: figures in {}", docs.display());
     }
+    animations(&root)?;
     communication_curves(&root)
+}
+
+/// The README's animations: the paper's study both ways (from the runs above), and the paper's
+/// team with realistic actuators kept apart by the safety filter.
+fn animations(root: &std::path::Path) -> Result<(), String> {
+    let limited = root.join("out/paper_limited").display().to_string();
+    let petrel = |args: &[&str]| {
+        let mut all = vec!["run", "--release", "--quiet", "-p", "petrel-cli", "--"];
+        all.extend_from_slice(args);
+        cargo(&all, &[])
+    };
+    petrel(&[
+        "run",
+        "scenarios/paper_limited.toml",
+        "--out",
+        &limited,
+        "--no-figures",
+    ])?;
+    let dir = root.join("docs/figures/animations");
+    std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    for (run, gif) in [
+        ("out/paper/with_avoidance", "paper_with_avoidance.gif"),
+        ("out/paper/without_avoidance", "paper_without_avoidance.gif"),
+        ("out/paper_limited", "paper_limited_cbf.gif"),
+    ] {
+        let run = root.join(run).display().to_string();
+        let gif = dir.join(gif).display().to_string();
+        petrel(&[
+            "animate", &run, "--out", &gif, "--width", "600", "--speed", "8", "--fps", "8",
+        ])?;
+    }
+    Ok(())
 }
 
 /// The radio's curves for `docs/communication.md`: the paper's team, tracking error against

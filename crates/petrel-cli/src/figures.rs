@@ -12,9 +12,9 @@ use std::path::{Path, PathBuf};
 pub const EMBEDDED_FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
 /// Colour of the UAV's lines.
-const UAV_COLOUR: RGBColor = RGBColor(20, 20, 20);
+pub(crate) const UAV_COLOUR: RGBColor = RGBColor(20, 20, 20);
 /// USV colours, in agent order.
-const PALETTE: [RGBColor; 8] = [
+pub(crate) const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -261,7 +261,7 @@ fn trajectory_figure(rec: &Recording, label: &str, figs: &mut Vec<Figure>) {
 }
 
 /// An obstacle's boundary as a closed path (a circle by 72 chords).
-fn outline(obstacle: &Obstacle) -> Vec<(f64, f64)> {
+pub(crate) fn outline(obstacle: &Obstacle) -> Vec<(f64, f64)> {
     match obstacle {
         Obstacle::Circle { centre, radius } => (0..=72)
             .map(|k| {

@@ -33,6 +33,7 @@ macro_rules! phase {
     }};
 }
 
+mod animate;
 mod campaign;
 mod curve;
 mod figures;
@@ -88,6 +89,12 @@ enum Command {
         /// events.csv only, no timeseries.csv and no figures.
         #[arg(long)]
         metrics_only: bool,
+        /// Also write the run as an MCAP file that Foxglove opens (docs/foxglove.md).
+        #[arg(long, value_name = "FILE")]
+        mcap: Option<PathBuf>,
+        /// Frames per second of simulated time in the MCAP file (at most the control rate).
+        #[arg(long, default_value_t = 10.0, value_name = "HZ")]
+        mcap_rate: f64,
     },
     /// Validate a scenario and print its graph, observer and gain analysis.
     Check {
@@ -177,6 +184,9 @@ enum Command {
     /// Plot a metric against a parameter set to given values, a few seeded runs a point, one
     /// line per value of a second parameter (the radio's curves: `docs/communication.md`).
     Curve(curve::CurveArgs),
+    /// Animate a finished run as a GIF: a top view with hulls, headings, rings, trails,
+    /// traffic, obstacles and a clock.
+    Animate(animate::AnimateArgs),
     /// Combine the outputs of sharded sweeps into the files one unsharded sweep writes.
     Merge {
         /// Shard output directories.
@@ -267,6 +277,8 @@ fn main() -> ExitCode {
             safety,
             no_figures,
             metrics_only,
+            mcap,
+            mcap_rate,
         } => run(
             &scenario,
             &out,
@@ -274,8 +286,11 @@ fn main() -> ExitCode {
                 avoidance: law_override(avoidance, no_avoidance),
                 safety,
             },
-            no_figures,
-            metrics_only,
+            &Outputs {
+                figures: !(no_figures || metrics_only),
+                metrics_only,
+                mcap: mcap.map(|path| (path, mcap_rate)),
+            },
         ),
         Command::Check { scenario, exact } => check(&scenario, exact),
         Command::Generate {
@@ -328,6 +343,9 @@ fn main() -> ExitCode {
             campaign::sweep(&scenario, &spec, shard, threads, overrides, &out)
         }
         Command::Curve(args) => curve::curve(&args),
+        Command::Animate(args) => animate::animate(&args).map(|frames| {
+            say!("wrote {} ({frames} frames)", args.out_path().display());
+        }),
         Command::Merge { dirs, out } => campaign::merge(&dirs, &out),
     };
     match result {
@@ -396,13 +414,56 @@ impl Overrides {
     }
 }
 
-fn run(
-    path: &Path,
-    out: &Path,
-    overrides: Overrides,
-    no_figures: bool,
+/// What `run` writes besides the summary and the events.
+struct Outputs {
+    figures: bool,
+    /// No time series (and so no figures).
     metrics_only: bool,
-) -> Result<(), Failure> {
+    /// An MCAP file and its frame rate (Hz).
+    mcap: Option<(PathBuf, f64)>,
+}
+
+type McapFile = petrel_sim::foxglove::McapExport<std::io::BufWriter<std::fs::File>>;
+
+/// The MCAP exporter writing to `path`'s temporary file (renamed by [`finish_mcap`]).
+fn start_mcap(path: &Path, scenario: &Scenario, rate: f64) -> Result<McapFile, Failure> {
+    let io = |e: std::io::Error| failure(format!("cannot write {}: {e}", path.display()));
+    let partial = path.with_extension("partial");
+    let file = std::fs::File::create(&partial).map_err(io)?;
+    let w = std::io::BufWriter::new(file);
+    petrel_sim::foxglove::McapExport::new(w, scenario, rate).map_err(|e| {
+        let _ = std::fs::remove_file(&partial);
+        match e {
+            petrel_sim::foxglove::ExportError::Rate(_) => {
+                Failure::usage(format!("--mcap-rate: {e}"))
+            }
+            petrel_sim::foxglove::ExportError::Mcap(_) => {
+                failure(format!("{}: {e}", path.display()))
+            }
+        }
+    })
+}
+
+/// Completes the MCAP file: the summary section, then the rename.
+fn finish_mcap(export: McapFile, path: &Path) -> Result<(), Failure> {
+    let io = |e: String| failure(format!("cannot write {}: {e}", path.display()));
+    phase!("writing {}", path.display());
+    let (summary, w) = export.finish().map_err(|e| io(e.to_string()))?;
+    w.into_inner()
+        .map_err(|e| io(e.into_error().to_string()))?
+        .sync_all()
+        .map_err(|e| io(e.to_string()))?;
+    std::fs::rename(path.with_extension("partial"), path).map_err(|e| io(e.to_string()))?;
+    say!(
+        "  wrote {} ({} frames, {} messages)",
+        path.display(),
+        summary.frames,
+        summary.messages
+    );
+    Ok(())
+}
+
+fn run(path: &Path, out: &Path, overrides: Overrides, outputs: &Outputs) -> Result<(), Failure> {
     let stop = interrupt_flag()?;
     let scenario = overrides.apply(Scenario::load(path)?);
     let law = scenario.avoidance_law().name();
@@ -414,15 +475,20 @@ fn run(
         .map_err(|e| failure(e.to_string()))?
         .progress_chars("=> "),
     );
+    let mut export = match &outputs.mcap {
+        Some((file, rate)) => Some(start_mcap(file, &scenario, *rate)?),
+        None => None,
+    };
     let started = std::time::Instant::now();
     phase!("simulating {}", path.display());
     let rec = Simulation::new(&scenario)
-        .run_recorded_until(
-            if metrics_only {
+        .run_recorded_with(
+            if outputs.metrics_only {
                 Detail::Metrics
             } else {
                 Detail::Full
             },
+            &mut export,
             |f| {
                 // Short runs finish before a bar would help; draw it only after a moment.
                 if started.elapsed().as_millis() > 300 {
@@ -433,7 +499,17 @@ fn run(
         )
         .map_err(Failure::from);
     bar.finish_and_clear();
-    let rec = rec?;
+    let rec = match rec {
+        Ok(rec) => rec,
+        Err(e) => {
+            // No half-written MCAP file is left behind.
+            if let Some((file, _)) = &outputs.mcap {
+                drop(export);
+                let _ = std::fs::remove_file(file.with_extension("partial"));
+            }
+            return Err(e);
+        }
+    };
     let name = if scenario.name().is_empty() {
         path.display().to_string()
     } else {
@@ -443,7 +519,10 @@ fn run(
     std::fs::create_dir_all(out)
         .map_err(|e| failure(format!("cannot create {}: {e}", out.display())))?;
     check_interrupt(&stop, out)?;
-    if !metrics_only {
+    if let (Some(export), Some((file, _))) = (export, &outputs.mcap) {
+        finish_mcap(export, file)?;
+    }
+    if !outputs.metrics_only {
         write_atomic(&out.join("timeseries.csv"), |w| rec.write_csv(w))?;
         check_interrupt(&stop, out)?;
     }
@@ -454,12 +533,18 @@ fn run(
     let json = serde_json::to_string_pretty(&summary).map_err(|e| failure(e.to_string()))?;
     write_atomic(&out.join("summary.json"), |w| writeln!(w, "{json}"))?;
     check_interrupt(&stop, out)?;
+    // The scenario file beside its outputs, for `petrel animate` (the summary names any
+    // law the command line overrode).
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| failure(format!("cannot read {}: {e}", path.display())))?;
+    write_atomic(&out.join("scenario.toml"), |w| w.write_all(text.as_bytes()))?;
+    check_interrupt(&stop, out)?;
     let label = if law == "none" {
         "without collision avoidance".to_string()
     } else {
         format!("with {law} collision avoidance")
     };
-    if !(no_figures || metrics_only) {
+    if outputs.figures {
         figures::write_all(&rec, &out.join("figures"), &label, &stop).map_err(failure)?;
         check_interrupt(&stop, out)?;
     }

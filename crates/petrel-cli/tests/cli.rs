@@ -505,6 +505,11 @@ fn assert_complete(out: &Path, steps: usize, temporaries: bool) -> usize {
                 let text = std::fs::read_to_string(&file).unwrap();
                 assert!(text.trim_end().ends_with("</svg>"), "{name} is cut");
             }
+            Some("toml") => {
+                let text = std::fs::read_to_string(&file).unwrap();
+                text.parse::<toml::Table>()
+                    .unwrap_or_else(|e| panic!("{name} does not parse: {e}"));
+            }
             _ => panic!("unexpected file {name}"),
         }
         complete += 1;
@@ -866,5 +871,100 @@ fn curve_writes_a_point_per_value_and_line() {
             String::from_utf8_lossy(&o.stderr)
         );
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `petrel run --mcap` writes an MCAP file beside the run (its contents are checked in
+/// `petrel-sim`'s `tests/foxglove.rs`), and `petrel animate` makes a GIF of the run with the
+/// requested number of frames and width, whose first and last frames differ.
+#[test]
+fn run_exports_mcap_and_animate_writes_a_gif() {
+    let dir = scratch("animate");
+    std::fs::create_dir_all(&dir).unwrap();
+    let short = dir.join("short.toml");
+    std::fs::write(
+        &short,
+        std::fs::read_to_string(paper())
+            .unwrap()
+            .replacen("duration = 80.0", "duration = 10.0", 1),
+    )
+    .unwrap();
+    let (run, mcap) = (dir.join("run"), dir.join("run.mcap"));
+    let o = petrel(&[
+        "run",
+        short.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+        "--no-figures",
+        "--mcap",
+        mcap.to_str().unwrap(),
+        "--mcap-rate",
+        "5",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let bytes = std::fs::read(&mcap).unwrap();
+    assert_eq!(&bytes[..8], b"\x89MCAP0\r\n", "the MCAP magic");
+    assert!(String::from_utf8_lossy(&o.stdout).contains("50 frames"));
+    assert!(!mcap.with_extension("partial").exists());
+    assert!(run.join("scenario.toml").exists());
+    let bad = dir.join("bad.mcap");
+    let o = petrel(&[
+        "run",
+        short.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+        "--mcap",
+        bad.to_str().unwrap(),
+        "--mcap-rate",
+        "0",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "a bad rate is the user's error");
+    assert!(!bad.exists() && !bad.with_extension("partial").exists());
+
+    let gif = dir.join("run.gif");
+    let o = petrel(&[
+        "animate",
+        run.to_str().unwrap(),
+        "--out",
+        gif.to_str().unwrap(),
+        "--fps",
+        "5",
+        "--speed",
+        "2",
+        "--width",
+        "320",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options
+        .read_info(std::fs::File::open(&gif).unwrap())
+        .unwrap();
+    assert_eq!(decoder.width(), 320);
+    let mut frames = Vec::new();
+    while let Some(frame) = decoder.read_next_frame().unwrap() {
+        frames.push(frame.buffer.to_vec());
+    }
+    // 10 s at 2 s of run per second of animation and 5 frames a second: t = 0, 0.4, …, 9.6.
+    assert_eq!(frames.len(), 25);
+    assert!(frames[0] != frames[24], "the first and last frames differ");
+    for bad in [["--fps", "0"], ["--speed", "-1"], ["--width", "10"]] {
+        let o = petrel(&[
+            "animate",
+            run.to_str().unwrap(),
+            "--out",
+            gif.to_str().unwrap(),
+            bad[0],
+            bad[1],
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}");
+    }
+    let o = petrel(&[
+        "animate",
+        dir.to_str().unwrap(),
+        "--out",
+        gif.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "not a run directory");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -14,6 +14,8 @@
 //! * [`traffic`]: traffic ships, kinematic and non-cooperative ([`traffic::TrafficSpec`]).
 //! * [`actuators`]: the plant side of a step, each vehicle's actuator [`actuators::Limits`].
 //! * [`Recording`]: per-agent samples, pairwise distances and encounter events, written as CSV.
+//! * `foxglove` (feature `mcap`): a run as an MCAP file that Foxglove opens, a step
+//!   observer.
 //! * [`Summary`]: minimum distances, collisions, tracking, observer, effort and altitude
 //!   metrics, written as JSON.
 //!
@@ -32,6 +34,8 @@
 
 pub mod actuators;
 pub mod body;
+#[cfg(feature = "mcap")]
+pub mod foxglove;
 pub mod generate;
 pub mod laws;
 pub mod leader;

@@ -63,6 +63,15 @@ impl<T: StepObserver + ?Sized> StepObserver for &mut T {
     }
 }
 
+/// An observer that may be absent (an exporter the user did not ask for).
+impl<T: StepObserver> StepObserver for Option<T> {
+    fn observe(&mut self, step: &StepContext<'_>) {
+        if let Some(o) = self {
+            o.observe(step);
+        }
+    }
+}
+
 /// Both, in order.
 impl<A: StepObserver, B: StepObserver> StepObserver for (A, B) {
     fn observe(&mut self, step: &StepContext<'_>) {

@@ -614,13 +614,28 @@ where
     pub fn run_recorded_until(
         &mut self,
         detail: Detail,
+        progress: impl FnMut(f64),
+        stop: &std::sync::atomic::AtomicBool,
+    ) -> Result<Recording, SimError> {
+        self.run_recorded_with(detail, &mut (), progress, stop)
+    }
+
+    /// [`Self::run_recorded_until`] with `also` seeing every sample after the recording
+    /// (an exporter, such as `foxglove::McapExport`).
+    ///
+    /// # Errors
+    /// As [`Self::step`], or the interruption.
+    pub fn run_recorded_with(
+        &mut self,
+        detail: Detail,
+        also: &mut impl StepObserver,
         mut progress: impl FnMut(f64),
         stop: &std::sync::atomic::AtomicBool,
     ) -> Result<Recording, SimError> {
         let mut rec = Recording::new(&self.scenario, detail);
         let every = (self.scenario.steps() / 100).max(1);
         while !self.finished() {
-            self.step(&mut rec)?;
+            self.step(&mut (&mut rec, &mut *also))?;
             if self.step % every == 0 {
                 progress(self.step as f64 / self.scenario.steps() as f64);
                 if stop.load(std::sync::atomic::Ordering::Relaxed) {
