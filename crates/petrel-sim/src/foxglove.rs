@@ -87,6 +87,8 @@ impl<W: Write + Seek> McapExport<W> {
         let stride = ((1.0 / rate_hz / scenario.dt()).round() as usize).max(1);
         let options = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
+            // One thread: the same bytes on any machine (`docs/figures/paper.mcap` is pinned).
+            .compression_threads(0)
             .profile("")
             .library(concat!("petrel-sim ", env!("CARGO_PKG_VERSION")));
         let mut writer = options.create(w)?;
