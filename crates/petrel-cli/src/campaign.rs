@@ -1,8 +1,10 @@
 //! `petrel sweep` and `petrel merge`: campaign files.
 //!
 //! A campaign directory holds `sweep.json` (the campaign: scenario, runs, seed, draws; and
-//! the shard, for a shard), `runs.csv` (one row per run, in run order), `aggregate.json`
-//! (collision rate, quantiles) and `figures/` (histograms). Merging shards recomputes the
+//! the shard, for a shard) and `scenario.toml` (the base scenario), both written first;
+//! `runs.journal` (a line per run as it finishes, flushed to disk: what `--resume` continues
+//! from); and, when the campaign is done, `runs.csv` (one row per run, in run order),
+//! `aggregate.json` (collision rate, quantiles) and `figures/` (histograms). Merging shards recomputes the
 //! last three from the union of the rows, so it writes exactly what one unsharded sweep writes.
 
 use crate::{Failure, Overrides, failure, figures, write_atomic};
@@ -78,19 +80,6 @@ pub(crate) fn sweep(
         }
         text = toml::to_string(&v).map_err(|e| failure(e.to_string()))?;
     }
-    let bar = indicatif::ProgressBar::new(spec.runs as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{spinner} runs [{bar:40}] {pos}/{len} ({elapsed}, eta {eta})",
-        )
-        .map_err(|e| failure(e.to_string()))?
-        .progress_chars("=> "),
-    );
-    let rows = sweep::sweep(&text, spec, shard, threads, &|done, total| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
-    })?;
-    bar.finish_and_clear();
     let manifest = Manifest {
         scenario: if scenario.name().is_empty() {
             path.display().to_string()
@@ -106,7 +95,170 @@ pub(crate) fn sweep(
         heading_jitter_deg: spec.heading_jitter_deg,
         shard: shard.map(|s| format!("{}/{}", s.index, s.count)),
     };
+    // The campaign first, so that a killed sweep can be resumed from its directory alone.
+    std::fs::create_dir_all(out)
+        .map_err(|e| failure(format!("cannot create {}: {e}", out.display())))?;
+    write_atomic(&out.join(SCENARIO), |w| w.write_all(text.as_bytes()))?;
+    let manifest_json = pretty(&manifest)?;
+    write_atomic(&out.join("sweep.json"), |w| writeln!(w, "{manifest_json}"))?;
+    let journal = Journal::start(out, spec, &[])?;
+    let rows = run_campaign(
+        &text,
+        spec,
+        &sweep::shard_runs(spec, shard),
+        threads,
+        &journal,
+    )?;
     write_campaign(&manifest, &rows, out)
+}
+
+/// The base scenario of a campaign, as its runs read it (after `--avoidance`, `--safety`).
+const SCENARIO: &str = "scenario.toml";
+/// The campaign's journal: a line per finished run ([`sweep::journal_line`]).
+const JOURNAL: &str = "runs.journal";
+
+/// `petrel sweep --resume OUT`: continues a campaign killed before it finished, from its
+/// directory: the runs its journal holds are kept, the rest (and any line a kill cut or a
+/// fault corrupted) run again, and the files come out as an uninterrupted sweep writes them.
+pub(crate) fn resume(out: &Path, threads: usize) -> Result<(), Failure> {
+    let usage = |e: &dyn std::fmt::Display| Failure::usage(format!("{}: {e}", out.display()));
+    let read = |name: &str| {
+        std::fs::read_to_string(out.join(name)).map_err(|e| {
+            Failure::usage(format!(
+                "cannot resume {}: cannot read {name}: {e}",
+                out.display()
+            ))
+        })
+    };
+    let manifest: Manifest = serde_json::from_str(&read("sweep.json")?).map_err(|e| usage(&e))?;
+    let spec = manifest.spec().map_err(|e| usage(&e))?;
+    let shard = manifest
+        .shard
+        .as_deref()
+        .map(str::parse::<Shard>)
+        .transpose()
+        .map_err(|e| usage(&e))?;
+    let text = read(SCENARIO)?;
+    let journal_text = read(JOURNAL).unwrap_or_default();
+    let (mut rows, dropped) = if journal_text.is_empty() {
+        (Vec::new(), 0)
+    } else {
+        sweep::parse_journal(&journal_text, &spec.vary)
+            .map_err(|_| usage(&"runs.journal belongs to another campaign"))?
+    };
+    let campaign = sweep::shard_runs(&spec, shard);
+    rows.retain(|r| campaign.binary_search(&r.run).is_ok());
+    let have: std::collections::BTreeSet<usize> = rows.iter().map(|r| r.run).collect();
+    let todo: Vec<usize> = campaign
+        .iter()
+        .copied()
+        .filter(|r| !have.contains(r))
+        .collect();
+    say!(
+        "resuming {}: {} of {} runs done{}, {} to run",
+        out.display(),
+        have.len(),
+        campaign.len(),
+        if dropped > 0 {
+            format!(" ({dropped} cut or corrupted line(s) dropped)")
+        } else {
+            String::new()
+        },
+        todo.len()
+    );
+    // The journal again from its whole lines, so that new lines do not follow a cut one.
+    let journal = Journal::start(out, &spec, &rows)?;
+    rows.extend(run_campaign(&text, &spec, &todo, threads, &journal)?);
+    rows.sort_by_key(|r| r.run);
+    write_campaign(&manifest, &rows, out)
+}
+
+/// Runs `runs` with a progress bar, each row made durable in the journal as its run ends.
+fn run_campaign(
+    text: &str,
+    spec: &SweepSpec,
+    runs: &[usize],
+    threads: usize,
+    journal: &Journal,
+) -> Result<Vec<RunRow>, Failure> {
+    let bar = indicatif::ProgressBar::new(runs.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} runs [{bar:40}] {pos}/{len} ({elapsed}, eta {eta})",
+        )
+        .map_err(|e| failure(e.to_string()))?
+        .progress_chars("=> "),
+    );
+    let rows = sweep::sweep_runs(text, spec, runs, threads, &|row| {
+        journal.append(row);
+        bar.inc(1);
+    });
+    bar.finish_and_clear();
+    journal.check()?;
+    Ok(rows?)
+}
+
+/// The journal file, shared by the worker threads.
+struct Journal {
+    path: PathBuf,
+    file: std::sync::Mutex<std::fs::File>,
+    /// The first write error: the workers cannot return one.
+    failed: std::sync::Mutex<Option<std::io::Error>>,
+}
+
+impl Journal {
+    /// A journal holding `rows` (written whole, then renamed into place), open to append.
+    fn start(out: &Path, spec: &SweepSpec, rows: &[RunRow]) -> Result<Self, Failure> {
+        let path = out.join(JOURNAL);
+        let mut text = sweep::journal_header(&spec.vary);
+        for r in rows {
+            text.push_str(&sweep::journal_line(r));
+        }
+        write_atomic(&path, |w| w.write_all(text.as_bytes()))?;
+        let file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .map_err(|e| failure(format!("cannot open {}: {e}", path.display())))?;
+        Ok(Self {
+            path,
+            file: std::sync::Mutex::new(file),
+            failed: std::sync::Mutex::new(None),
+        })
+    }
+
+    /// Appends a finished run's line and puts it on disk before the next.
+    fn append(&self, row: &RunRow) {
+        let line = sweep::journal_line(row);
+        let mut file = self
+            .file
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Err(e) = file
+            .write_all(line.as_bytes())
+            .and_then(|()| file.sync_data())
+        {
+            let mut failed = self
+                .failed
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            failed.get_or_insert(e);
+        }
+    }
+
+    /// The first write error, if any.
+    fn check(&self) -> Result<(), Failure> {
+        let failed = self
+            .failed
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        match &*failed {
+            Some(e) => Err(failure(format!(
+                "cannot write {}: {e}",
+                self.path.display()
+            ))),
+            None => Ok(()),
+        }
+    }
 }
 
 /// Writes every campaign file for `rows`.
@@ -141,6 +293,39 @@ fn write_campaign(manifest: &Manifest, rows: &[RunRow], out: &Path) -> Result<()
         out.display()
     );
     Ok(())
+}
+
+/// Run indices as a reader wants them: "run 3", "runs 0, 4–7 and 9", the first 20 ranges
+/// and then how many more.
+fn run_list(runs: &[usize]) -> String {
+    let mut ranges: Vec<(usize, usize)> = Vec::new();
+    for &r in runs {
+        match ranges.last_mut() {
+            Some((_, end)) if *end + 1 == r => *end = r,
+            _ => ranges.push((r, r)),
+        }
+    }
+    let shown: Vec<String> = ranges
+        .iter()
+        .take(20)
+        .map(|&(a, b)| {
+            if a == b {
+                a.to_string()
+            } else {
+                format!("{a}–{b}")
+            }
+        })
+        .collect();
+    let more = if ranges.len() > 20 {
+        format!(
+            " and {} more",
+            runs.len() - ranges[..20].iter().map(|(a, b)| b - a + 1).sum::<usize>()
+        )
+    } else {
+        String::new()
+    };
+    let noun = if runs.len() == 1 { "run" } else { "runs" };
+    format!("{noun} {}{more}", shown.join(", "))
 }
 
 fn pretty<T: Serialize>(v: &T) -> Result<String, Failure> {
@@ -184,29 +369,32 @@ pub(crate) fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
         message: "nothing to merge".into(),
     })?;
     rows.sort_by_key(|r| r.run);
-    for (k, r) in rows.iter().enumerate() {
-        if r.run != k {
-            let what = if r.run < k {
-                format!("run {} appears twice", r.run)
-            } else {
-                format!("run {k} is missing")
-            };
-            return Err(Failure {
-                status: 2,
-                message: format!(
-                    "the shards do not make one campaign of {} runs: {what}",
-                    manifest.runs
-                ),
-            });
+    let mut count = vec![0usize; manifest.runs];
+    let mut problems = Vec::new();
+    for r in &rows {
+        match count.get_mut(r.run) {
+            Some(c) => *c += 1,
+            None => problems.push(format!("run {} is not in it", r.run)),
         }
     }
-    if rows.len() != manifest.runs {
+    let named = |what: &str, runs: Vec<usize>| {
+        (!runs.is_empty()).then(|| format!("{} {what}", run_list(&runs)))
+    };
+    problems.extend(named(
+        "missing",
+        (0..manifest.runs).filter(|&k| count[k] == 0).collect(),
+    ));
+    problems.extend(named(
+        "in more than one shard",
+        (0..manifest.runs).filter(|&k| count[k] > 1).collect(),
+    ));
+    if !problems.is_empty() {
         return Err(Failure {
             status: 2,
             message: format!(
-                "the shards hold {} of the campaign's {} runs",
-                rows.len(),
-                manifest.runs
+                "the shards do not make one campaign of {} runs: {}",
+                manifest.runs,
+                problems.join("; ")
             ),
         });
     }

@@ -142,10 +142,11 @@ enum Command {
     /// Run a Monte Carlo campaign of randomised runs of a scenario, in parallel.
     Sweep {
         /// The scenario file (TOML).
-        scenario: PathBuf,
+        #[arg(required_unless_present = "resume")]
+        scenario: Option<PathBuf>,
         /// Number of runs in the whole campaign.
-        #[arg(long)]
-        runs: usize,
+        #[arg(long, required_unless_present = "resume")]
+        runs: Option<usize>,
         /// Campaign seed.
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -177,9 +178,16 @@ enum Command {
         /// The safety filter (USVs and UAVs) in every run, overriding the scenario's: none or cbf.
         #[arg(long, value_name = "FILTER")]
         safety: Option<SafetyFilterKind>,
-        /// Output directory.
-        #[arg(long)]
-        out: PathBuf,
+        /// Output directory: written as runs finish, so a killed sweep can be resumed.
+        #[arg(long, required_unless_present = "resume")]
+        out: Option<PathBuf>,
+        /// Continue the killed sweep (or shard) in this directory: its campaign, from its
+        /// files; the runs already done are kept.
+        #[arg(long, value_name = "OUT", conflicts_with_all = [
+            "scenario", "runs", "seed", "vary", "jitter", "heading_jitter", "shard",
+            "avoidance", "no_avoidance", "safety", "out",
+        ])]
+        resume: Option<PathBuf>,
     },
     /// Plot a metric against a parameter set to given values, a few seeded runs a point, one
     /// line per value of a second parameter (the radio's curves: `docs/communication.md`).
@@ -328,20 +336,28 @@ fn main() -> ExitCode {
             no_avoidance,
             safety,
             out,
-        } => {
-            let spec = SweepSpec {
-                runs,
-                seed,
-                vary,
-                jitter,
-                heading_jitter_deg: heading_jitter,
-            };
-            let overrides = Overrides {
-                avoidance: law_override(avoidance, no_avoidance),
-                safety,
-            };
-            campaign::sweep(&scenario, &spec, shard, threads, overrides, &out)
-        }
+            resume,
+        } => match (resume, scenario, runs, out) {
+            (Some(dir), ..) => campaign::resume(&dir, threads),
+            (None, Some(scenario), Some(runs), Some(out)) => {
+                let spec = SweepSpec {
+                    runs,
+                    seed,
+                    vary,
+                    jitter,
+                    heading_jitter_deg: heading_jitter,
+                };
+                let overrides = Overrides {
+                    avoidance: law_override(avoidance, no_avoidance),
+                    safety,
+                };
+                campaign::sweep(&scenario, &spec, shard, threads, overrides, &out)
+            }
+            // clap requires all three without --resume.
+            _ => Err(Failure::usage(
+                "sweep needs SCENARIO, --runs and --out".into(),
+            )),
+        },
         Command::Curve(args) => curve::curve(&args),
         Command::Animate(args) => animate::animate(&args).map(|frames| {
             say!("wrote {} ({frames} frames)", args.out_path().display());

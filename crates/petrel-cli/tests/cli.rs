@@ -295,6 +295,39 @@ fn generate_then_run_a_large_team() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `merge` of the three shards of a 7-run campaign refuses two of them, naming the runs the
+/// third holds, and all three with one repeated, naming the runs it repeats.
+fn merge_refuses_gaps_and_overlaps(dir: &Path, shards: &[PathBuf]) {
+    // Two shards of three are not a campaign.
+    let o = petrel(&[
+        "merge",
+        shards[0].to_str().unwrap(),
+        shards[1].to_str().unwrap(),
+        "--out",
+        dir.join("partial").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    // Shard 2 of 3 holds runs 2 and 5 of the 7.
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("runs 2, 5 missing"), "{stderr}");
+    // A shard given twice overlaps itself.
+    let o = petrel(&[
+        "merge",
+        shards[0].to_str().unwrap(),
+        shards[1].to_str().unwrap(),
+        shards[2].to_str().unwrap(),
+        shards[1].to_str().unwrap(),
+        "--out",
+        dir.join("overlap").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("runs 1, 4 in more than one shard"),
+        "{stderr}"
+    );
+}
+
 #[test]
 fn merging_three_shards_writes_exactly_what_one_sweep_writes() {
     let dir = scratch("sweep");
@@ -381,16 +414,7 @@ fn merging_three_shards_writes_exactly_what_one_sweep_writes() {
             "{f} differs after merging"
         );
     }
-    // Two shards of three are not a campaign.
-    let o = petrel(&[
-        "merge",
-        shards[0].to_str().unwrap(),
-        shards[1].to_str().unwrap(),
-        "--out",
-        dir.join("partial").to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("missing"));
+    merge_refuses_gaps_and_overlaps(&dir, &shards);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -966,5 +990,155 @@ fn run_exports_mcap_and_animate_writes_a_gif() {
         gif.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(2), "not a run directory");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The campaign of the resume tests: 16 runs of 3 s of the paper's study, on two threads.
+fn resumable_sweep(scenario: &Path, out: &Path) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_petrel"))
+        .args([
+            "sweep",
+            scenario.to_str().unwrap(),
+            "--runs",
+            "16",
+            "--seed",
+            "5",
+            "--vary",
+            "controller.gain=1.5..2.5",
+            "--threads",
+            "2",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap()
+}
+
+/// The files a finished campaign must have byte for byte as an uninterrupted one has them.
+const CAMPAIGN_FILES: [&str; 7] = [
+    "sweep.json",
+    "runs.csv",
+    "aggregate.json",
+    "figures/min_distance.png",
+    "figures/min_distance.svg",
+    "figures/tracking_error.png",
+    "figures/tracking_error.svg",
+];
+
+fn journal_runs(out: &Path) -> usize {
+    std::fs::read_to_string(out.join("runs.journal"))
+        .map_or(0, |t| t.lines().count().saturating_sub(1))
+}
+
+/// SIGKILL a sweep at three moments spread over its run (then its resumes), and resume it
+/// each time: the final files are those of an uninterrupted sweep, byte for byte, and at
+/// least one kill landed mid-campaign.
+#[test]
+fn a_sweep_killed_three_times_resumes_to_the_same_files() {
+    let dir = scratch("resume");
+    std::fs::create_dir_all(&dir).unwrap();
+    let short = dir.join("short.toml");
+    std::fs::write(
+        &short,
+        std::fs::read_to_string(paper())
+            .unwrap()
+            .replacen("duration = 80.0", "duration = 3.0", 1),
+    )
+    .unwrap();
+    let whole = dir.join("whole");
+    let started = std::time::Instant::now();
+    assert!(resumable_sweep(&short, &whole).wait().unwrap().success());
+    let full = started.elapsed();
+    let killed = dir.join("killed");
+    let mut mid_campaign = 0;
+    // Seeded moments, as fractions of an uninterrupted sweep's time.
+    for (k, fraction) in [0.35, 0.3, 0.5].into_iter().enumerate() {
+        // Killed before it wrote its campaign, a sweep has nothing to resume: start again.
+        let mut child = if k == 0 || !killed.join("sweep.json").exists() {
+            resumable_sweep(&short, &killed)
+        } else {
+            Command::new(env!("CARGO_BIN_EXE_petrel"))
+                .args([
+                    "sweep",
+                    "--resume",
+                    killed.to_str().unwrap(),
+                    "--threads",
+                    "2",
+                ])
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::null())
+                .spawn()
+                .unwrap()
+        };
+        std::thread::sleep(full.mul_f64(fraction));
+        let _ = child.kill(); // SIGKILL
+        let _ = child.wait();
+        let done = journal_runs(&killed);
+        if (1..16).contains(&done) && !killed.join("runs.csv").exists() {
+            mid_campaign += 1;
+        }
+    }
+    assert!(
+        mid_campaign > 0,
+        "no kill landed mid-campaign (the sweep took {full:?})"
+    );
+    let o = petrel(&["sweep", "--resume", killed.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("resuming"));
+    for f in CAMPAIGN_FILES {
+        assert!(
+            std::fs::read(whole.join(f)).unwrap() == std::fs::read(killed.join(f)).unwrap(),
+            "{f} differs after the kills and resumes"
+        );
+    }
+    assert_eq!(journal_runs(&killed), 16, "each run once in the journal");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A journal whose last line a kill cut and one of whose lines was corrupted: both runs are
+/// run again, the files come out as before, and a directory that is no campaign is refused.
+#[test]
+fn a_cut_or_corrupted_journal_line_is_run_again() {
+    let dir = scratch("journal");
+    std::fs::create_dir_all(&dir).unwrap();
+    let short = dir.join("short.toml");
+    std::fs::write(
+        &short,
+        std::fs::read_to_string(paper())
+            .unwrap()
+            .replacen("duration = 80.0", "duration = 2.0", 1),
+    )
+    .unwrap();
+    let out = dir.join("campaign");
+    assert!(resumable_sweep(&short, &out).wait().unwrap().success());
+    let before: Vec<Vec<u8>> = CAMPAIGN_FILES
+        .iter()
+        .map(|f| std::fs::read(out.join(f)).unwrap())
+        .collect();
+    let journal = std::fs::read_to_string(out.join("runs.journal")).unwrap();
+    let mut lines: Vec<String> = journal.lines().map(str::to_string).collect();
+    // Corrupt a digit of the third run's line, and cut the last line short.
+    lines[3] = lines[3].replacen('1', "7", 1);
+    let last = lines.pop().unwrap();
+    let cut = format!("{}\n{}", lines.join("\n"), &last[..last.len() / 2]);
+    std::fs::write(out.join("runs.journal"), cut).unwrap();
+    for f in ["runs.csv", "aggregate.json"] {
+        std::fs::remove_file(out.join(f)).unwrap();
+    }
+    let o = petrel(&["sweep", "--resume", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("14 of 16 runs done (2 cut or corrupted line(s) dropped), 2 to run"),
+        "{stdout}"
+    );
+    for (f, b) in CAMPAIGN_FILES.iter().zip(&before) {
+        assert!(std::fs::read(out.join(f)).unwrap() == *b, "{f} differs");
+    }
+    let o = petrel(&["sweep", "--resume", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "not a campaign directory");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("sweep.json"));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -559,24 +559,47 @@ pub fn sweep(
     threads: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<RunRow>, SweepError> {
+    let runs = shard_runs(spec, shard);
+    let done = AtomicUsize::new(0);
+    let total = runs.len();
+    sweep_runs(base_text, spec, &runs, threads, &|_| {
+        progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+    })
+}
+
+/// The runs of the campaign that belong to `shard` (all of them without one), in order.
+pub fn shard_runs(spec: &SweepSpec, shard: Option<Shard>) -> Vec<usize> {
+    let shard = shard.unwrap_or(Shard { index: 0, count: 1 });
+    (0..spec.runs)
+        .filter(|r| r % shard.count == shard.index)
+        .collect()
+}
+
+/// Runs the campaign's runs `runs` on `threads` threads (0: all cores), calling `finished`
+/// with each row as its run ends (on the worker thread that ran it: a journal can make it
+/// durable at once). Rows come back in the order of `runs`.
+///
+/// # Errors
+/// As [`sweep`].
+pub fn sweep_runs(
+    base_text: &str,
+    spec: &SweepSpec,
+    runs: &[usize],
+    threads: usize,
+    finished: &(dyn Fn(&RunRow) + Sync),
+) -> Result<Vec<RunRow>, SweepError> {
     let base: toml::Value = toml::from_str(base_text)?;
     if let Err(RunError::Campaign { path, message }) = run_scenario(&base, spec, 0) {
         return Err(SweepError::Vary { path, message });
     }
-    let shard = shard.unwrap_or(Shard { index: 0, count: 1 });
-    let runs: Vec<usize> = (0..spec.runs)
-        .filter(|r| r % shard.count == shard.index)
-        .collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
-    let done = AtomicUsize::new(0);
-    let total = runs.len();
     Ok(pool.install(|| {
         runs.par_iter()
             .map(|&r| {
                 let row = one_run(&base, spec, r);
-                progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                finished(&row);
                 row
             })
             .collect()
@@ -597,27 +620,34 @@ pub fn runs_csv(vary: &[Vary], rows: &[RunRow]) -> String {
     let mut s = header(vary).join(",");
     s.push('\n');
     for r in rows {
-        let _ = write!(s, "{},{},{}", r.run, r.seed, r.status);
-        for v in &r.values {
-            let _ = write!(s, ",{v}");
-        }
-        let _ = writeln!(
-            s,
-            ",{},{},{},{},{},{},{},{},{},{},{},{}",
-            r.min_distance_m,
-            r.collisions,
-            r.first_collision_s,
-            r.tracking_error_max_m,
-            r.eso_error_max_m_s2,
-            r.peak_tau_u_n,
-            r.peak_tau_r_nm,
-            r.altitude_error_m,
-            r.encounters,
-            r.compliant,
-            r.near_misses,
-            r.note
-        );
+        s.push_str(&row_csv(r));
+        s.push('\n');
     }
+    s
+}
+
+/// One row of `runs.csv`, without its newline.
+fn row_csv(r: &RunRow) -> String {
+    let mut s = format!("{},{},{}", r.run, r.seed, r.status);
+    for v in &r.values {
+        let _ = write!(s, ",{v}");
+    }
+    let _ = write!(
+        s,
+        ",{},{},{},{},{},{},{},{},{},{},{},{}",
+        r.min_distance_m,
+        r.collisions,
+        r.first_collision_s,
+        r.tracking_error_max_m,
+        r.eso_error_max_m_s2,
+        r.peak_tau_u_n,
+        r.peak_tau_r_nm,
+        r.altitude_error_m,
+        r.encounters,
+        r.compliant,
+        r.near_misses,
+        r.note
+    );
     s
 }
 
@@ -631,54 +661,99 @@ pub fn parse_runs_csv(text: &str, vary: &[Vary]) -> Result<Vec<RunRow>, SweepErr
     if lines.next() != Some(want.as_str()) {
         return Err(SweepError::Header);
     }
-    let k = vary.len();
     lines
         .enumerate()
         .map(|(n, line)| {
-            let f: Vec<&str> = line.split(',').collect();
-            let bad = |what: &str| SweepError::Row {
+            parse_row(line, vary).map_err(|message| SweepError::Row {
                 line: n + 2,
-                message: what.to_string(),
-            };
-            if f.len() != HEAD.len() + k + TAIL.len() {
-                return Err(bad("wrong number of fields"));
-            }
-            let num = |s: &str| {
-                s.parse::<f64>()
-                    .map_err(|_| bad(&format!("not a number: {s}")))
-            };
-            let int = |s: &str| {
-                s.parse::<usize>()
-                    .map_err(|_| bad(&format!("not a count: {s}")))
-            };
-            let t = HEAD.len() + k;
-            Ok(RunRow {
-                run: int(f[0])?,
-                seed: f[1].parse().map_err(|_| bad("bad seed"))?,
-                status: f[2].parse().map_err(|e: String| bad(&e))?,
-                values: vary
-                    .iter()
-                    .zip(&f[3..t])
-                    .map(|(v, s)| {
-                        v.read(s)
-                            .ok_or_else(|| bad(&format!("not a value of {}: {s}", v.path)))
-                    })
-                    .collect::<Result<_, _>>()?,
-                min_distance_m: num(f[t])?,
-                collisions: int(f[t + 1])?,
-                first_collision_s: num(f[t + 2])?,
-                tracking_error_max_m: num(f[t + 3])?,
-                eso_error_max_m_s2: num(f[t + 4])?,
-                peak_tau_u_n: num(f[t + 5])?,
-                peak_tau_r_nm: num(f[t + 6])?,
-                altitude_error_m: num(f[t + 7])?,
-                encounters: int(f[t + 8])?,
-                compliant: int(f[t + 9])?,
-                near_misses: int(f[t + 10])?,
-                note: f[t + 11].to_string(),
+                message,
             })
         })
         .collect()
+}
+
+/// One row of `runs.csv`.
+fn parse_row(line: &str, vary: &[Vary]) -> Result<RunRow, String> {
+    let f: Vec<&str> = line.split(',').collect();
+    let k = vary.len();
+    if f.len() != HEAD.len() + k + TAIL.len() {
+        return Err("wrong number of fields".into());
+    }
+    let num = |s: &str| s.parse::<f64>().map_err(|_| format!("not a number: {s}"));
+    let int = |s: &str| s.parse::<usize>().map_err(|_| format!("not a count: {s}"));
+    let t = HEAD.len() + k;
+    Ok(RunRow {
+        run: int(f[0])?,
+        seed: f[1].parse().map_err(|_| "bad seed".to_string())?,
+        status: f[2].parse()?,
+        values: vary
+            .iter()
+            .zip(&f[3..t])
+            .map(|(v, s)| {
+                v.read(s)
+                    .ok_or_else(|| format!("not a value of {}: {s}", v.path))
+            })
+            .collect::<Result<_, _>>()?,
+        min_distance_m: num(f[t])?,
+        collisions: int(f[t + 1])?,
+        first_collision_s: num(f[t + 2])?,
+        tracking_error_max_m: num(f[t + 3])?,
+        eso_error_max_m_s2: num(f[t + 4])?,
+        peak_tau_u_n: num(f[t + 5])?,
+        peak_tau_r_nm: num(f[t + 6])?,
+        altitude_error_m: num(f[t + 7])?,
+        encounters: int(f[t + 8])?,
+        compliant: int(f[t + 9])?,
+        near_misses: int(f[t + 10])?,
+        note: f[t + 11].to_string(),
+    })
+}
+
+/// The journal of a campaign under way (`runs.journal`): the `runs.csv` header and a check
+/// column, then one line per finished run, in the order the runs finished. Appended and
+/// flushed run by run, it is what `petrel sweep --resume` continues from.
+pub fn journal_header(vary: &[Vary]) -> String {
+    format!("{},check\n", header(vary).join(","))
+}
+
+/// A run's journal line: its `runs.csv` row and the row's FNV-1a hash, with the newline.
+pub fn journal_line(row: &RunRow) -> String {
+    let text = row_csv(row);
+    format!("{text},{:016x}\n", fnv1a(text.as_bytes()))
+}
+
+/// The runs a journal holds, each once, and how many of its lines were not whole (a line cut
+/// by a kill, a corrupted or repeated one), which are left to be run again.
+///
+/// # Errors
+/// A header that does not match `vary`: the journal of another campaign.
+pub fn parse_journal(text: &str, vary: &[Vary]) -> Result<(Vec<RunRow>, usize), SweepError> {
+    let Some(rest) = text.strip_prefix(&journal_header(vary)) else {
+        return Err(SweepError::Header);
+    };
+    let (mut rows, mut dropped) = (Vec::<RunRow>::new(), 0);
+    let mut seen = std::collections::BTreeSet::new();
+    // A line counts only with its newline: the last one may have been cut mid-write.
+    for line in rest.split_inclusive('\n') {
+        let whole = line
+            .strip_suffix('\n')
+            .and_then(|l| l.rsplit_once(','))
+            .filter(|(text, check)| *check == format!("{:016x}", fnv1a(text.as_bytes())))
+            .and_then(|(text, _)| parse_row(text, vary).ok())
+            .filter(|row| seen.insert(row.run));
+        match whole {
+            Some(row) => rows.push(row),
+            None => dropped += 1,
+        }
+    }
+    Ok((rows, dropped))
+}
+
+/// The 64-bit FNV-1a hash: a check that a journal line is the one written.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
 }
 
 /// Quantiles of a sample.
