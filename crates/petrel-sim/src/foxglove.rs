@@ -65,7 +65,9 @@ pub struct McapExport<W: Write + Seek> {
     /// Each agent's past positions, a point every [`TRAIL_SPACING_S`]; the scene adds the
     /// current one.
     trails: Vec<VecDeque<[f64; 3]>>,
+    /// Control steps between trail points, and points a trail keeps.
     trail_every: usize,
+    trail_len: usize,
     obstacles: Vec<(String, Obstacle)>,
     sequence: u32,
     frames: usize,
@@ -117,16 +119,17 @@ impl<W: Write + Seek> McapExport<W> {
             .collect::<Result<_, _>>()?;
         let p = scenario.avoidance_params();
         let trail_every = ((TRAIL_SPACING_S / scenario.dt()).round() as usize).max(1);
-        let trail_points = (TRAIL_SPAN_S / TRAIL_SPACING_S) as usize;
+        let trail_len = (TRAIL_SPAN_S / TRAIL_SPACING_S) as usize;
         Ok(Self {
             writer,
             scene,
             tf,
             agents,
-            trails: vec![VecDeque::with_capacity(trail_points); names.len()],
+            trails: vec![VecDeque::with_capacity(trail_len); names.len()],
             names,
             stride,
             trail_every,
+            trail_len,
             rings: [p.r1, p.r2, p.r3],
             obstacles: scenario.obstacles(),
             sequence: 0,
@@ -285,9 +288,8 @@ fn uav_parts(b: &Body, name: &str, colour: Rgba) -> Value {
 impl<W: Write + Seek> StepObserver for McapExport<W> {
     fn observe(&mut self, step: &StepContext<'_>) {
         if step.step % self.trail_every == 0 {
-            let keep = (TRAIL_SPAN_S / TRAIL_SPACING_S) as usize;
             for (trail, b) in self.trails.iter_mut().zip(step.bodies) {
-                if trail.len() == keep {
+                if trail.len() == self.trail_len {
                     trail.pop_front();
                 }
                 trail.push_back(point(b));
