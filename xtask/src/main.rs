@@ -58,6 +58,13 @@ fn cargo(args: &[&str], envs: &[(&str, &str)]) -> Result<(), String> {
     }
 }
 
+/// Runs the release `petrel` command with `args`.
+fn petrel(args: &[&str]) -> Result<(), String> {
+    let mut all = vec!["run", "--release", "--quiet", "-p", "petrel-cli", "--"];
+    all.extend_from_slice(args);
+    cargo(&all, &[])
+}
+
 /// The workspace root.
 fn root() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -174,20 +181,9 @@ fn figures() -> Result<(), String> {
     for (case, extra) in cases {
         let out = root.join("out/paper").join(case);
         let out_str = out.display().to_string();
-        let mut args = vec![
-            "run",
-            "--release",
-            "--quiet",
-            "-p",
-            "petrel-cli",
-            "--",
-            "run",
-            "scenarios/paper.toml",
-            "--out",
-            &out_str,
-        ];
+        let mut args = vec!["run", "scenarios/paper.toml", "--out", &out_str];
         args.extend_from_slice(extra);
-        cargo(&args, &[])?;
+        petrel(&args)?;
         let docs = root.join("docs/figures").join(case);
         std::fs::create_dir_all(&docs)
             .map_err(|e| format!("cannot create {}: {e}", docs.display()))?;
@@ -214,11 +210,6 @@ fn figures() -> Result<(), String> {
 /// team with realistic actuators kept apart by the safety filter.
 fn animations(root: &std::path::Path) -> Result<(), String> {
     let limited = root.join("out/paper_limited").display().to_string();
-    let petrel = |args: &[&str]| {
-        let mut all = vec!["run", "--release", "--quiet", "-p", "petrel-cli", "--"];
-        all.extend_from_slice(args);
-        cargo(&all, &[])
-    };
     petrel(&[
         "run",
         "scenarios/paper_limited.toml",
@@ -251,27 +242,18 @@ fn communication_curves(root: &std::path::Path) -> Result<(), String> {
     ] {
         let out = root.join("docs/figures/communication").join(name);
         let out = out.display().to_string();
-        cargo(
-            &[
-                "run",
-                "--release",
-                "--quiet",
-                "-p",
-                "petrel-cli",
-                "--",
-                "curve",
-                "scenarios/paper.toml",
-                "--x",
-                x,
-                "--series",
-                "communication.extrapolate=false,true",
-                "--seeds",
-                "5",
-                "--out",
-                &out,
-            ],
-            &[],
-        )?;
+        petrel(&[
+            "curve",
+            "scenarios/paper.toml",
+            "--x",
+            x,
+            "--series",
+            "communication.extrapolate=false,true",
+            "--seeds",
+            "5",
+            "--out",
+            &out,
+        ])?;
     }
     Ok(())
 }

@@ -93,12 +93,7 @@ fn read_series(path: &Path) -> Result<(Vec<String>, Series), Failure> {
             }
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let column = |name: &str| {
-        header
-            .iter()
-            .position(|h| h == name)
-            .ok_or_else(|| Failure::usage(format!("{} has no column {name}", path.display())))
-    };
+    let column = |name: &str| column(&header, name);
     let series = Series {
         time: column("t_s")?,
         leader: (column("leader_x_m")?, column("leader_y_m")?),
@@ -110,14 +105,17 @@ fn read_series(path: &Path) -> Result<(Vec<String>, Series), Failure> {
     Ok((header, series))
 }
 
+/// The index of `timeseries.csv`'s column `name`.
+fn column(header: &[String], name: &str) -> Result<usize, Failure> {
+    header
+        .iter()
+        .position(|h| h == name)
+        .ok_or_else(|| Failure::usage(format!("timeseries.csv has no column {name}")))
+}
+
 /// Every agent and traffic ship, and its columns.
 fn tracks(scenario: &Scenario, header: &[String]) -> Result<Vec<Track>, Failure> {
-    let column = |name: &str| {
-        header
-            .iter()
-            .position(|h| h == name)
-            .ok_or_else(|| Failure::usage(format!("timeseries.csv has no column {name}")))
-    };
+    let column = |name: &str| column(header, name);
     let mut out = Vec::new();
     let mut usv = 0;
     for a in scenario.agents() {

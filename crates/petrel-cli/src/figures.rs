@@ -495,23 +495,28 @@ pub fn write_all(
         if stop.load(std::sync::atomic::Ordering::Relaxed) {
             break;
         }
-        for ext in ["png", "svg"] {
-            let final_path = dir.join(format!("{}.{ext}", fig.file));
-            let tmp = dir.join(format!(".{}.partial.{ext}", fig.file));
-            phase!("drawing {}", final_path.display());
-            let result = if ext == "png" {
-                draw(
-                    &BitMapBackend::new(&tmp, fig.size).into_drawing_area(),
-                    &fig,
-                )
-            } else {
-                draw(&SVGBackend::new(&tmp, fig.size).into_drawing_area(), &fig)
-            };
-            result.map_err(|e| format!("drawing {}: {e}", final_path.display()))?;
-            std::fs::rename(&tmp, &final_path)
-                .map_err(|e| format!("cannot write {}: {e}", final_path.display()))?;
-            written.push(final_path);
-        }
+        written.extend(write_figure(&fig, dir)?);
+    }
+    Ok(written)
+}
+
+/// Draws `fig` as `FILE.png` and `FILE.svg` in `dir`, each through a temporary file renamed
+/// when complete; returns the two paths.
+fn write_figure(fig: &Figure, dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let mut written = Vec::with_capacity(2);
+    for ext in ["png", "svg"] {
+        let final_path = dir.join(format!("{}.{ext}", fig.file));
+        let tmp = dir.join(format!(".{}.partial.{ext}", fig.file));
+        phase!("drawing {}", final_path.display());
+        let result = if ext == "png" {
+            draw(&BitMapBackend::new(&tmp, fig.size).into_drawing_area(), fig)
+        } else {
+            draw(&SVGBackend::new(&tmp, fig.size).into_drawing_area(), fig)
+        };
+        result.map_err(|e| format!("drawing {}: {e}", final_path.display()))?;
+        std::fs::rename(&tmp, &final_path)
+            .map_err(|e| format!("cannot write {}: {e}", final_path.display()))?;
+        written.push(final_path);
     }
     Ok(written)
 }
@@ -718,22 +723,7 @@ pub fn write_curve(
         size: (1100, 700),
         panels: vec![panel],
     };
-    for ext in ["png", "svg"] {
-        let path = dir.join(format!("curve.{ext}"));
-        let tmp = dir.join(format!(".curve.partial.{ext}"));
-        phase!("drawing {}", path.display());
-        let result = if ext == "png" {
-            draw(
-                &BitMapBackend::new(&tmp, fig.size).into_drawing_area(),
-                &fig,
-            )
-        } else {
-            draw(&SVGBackend::new(&tmp, fig.size).into_drawing_area(), &fig)
-        };
-        result.map_err(|e| format!("drawing {}: {e}", path.display()))?;
-        std::fs::rename(&tmp, &path)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    }
+    write_figure(&fig, dir)?;
     Ok(())
 }
 
