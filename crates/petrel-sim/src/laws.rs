@@ -13,7 +13,7 @@ use petrel_formation::{
 use petrel_observer::{DisturbanceObserver, Eso, NoObserver};
 use petrel_safety::CbfFilter;
 use petrel_vehicles::Disturbance;
-use petrel_vehicles::disturbance::{ConstantDisturbance, PaperDisturbance, RandomGust};
+use petrel_vehicles::disturbance::{ConstantDisturbance, Heading, PaperDisturbance, RandomGust};
 use petrel_vehicles::usv::UsvParams;
 
 /// The observer of one agent.
@@ -197,12 +197,13 @@ pub enum DisturbanceModel {
 }
 
 impl Disturbance for DisturbanceModel {
-    fn usv(&self, t: f64, psi: f64, params: &UsvParams) -> Vec3 {
+    #[inline]
+    fn usv(&self, t: f64, heading: Heading, params: &UsvParams) -> Vec3 {
         match self {
             Self::None => Vec3::zeros(),
-            Self::Paper(d) => d.usv(t, psi, params),
-            Self::Constant(d) => d.usv(t, psi, params),
-            Self::Gust(d) => d.usv(t, psi, params),
+            Self::Paper(d) => d.usv(t, heading, params),
+            Self::Constant(d) => d.usv(t, heading, params),
+            Self::Gust(d) => d.usv(t, heading, params),
         }
     }
 

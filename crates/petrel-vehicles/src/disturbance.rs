@@ -8,11 +8,33 @@
 use crate::usv::UsvParams;
 use petrel_core::{Vec2, Vec3, rng::SplitMix64};
 
+/// A USV's heading ψ (rad) with its sine and cosine: the plant's derivative computes them once
+/// and hands them to the disturbance, which turns Earth-frame forces into the hull frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Heading {
+    /// ψ (rad, counter-clockwise from +x).
+    pub psi: f64,
+    /// sin ψ.
+    pub sin: f64,
+    /// cos ψ.
+    pub cos: f64,
+}
+
+impl Heading {
+    /// The heading `psi` (rad).
+    #[inline]
+    pub fn new(psi: f64) -> Self {
+        let (sin, cos) = psi.sin_cos();
+        Self { psi, sin, cos }
+    }
+}
+
 /// An external disturbance acting on one agent.
 pub trait Disturbance {
-    /// Body-frame disturbance on a USV with heading `psi` (rad): `[w_u (N), w_v (N), w_r (N·m)]`.
-    fn usv(&self, t: f64, psi: f64, params: &UsvParams) -> Vec3 {
-        let _ = (t, psi, params);
+    /// Body-frame disturbance on a USV with heading `heading`:
+    /// `[w_u (N), w_v (N), w_r (N·m)]`.
+    fn usv(&self, t: f64, heading: Heading, params: &UsvParams) -> Vec3 {
+        let _ = (t, heading, params);
         Vec3::zeros()
     }
 
@@ -30,12 +52,47 @@ pub struct NoDisturbance;
 impl Disturbance for NoDisturbance {}
 
 impl<A: Disturbance, B: Disturbance> Disturbance for (A, B) {
-    fn usv(&self, t: f64, psi: f64, params: &UsvParams) -> Vec3 {
-        self.0.usv(t, psi, params) + self.1.usv(t, psi, params)
+    fn usv(&self, t: f64, heading: Heading, params: &UsvParams) -> Vec3 {
+        self.0.usv(t, heading, params) + self.1.usv(t, heading, params)
     }
 
     fn uav(&self, t: f64) -> Vec3 {
         self.0.uav(t) + self.1.uav(t)
+    }
+}
+
+/// `D` with its UAV acceleration remembered for the last time asked: RK4's two middle stages
+/// share a time, and a UAV's disturbance is a function of time alone, so one evaluation serves
+/// both (the same value, since the models are pure).
+pub(crate) struct LastUav<'a, D: ?Sized> {
+    inner: &'a D,
+    last: std::cell::Cell<(f64, Vec3)>,
+}
+
+impl<'a, D: Disturbance + ?Sized> LastUav<'a, D> {
+    pub(crate) fn new(inner: &'a D) -> Self {
+        // NaN equals no time, so the first call evaluates.
+        Self {
+            inner,
+            last: std::cell::Cell::new((f64::NAN, Vec3::zeros())),
+        }
+    }
+}
+
+impl<D: Disturbance + ?Sized> Disturbance for LastUav<'_, D> {
+    fn usv(&self, t: f64, heading: Heading, params: &UsvParams) -> Vec3 {
+        self.inner.usv(t, heading, params)
+    }
+
+    fn uav(&self, t: f64) -> Vec3 {
+        let (at, value) = self.last.get();
+        // The very same time, so the very same value.
+        if at.to_bits() == t.to_bits() {
+            return value;
+        }
+        let value = self.inner.uav(t);
+        self.last.set((t, value));
+        value
     }
 }
 
@@ -55,9 +112,15 @@ pub enum UsvReading {
     HandPointAcceleration,
 }
 
-/// Body-frame forces equivalent to the Earth-frame vector `e` under `reading`.
-pub fn usv_body_forces(e: &Vec2, psi: f64, params: &UsvParams, reading: UsvReading) -> Vec3 {
-    let (s, c) = psi.sin_cos();
+/// Body-frame forces equivalent to the Earth-frame vector `e` under `reading`, on a hull at
+/// `heading`.
+pub fn usv_body_forces(
+    e: &Vec2,
+    heading: Heading,
+    params: &UsvParams,
+    reading: UsvReading,
+) -> Vec3 {
+    let (s, c) = (heading.sin, heading.cos);
     let (surge, sway) = (c * e.x + s * e.y, -s * e.x + c * e.y);
     match reading {
         UsvReading::EarthForce => Vec3::new(surge, sway, 0.0),
@@ -75,9 +138,10 @@ pub struct PaperDisturbance {
 }
 
 impl Disturbance for PaperDisturbance {
-    fn usv(&self, t: f64, psi: f64, params: &UsvParams) -> Vec3 {
+    #[inline]
+    fn usv(&self, t: f64, heading: Heading, params: &UsvParams) -> Vec3 {
         let e = Vec2::new(1.1 * (0.5 * t).cos(), -0.2 * (2.0 * t).sin());
-        usv_body_forces(&e, psi, params, self.usv_reading)
+        usv_body_forces(&e, heading, params, self.usv_reading)
     }
 
     fn uav(&self, t: f64) -> Vec3 {
@@ -98,8 +162,8 @@ pub struct ConstantDisturbance {
 }
 
 impl Disturbance for ConstantDisturbance {
-    fn usv(&self, _t: f64, psi: f64, params: &UsvParams) -> Vec3 {
-        let mut w = usv_body_forces(&self.usv_force, psi, params, UsvReading::EarthForce);
+    fn usv(&self, _t: f64, heading: Heading, params: &UsvParams) -> Vec3 {
+        let mut w = usv_body_forces(&self.usv_force, heading, params, UsvReading::EarthForce);
         w.z = self.usv_moment;
         w
     }
@@ -161,9 +225,9 @@ impl RandomGust {
 }
 
 impl Disturbance for RandomGust {
-    fn usv(&self, t: f64, psi: f64, params: &UsvParams) -> Vec3 {
+    fn usv(&self, t: f64, heading: Heading, params: &UsvParams) -> Vec3 {
         let e = Vec2::new(self.axis(0, t), self.axis(1, t));
-        usv_body_forces(&e, psi, params, UsvReading::EarthForce)
+        usv_body_forces(&e, heading, params, UsvReading::EarthForce)
     }
 
     fn uav(&self, t: f64) -> Vec3 {
@@ -183,7 +247,7 @@ mod tests {
             usv_reading: UsvReading::HandPointAcceleration,
         };
         for &(t, psi) in &[(0.3, 0.2), (4.0, -2.0), (11.0, 3.0)] {
-            let w = d.usv(t, psi, usv.params());
+            let w = d.usv(t, Heading::new(psi), usv.params());
             let a = usv.disturbance_xy(psi, &w);
             assert_relative_eq!(a.x, 1.1 * (0.5 * t).cos(), epsilon = 1e-12);
             assert_relative_eq!(a.y, -0.2 * (2.0 * t).sin(), epsilon = 1e-12);
@@ -193,7 +257,7 @@ mod tests {
     #[test]
     fn earth_force_reading_preserves_the_force_vector() {
         let p = UsvParams::cybership2();
-        let w = PaperDisturbance::default().usv(1.0, 0.7, &p);
+        let w = PaperDisturbance::default().usv(1.0, Heading::new(0.7), &p);
         assert_relative_eq!(
             w.xy().norm(),
             Vec2::new(1.1 * 0.5f64.cos(), -0.2 * 2f64.sin()).norm(),

@@ -6,6 +6,7 @@
 //! sway actuator; the hand point (7) at distance L ahead of the centre makes the x-y position
 //! fully actuated, with the invertible input matrix G(ψ) of (10).
 
+use crate::disturbance::Heading;
 use crate::error::{VehicleError, non_negative, positive};
 use crate::{Disturbance, Plant, UnifiedModel};
 use nalgebra::{Vector2, Vector3, Vector6};
@@ -227,10 +228,11 @@ impl Plant<6> for Usv {
         tau: &Vector2<f64>,
         disturbance: &D,
     ) -> Vector6<f64> {
-        let (s, c) = x[PSI].sin_cos();
+        let heading = Heading::new(x[PSI]);
+        let (s, c) = (heading.sin, heading.cos);
         let (u, v, r) = (x[U], x[V], x[R]);
         let f = self.coriolis_damping(u, v, r);
-        let w = disturbance.usv(t, x[PSI], &self.p);
+        let w = disturbance.usv(t, heading, &self.p);
         Vector6::new(
             u * c - v * s,
             u * s + v * c,
@@ -256,7 +258,7 @@ impl UnifiedModel<6> for Usv {
     }
 
     fn lumped<D: Disturbance + ?Sized>(&self, t: f64, x: &Vector6<f64>, disturbance: &D) -> Vec2 {
-        let w = disturbance.usv(t, x[PSI], &self.p);
+        let w = disturbance.usv(t, Heading::new(x[PSI]), &self.p);
         self.drift(x) + self.disturbance_xy(x[PSI], &w)
     }
 }

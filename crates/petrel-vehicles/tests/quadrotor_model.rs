@@ -112,3 +112,27 @@ fn force_map_inverts_the_thrust_direction() {
     let cmd = q.command_for_force(&Vec3::new(5.0, 0.0, -1.0), 0.0);
     assert!(cmd.pitch <= q.gains().max_tilt + 1e-15);
 }
+
+/// `advance` evaluates a UAV's disturbance once per distinct stage time; the state it reaches
+/// is the plain RK4 of `derivative`, bit for bit, for both models and any substeps.
+#[test]
+fn advance_is_plain_rk4_bit_for_bit() {
+    use petrel_core::integrate::zoh_advance;
+    use petrel_vehicles::disturbance::PaperDisturbance;
+    let d = PaperDisturbance::default();
+    let q = quad();
+    let mut x = SVector::<f64, 12>::zeros();
+    x[2] = 10.0;
+    x[6] = 0.02;
+    x[10] = -0.1;
+    let cmd = q.command_for_force(&Vec3::new(0.3, -0.2, 19.7), 0.4);
+    let r = ReducedQuadrotor::new(QuadrotorParams::default()).unwrap();
+    let xr = Vector6::new(0.0, 1.0, 10.0, 0.1, -0.3, 0.0);
+    let u = Vec3::new(0.3, -0.2, 19.7);
+    for (t, substeps) in [(0.0, 1), (1.37, 1), (12.5, 4)] {
+        let plain = zoh_advance(|t, x| q.derivative(t, x, &cmd, &d), t, &x, 0.01, substeps);
+        assert_eq!(q.advance(t, &x, &cmd, &d, 0.01, substeps), plain);
+        let plain = zoh_advance(|t, x| r.derivative(t, x, &u, &d), t, &xr, 0.01, substeps);
+        assert_eq!(r.advance(t, &xr, &u, &d, 0.01, substeps), plain);
+    }
+}
