@@ -41,6 +41,20 @@ fn whole_run(c: &mut Criterion) {
             black_box(rec.event_count())
         });
     });
+    // The same on two threads, stepping from one of the pool's own (as `petrel run` does).
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    group.bench_function("usvs_1000_2s_metrics_2_threads", |b| {
+        b.iter(|| {
+            pool.install(|| {
+                let mut sim = Simulation::new(black_box(&fleet)).with_threads(2);
+                let rec = sim.run_recorded(Detail::Metrics, |_| {}).unwrap();
+                black_box(rec.event_count())
+            })
+        });
+    });
     group.finish();
 }
 

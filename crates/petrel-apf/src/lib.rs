@@ -114,8 +114,9 @@ impl PairReport {
 
 /// A collision-avoidance law: own vessel and its neighbours → an acceleration of own hand
 /// point (m/s²). This is all every law has; a law built pair by pair, like the APFs here,
-/// offers its per-pair diagnostics ([`PairReport`]) through its own API.
-pub trait CollisionAvoidance {
+/// offers its per-pair diagnostics ([`PairReport`]) through its own API. `Sync`: the
+/// controller's threads share one law.
+pub trait CollisionAvoidance: Sync {
     /// Beyond this range (m) a neighbour exerts no force, so a neighbour search may drop it.
     fn detection_radius(&self) -> f64;
 

@@ -95,6 +95,10 @@ enum Command {
         /// Frames per second of simulated time in the MCAP file (at most the control rate).
         #[arg(long, default_value_t = 10.0, value_name = "HZ")]
         mcap_rate: f64,
+        /// Threads of a step (0: every core); teams under 256 agents step on one. The output
+        /// is the same on any number.
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
     },
     /// Validate a scenario and print its graph, observer and gain analysis.
     Check {
@@ -287,6 +291,7 @@ fn main() -> ExitCode {
             metrics_only,
             mcap,
             mcap_rate,
+            threads,
         } => run(
             &scenario,
             &out,
@@ -299,6 +304,7 @@ fn main() -> ExitCode {
                 metrics_only,
                 mcap: mcap.map(|path| (path, mcap_rate)),
             },
+            threads,
         ),
         Command::Check { scenario, exact } => check(&scenario, exact),
         Command::Generate {
@@ -479,8 +485,18 @@ fn finish_mcap(export: McapFile, path: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
-fn run(path: &Path, out: &Path, overrides: Overrides, outputs: &Outputs) -> Result<(), Failure> {
+fn run(
+    path: &Path,
+    out: &Path,
+    overrides: Overrides,
+    outputs: &Outputs,
+    threads: usize,
+) -> Result<(), Failure> {
     let stop = interrupt_flag()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| failure(format!("cannot start {threads} threads: {e}")))?;
     let scenario = overrides.apply(Scenario::load(path)?);
     let law = scenario.avoidance_law().name();
     let bar = indicatif::ProgressBar::new(100);
@@ -497,22 +513,29 @@ fn run(path: &Path, out: &Path, overrides: Overrides, outputs: &Outputs) -> Resu
     };
     let started = std::time::Instant::now();
     phase!("simulating {}", path.display());
-    let rec = Simulation::new(&scenario)
-        .run_recorded_with(
-            if outputs.metrics_only {
-                Detail::Metrics
-            } else {
-                Detail::Full
-            },
-            &mut export,
-            |f| {
-                // Short runs finish before a bar would help; draw it only after a moment.
-                if started.elapsed().as_millis() > 300 {
-                    bar.set_position((f * 100.0) as u64);
-                }
-            },
-            &stop,
-        )
+    let detail = if outputs.metrics_only {
+        Detail::Metrics
+    } else {
+        Detail::Full
+    };
+    // On one of the pool's threads, so that the step's parallel parts share the work with
+    // it rather than wake it.
+    let rec = pool
+        .install(|| {
+            Simulation::new(&scenario)
+                .with_threads(pool.current_num_threads())
+                .run_recorded_with(
+                    detail,
+                    &mut export,
+                    |f| {
+                        // Short runs finish before a bar would help; draw it only after a moment.
+                        if started.elapsed().as_millis() > 300 {
+                            bar.set_position((f * 100.0) as u64);
+                        }
+                    },
+                    &stop,
+                )
+        })
         .map_err(Failure::from);
     bar.finish_and_clear();
     let rec = match rec {

@@ -295,6 +295,57 @@ fn generate_then_run_a_large_team() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A 1,000-USV crowd (random starts, the safety filter on) and two UAVs, stepped on one, two
+/// and three threads: the same `summary.json` and `events.csv`, byte for byte.
+#[test]
+fn a_large_team_gives_the_same_bytes_on_any_number_of_threads() {
+    let dir = scratch("threads");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("fleet.toml");
+    let o = petrel(&[
+        "generate",
+        "--usvs",
+        "1000",
+        "--uavs",
+        "2",
+        "--layout",
+        "random",
+        "--seed",
+        "7",
+        "--duration",
+        "1",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run = |threads: &str| {
+        let out = dir.join(format!("t{threads}"));
+        let o = petrel(&[
+            "run",
+            file.to_str().unwrap(),
+            "--metrics-only",
+            "--threads",
+            threads,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let read = |f: &str| std::fs::read(out.join(f)).unwrap();
+        (read("summary.json"), read("events.csv"))
+    };
+    let one = run("1");
+    // The crowd is busy: the filter acts, so the bytes depend on every lane's neighbours.
+    let summary = String::from_utf8_lossy(&one.0);
+    assert!(summary.contains("\"filter\": \"cbf\""), "{summary}");
+    assert!(!summary.contains("\"active_fraction\": 0.0"), "{summary}");
+    for threads in ["2", "3"] {
+        let many = run(threads);
+        assert!(one.0 == many.0, "summary.json differs on {threads} threads");
+        assert!(one.1 == many.1, "events.csv differs on {threads} threads");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// `merge` of the three shards of a 7-run campaign refuses two of them, naming the runs the
 /// third holds, and all three with one repeated, naming the runs it repeats.
 fn merge_refuses_gaps_and_overlaps(dir: &Path, shards: &[PathBuf]) {

@@ -56,6 +56,8 @@ use petrel_consensus::CommGraph;
 use petrel_core::obstacle::Obstacle;
 use petrel_core::{Mat2, Vec2};
 use petrel_observer::DisturbanceObserver;
+use rayon::prelude::*;
+use std::ops::Range;
 
 pub mod channel;
 pub mod stages;
@@ -228,7 +230,7 @@ struct Laws<O, A, H, C, S> {
 /// The team controller: graph, per-agent laws, the stages around them, and the buffers of a
 /// step.
 #[derive(Debug, Clone)]
-pub struct FormationController<O, A, H, C = (), S = ()> {
+pub struct FormationController<O, A, H, C = (), S: SafetyFilter = ()> {
     /// The graphs the team may switch between ([`Self::with_graphs`]); the first is the one
     /// given to [`Self::new`].
     graphs: Vec<CommGraph>,
@@ -250,14 +252,14 @@ pub struct FormationController<O, A, H, C = (), S = ()> {
     relative: Vec<(Vec2, Vec2)>,
     /// (agent, state) of every USV, in index order (all-pairs search).
     vessels: Vec<(usize, VesselState)>,
-    /// (agent, state) of one vessel's neighbours as found, before sorting by agent.
-    found: Vec<(usize, VesselState)>,
-    neighbours: Vec<VesselState>,
     avoidance_acc: Vec<Vec2>,
-    /// Every USV's neighbours for the safety filter, agent by agent: agent i's are
-    /// `views[view_ranges[i].0..view_ranges[i].1]`.
-    views: Vec<NeighbourView>,
-    view_ranges: Vec<(usize, usize)>,
+    /// One lane per thread of a step ([`Self::with_threads`]).
+    lanes: Vec<Lane>,
+    /// The safety filter's working memory, one per lane.
+    scratch: Vec<Padded<S::Scratch>>,
+    /// Where each agent's neighbours for the safety filter are: agent i's are
+    /// `lanes[l].views[start..end]` for `(l, start, end) = view_ranges[i]`.
+    view_ranges: Vec<(usize, usize, usize)>,
     search: NeighbourSearch,
     grid: NeighbourGrid<(usize, VesselState)>,
     /// Vessels outside the team that every USV sees (traffic), numbered from the team's
@@ -270,6 +272,43 @@ pub struct FormationController<O, A, H, C = (), S = ()> {
     /// Whether a vessel pushed into an obstacle slides along it ([`Self::slide`]).
     slide: bool,
 }
+
+/// The working memory of one thread of a step: the candidates and neighbours of the vessel it
+/// is serving, and what it found for every vessel it served. Aligned to two cache lines so
+/// that two threads pushing to their own lanes never write to one line (which made the
+/// parallel search slower than one thread).
+#[derive(Debug, Clone, Default)]
+#[repr(align(128))]
+struct Lane {
+    /// (agent, state) of one vessel's neighbours as found, before sorting by agent.
+    found: Vec<(usize, VesselState)>,
+    neighbours: Vec<VesselState>,
+    /// The safety filter's neighbours of the vessels served, one run per vessel.
+    views: Vec<NeighbourView>,
+    /// (agent, avoidance acceleration, start and end of its run of views).
+    served: Vec<(usize, Vec2, usize, usize)>,
+}
+
+impl Lane {
+    fn with_capacity(n: usize) -> Self {
+        Self {
+            found: Vec::with_capacity(n),
+            neighbours: Vec::with_capacity(n),
+            views: Vec::new(),
+            served: Vec::with_capacity(n),
+        }
+    }
+}
+
+/// A value alone on its cache lines, so that threads writing to neighbouring ones do not
+/// slow each other down.
+#[derive(Debug, Clone, Default)]
+#[repr(align(128))]
+struct Padded<T>(T);
+
+/// Below this many agents a step stays on one thread: the threads' hand-overs cost more than
+/// they save (measured by `scenario/usvs_*` in `benches/`).
+pub const PARALLEL_FROM: usize = 256;
 
 /// How a USV at `own` sees `obstacle`: the nearest point of its boundary (inside, its mirror
 /// image, so it pushes outwards), moving with own velocity along the boundary, as agent `id`.
@@ -354,11 +393,10 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
             altitude,
             relative: vec![(Vec2::zeros(), Vec2::zeros()); n],
             vessels: Vec::with_capacity(n),
-            found: Vec::with_capacity(n),
-            neighbours: Vec::with_capacity(n),
             avoidance_acc: Vec::with_capacity(n),
-            views: Vec::new(),
-            view_ranges: vec![(0, 0); n],
+            lanes: vec![Lane::with_capacity(n)],
+            scratch: vec![Padded(())],
+            view_ranges: vec![(0, 0, 0); n],
             search: NeighbourSearch::default(),
             grid: NeighbourGrid::new(avoidance.detection_radius()),
             traffic: Vec::new(),
@@ -467,6 +505,9 @@ where
             filter: self.filter,
         });
         let radius = laws.avoidance.detection_radius().max(laws.filter.range());
+        let scratch = (self.lanes.iter())
+            .map(|_| Padded(laws.filter.scratch()))
+            .collect();
         FormationController {
             graphs: self.graphs,
             graph_in_use: self.graph_in_use,
@@ -482,10 +523,9 @@ where
             input_bounds: self.input_bounds,
             relative: self.relative,
             vessels: self.vessels,
-            found: self.found,
-            neighbours: self.neighbours,
             avoidance_acc: self.avoidance_acc,
-            views: self.views,
+            lanes: self.lanes,
+            scratch,
             view_ranges: self.view_ranges,
             search: self.search,
             grid: NeighbourGrid::new(radius),
@@ -504,6 +544,30 @@ where
     /// The safety filter.
     pub fn safety_filter(&self) -> &S {
         &self.filter
+    }
+
+    /// The same controller splitting a step over `threads` lanes (at least 1): with more than
+    /// one and an ideal channel, the neighbour search, avoidance, the law and the safety
+    /// filter of a step run on the current rayon pool's threads, and the observers update
+    /// there too. Every agent's command is computed from the same inputs in the same order
+    /// whatever the split, so the results are bit-identical to one thread. A radio channel
+    /// ([`NeighbourChannel::IDEAL`] false) keeps its per-link state on one thread.
+    #[must_use]
+    pub fn with_threads(mut self, threads: usize) -> Self {
+        let n = self.len();
+        let threads = threads.max(1);
+        self.lanes.resize_with(threads, || Lane::with_capacity(n));
+        self.lanes.truncate(threads);
+        self.scratch.truncate(threads);
+        while self.scratch.len() < threads {
+            self.scratch.push(Padded(self.filter.scratch()));
+        }
+        self
+    }
+
+    /// How many lanes a step is split over ([`Self::with_threads`]).
+    pub fn threads(&self) -> usize {
+        self.lanes.len()
     }
 
     /// Chooses how avoidance neighbours are found (default [`NeighbourSearch::Grid`]).
@@ -637,7 +701,7 @@ where
     /// [`Self::observe`] with the input actually applied.
     ///
     /// # Errors
-    /// A singular input matrix.
+    /// A singular input matrix (the first agent with one).
     ///
     /// # Panics
     /// If `measurements` or `out` does not have one entry per agent, or a UAV's measurement has
@@ -658,18 +722,71 @@ where
         );
         self.channel.broadcast(t, measurements);
         let ideal = C::IDEAL || self.channel.is_ideal();
+        let parallel = ideal && self.lanes.len() > 1;
         for (i, m) in measurements.iter().enumerate() {
             self.relative[i] = (
                 m.position - self.offsets[i],
                 m.velocity - self.offset_rates[i],
             );
         }
-        self.avoid(measurements, ideal);
+        self.avoid(measurements, ideal, parallel);
         self.uav_views(measurements, ideal);
         let leader = (&leader.position, &leader.velocity);
-        for i in 0..n {
-            let m = &measurements[i];
-            let (e1, e2) = if ideal {
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let result = self.commands(
+            measurements,
+            leader,
+            dt,
+            (ideal, parallel),
+            &mut scratch,
+            out,
+        );
+        self.scratch = scratch;
+        result?;
+        for (i, law) in &mut self.altitude {
+            let state = measurements[*i].altitude.unwrap_or_else(|| {
+                panic!("agent {i} is a UAV but its measurement has no altitude")
+            });
+            out[*i].vertical = law.control(&state, altitude_reference, dt);
+        }
+        Ok(())
+    }
+
+    /// Every agent's x-y command into `out`: its consensus errors (22)–(23), read through
+    /// the channel unless it is `ideal`, then [`Law::command`]; on the lanes' threads when
+    /// `parallel`, each lane with its own filter scratch and a contiguous run of agents.
+    fn commands(
+        &mut self,
+        measurements: &[AgentMeasurement],
+        leader: (&Vec2, &Vec2),
+        dt: f64,
+        (ideal, parallel): (bool, bool),
+        scratch: &mut [Padded<S::Scratch>],
+        out: &mut [AgentCommand],
+    ) -> Result<(), FormationError> {
+        let n = self.len();
+        if parallel {
+            let chunk = n.div_ceil(scratch.len());
+            let law = self.law(measurements, leader, dt);
+            let (graph, relative) = (&self.graphs[self.graph_in_use], &self.relative);
+            // The first failing run holds the first failing agent, as on one thread.
+            return out
+                .par_chunks_mut(chunk)
+                .zip(scratch.par_iter_mut())
+                .enumerate()
+                .filter_map(|(c, (run, scratch))| {
+                    let failed = run.iter_mut().enumerate().try_for_each(|(k, o)| {
+                        let i = c * chunk + k;
+                        *o = law.command(i, graph.error(i, relative, leader), &mut scratch.0)?;
+                        Ok(())
+                    });
+                    failed.err().map(|e| (c, e))
+                })
+                .min_by_key(|(c, _)| *c)
+                .map_or(Ok(()), |(_, e)| Err(e));
+        }
+        for (i, command) in out.iter_mut().enumerate() {
+            let errors = if ideal {
                 self.graphs[self.graph_in_use].error(i, &self.relative, leader)
             } else {
                 let (channel, offsets, rates) =
@@ -686,17 +803,344 @@ where
                     leader,
                 )
             };
-            let avoidance = self.avoidance_acc[i];
-            let f_hat = self.observers[i].lumped();
-            let mut nominal = -f_hat - (e1 + e2) * self.gains[i] + avoidance;
-            if self.slide && self.kinds[i] == AgentKind::Usv && !self.obstacles.is_empty() {
-                nominal += self.slide(m, nominal - avoidance, leader.0, &self.offsets[i]);
+            *command = self
+                .law(measurements, leader, dt)
+                .command(i, errors, &mut scratch[0].0)?;
+        }
+        Ok(())
+    }
+
+    /// What the law of every agent reads this step.
+    fn law<'a>(
+        &'a self,
+        measurements: &'a [AgentMeasurement],
+        leader: (&'a Vec2, &'a Vec2),
+        dt: f64,
+    ) -> Law<'a, O, A, S> {
+        Law {
+            measurements,
+            leader,
+            dt,
+            kinds: &self.kinds,
+            gains: &self.gains,
+            offsets: &self.offsets,
+            observers: &self.observers,
+            avoidance: &self.avoidance,
+            filter: &self.filter,
+            input_bounds: &self.input_bounds,
+            avoidance_acc: &self.avoidance_acc,
+            view_ranges: &self.view_ranges,
+            lanes: &self.lanes,
+            obstacles: &self.obstacles,
+            slide: self.slide,
+        }
+    }
+
+    /// Every USV's avoidance acceleration into `avoidance_acc`, and its neighbours for the
+    /// safety filter into the lanes' views. Each vessel's neighbours are the other USVs within
+    /// range, seen through the channel, in index order whatever the search, so the grid and
+    /// all pairs give bit-identical forces. With the grid and `parallel`, each lane serves a
+    /// contiguous run of the vessels in grid order on its thread.
+    fn avoid(&mut self, measurements: &[AgentMeasurement], ideal: bool, parallel: bool) {
+        let n = measurements.len();
+        let Self {
+            kinds,
+            avoidance,
+            channel,
+            filter,
+            vessels,
+            avoidance_acc,
+            lanes,
+            view_ranges,
+            grid,
+            search,
+            traffic,
+            obstacles,
+            obstacle_ids,
+            ..
+        } = self;
+        avoidance_acc.clear();
+        avoidance_acc.resize(n, Vec2::zeros());
+        for lane in lanes.iter_mut() {
+            lane.views.clear();
+            lane.served.clear();
+        }
+        if !S::PASS_THROUGH {
+            view_ranges.fill((0, 0, 0));
+        }
+        let (avoid_range, filter_range) = (avoidance.detection_radius(), filter.range());
+        let range = avoid_range.max(filter_range);
+        // No range (no avoidance, no filter) needs no neighbours at all.
+        if range <= 0.0 {
+            return;
+        }
+        let near = Near {
+            measurements,
+            avoidance: &*avoidance,
+            avoid_range,
+            filter_range: if S::PASS_THROUGH { 0.0 } else { filter_range },
+            range,
+            traffic,
+            obstacles,
+            obstacle_ids: *obstacle_ids,
+        };
+        let usvs = measurements
+            .iter()
+            .zip(kinds.iter())
+            .enumerate()
+            .filter(|(_, (_, kind))| **kind == AgentKind::Usv)
+            .map(|(i, (m, _))| (i, VesselState::new(m.position, m.velocity, m.heading)));
+        let channel = (!ideal).then_some(channel);
+        // For small teams testing every pair is cheaper than building the grid.
+        if n <= SMALL_TEAM || *search == NeighbourSearch::AllPairs {
+            vessels.clear();
+            vessels.extend(usvs);
+            let (lane, mut channel) = (&mut lanes[0], channel);
+            for &(i, own) in vessels.iter() {
+                lane.found.clear();
+                let others = vessels
+                    .iter()
+                    .filter(|(j, v)| *j != i && within(range, &own, v));
+                lane.found.extend(others);
+                near.serve(lane, channel.as_deref_mut(), i, &own);
             }
-            let (wanted, safety) = if S::PASS_THROUGH {
-                (nominal, SafetyReport::default())
+        } else {
+            grid.rebuild(usvs, |(_, v)| v.position);
+            let grid = &*grid;
+            // Vessels in grid order: consecutive queries touch neighbouring cells, and the
+            // grid's own copies of the states, which keeps large fleets in cache.
+            let serve_run = |lane: &mut Lane, mut channel: Option<&mut C>, run: Range<usize>| {
+                for k in run {
+                    let (i, own) = *grid.item(k);
+                    lane.found.clear();
+                    grid.for_each_candidate_of(k, |&(j, v)| {
+                        if j != i && within(range, &own, &v) {
+                            lane.found.push((j, v));
+                        }
+                    });
+                    lane.found.sort_unstable_by_key(|&(j, _)| j);
+                    near.serve(lane, channel.as_deref_mut(), i, &own);
+                }
+            };
+            if parallel {
+                let per = grid.len().div_ceil(lanes.len());
+                lanes.par_iter_mut().enumerate().for_each(|(l, lane)| {
+                    serve_run(lane, None, l * per..((l + 1) * per).min(grid.len()));
+                });
             } else {
-                let (start, end) = self.view_ranges[i];
-                self.filter.filter(&SafetyInput {
+                serve_run(&mut lanes[0], channel, 0..grid.len());
+            }
+        }
+        for (l, lane) in lanes.iter().enumerate() {
+            for &(i, acc, start, end) in &lane.served {
+                avoidance_acc[i] = acc;
+                if !S::PASS_THROUGH {
+                    view_ranges[i] = (l, start, end);
+                }
+            }
+        }
+    }
+
+    /// Every UAV's neighbours for the safety filter into lane 0's views: the other UAVs
+    /// within its range in the x-y plane, whatever their altitudes (so horizontal separation
+    /// keeps them apart in 3-D too), seen through the channel. All pairs: teams carry few
+    /// UAVs.
+    fn uav_views(&mut self, measurements: &[AgentMeasurement], ideal: bool) {
+        let range = self.filter.range();
+        if S::PASS_THROUGH || range <= 0.0 {
+            return;
+        }
+        let Self {
+            kinds,
+            channel,
+            lanes,
+            view_ranges,
+            ..
+        } = self;
+        let views = &mut lanes[0].views;
+        let uavs = || (0..kinds.len()).filter(|&i| kinds[i] == AgentKind::Uav);
+        for i in uavs() {
+            let start = views.len();
+            for j in uavs().filter(|&j| j != i) {
+                let gap = measurements[j].position - measurements[i].position;
+                if gap.norm_squared() <= range * range {
+                    views.push(if ideal {
+                        NeighbourView::current(j, &measurements[j])
+                    } else {
+                        channel.view(i, j, &measurements[j])
+                    });
+                }
+            }
+            view_ranges[i] = (0, start, views.len());
+        }
+    }
+
+    /// Advances every observer with the measured positions and the accelerations G·u that
+    /// were actually applied over the coming period (on the lanes' threads when there are
+    /// several).
+    pub fn observe(
+        &mut self,
+        measurements: &[AgentMeasurement],
+        applied: impl Fn(usize) -> Vec2 + Sync,
+    ) {
+        let update = |(i, (o, m)): (usize, (&mut O, &AgentMeasurement))| {
+            o.update(&m.position, &applied(i));
+        };
+        if self.lanes.len() > 1 {
+            // One run of agents per lane: each hand-over to a thread costs a wake-up.
+            let run = self.observers.len().div_ceil(self.lanes.len());
+            self.observers
+                .par_iter_mut()
+                .zip(measurements)
+                .enumerate()
+                .with_min_len(run)
+                .for_each(update);
+        } else {
+            self.observers
+                .iter_mut()
+                .zip(measurements)
+                .enumerate()
+                .for_each(update);
+        }
+    }
+
+    /// [`Self::compute`] then [`Self::observe`] with the commanded inputs (no actuator limits).
+    ///
+    /// # Errors
+    /// A singular input matrix.
+    pub fn step(
+        &mut self,
+        t: f64,
+        measurements: &[AgentMeasurement],
+        leader: &LeaderState,
+        altitude_reference: &AltitudeReference,
+        dt: f64,
+        out: &mut [AgentCommand],
+    ) -> Result<(), FormationError> {
+        self.compute(t, measurements, leader, altitude_reference, dt, out)?;
+        self.observe(measurements, |i| {
+            measurements[i].input_matrix * out[i].input
+        });
+        Ok(())
+    }
+}
+
+/// Whether `other` is within `r` (m) of `own`.
+fn within(r: f64, own: &VesselState, other: &VesselState) -> bool {
+    (other.position - own.position).norm_squared() <= r * r
+}
+
+/// What the search for one vessel's neighbours reads: shared by the step's threads.
+struct Near<'a, A> {
+    measurements: &'a [AgentMeasurement],
+    avoidance: &'a A,
+    /// The avoidance law's range and the filter's (0 when there is no filter), and the larger.
+    avoid_range: f64,
+    filter_range: f64,
+    range: f64,
+    traffic: &'a [NeighbourView],
+    obstacles: &'a [Obstacle],
+    obstacle_ids: usize,
+}
+
+impl<A: CollisionAvoidance> Near<'_, A> {
+    /// Vessel i at `own`, with its candidates (j, true state) in agent order in `lane.found`:
+    /// its avoidance acceleration and the run of its filter's neighbours, into the lane. Each
+    /// pair is seen once through `channel` (the truth when there is none), and the view is
+    /// shared by avoidance and the filter.
+    fn serve<C: NeighbourChannel>(
+        &self,
+        lane: &mut Lane,
+        mut channel: Option<&mut C>,
+        i: usize,
+        own: &VesselState,
+    ) {
+        let Lane {
+            found,
+            neighbours,
+            views,
+            served,
+        } = lane;
+        let (avoid_range, filter_range) = (self.avoid_range, self.filter_range);
+        neighbours.clear();
+        let start = views.len();
+        for &(j, truth) in found.iter() {
+            let view = channel
+                .as_deref_mut()
+                .map(|c| c.view(i, j, &self.measurements[j]));
+            let seen = view.map_or(truth, |v| v.vessel());
+            // Candidates are within the larger range already.
+            if avoid_range >= self.range || within(avoid_range, own, &truth) {
+                neighbours.push(seen);
+            }
+            if filter_range > 0.0 && within(filter_range, own, &truth) {
+                views
+                    .push(view.unwrap_or_else(|| NeighbourView::current(j, &self.measurements[j])));
+            }
+        }
+        // Traffic after the team, so neighbours stay in index order; obstacles last.
+        let boundary = (self.obstacles.iter().enumerate())
+            .map(|(k, obstacle)| boundary_view(own, obstacle, self.obstacle_ids + k));
+        for view in self.traffic.iter().copied().chain(boundary) {
+            let seen = view.vessel();
+            if avoid_range > 0.0 && within(avoid_range, own, &seen) {
+                neighbours.push(seen);
+            }
+            if filter_range > 0.0 && within(filter_range, own, &seen) {
+                views.push(view);
+            }
+        }
+        let acc = if avoid_range > 0.0 {
+            self.avoidance.acceleration(own, neighbours)
+        } else {
+            Vec2::zeros()
+        };
+        served.push((i, acc, start, views.len()));
+    }
+}
+
+/// What the law (26) and the safety filter of every agent read in a step: shared by the
+/// step's threads.
+struct Law<'a, O, A, S> {
+    measurements: &'a [AgentMeasurement],
+    leader: (&'a Vec2, &'a Vec2),
+    dt: f64,
+    kinds: &'a [AgentKind],
+    gains: &'a [f64],
+    offsets: &'a [Vec2],
+    observers: &'a [O],
+    avoidance: &'a A,
+    filter: &'a S,
+    input_bounds: &'a [Vec2],
+    avoidance_acc: &'a [Vec2],
+    view_ranges: &'a [(usize, usize, usize)],
+    lanes: &'a [Lane],
+    obstacles: &'a [Obstacle],
+    slide: bool,
+}
+
+impl<O: DisturbanceObserver, A: CollisionAvoidance, S: SafetyFilter> Law<'_, O, A, S> {
+    /// Agent i's command from its consensus errors `(e1, e2)`: the nominal law (26), slid
+    /// along nearby obstacles, through the safety filter, then G⁻¹.
+    fn command(
+        &self,
+        i: usize,
+        (e1, e2): (Vec2, Vec2),
+        scratch: &mut S::Scratch,
+    ) -> Result<AgentCommand, FormationError> {
+        let m = &self.measurements[i];
+        let avoidance = self.avoidance_acc[i];
+        let f_hat = self.observers[i].lumped();
+        let mut nominal = -f_hat - (e1 + e2) * self.gains[i] + avoidance;
+        if self.slide && self.kinds[i] == AgentKind::Usv && !self.obstacles.is_empty() {
+            nominal += self.slide(m, nominal - avoidance, self.leader.0, &self.offsets[i]);
+        }
+        let (wanted, safety) = if S::PASS_THROUGH {
+            (nominal, SafetyReport::default())
+        } else {
+            let (lane, start, end) = self.view_ranges[i];
+            self.filter.filter(
+                &SafetyInput {
                     agent: i,
                     own: m,
                     lumped_estimate: f_hat,
@@ -705,34 +1149,28 @@ where
                         input_matrix: m.input_matrix,
                         bound: self.input_bounds[i],
                     },
-                    neighbours: &self.views[start..end],
-                    dt,
-                })
-            };
-            let det = m.input_matrix.determinant();
-            let g_inv = m
-                .input_matrix
-                .try_inverse()
-                .filter(|_| det.abs() > f64::EPSILON)
-                .ok_or(FormationError::SingularInput { agent: i, det })?;
-            out[i] = AgentCommand {
-                input: g_inv * wanted,
-                vertical: 0.0,
-                e1,
-                e2,
-                lumped_estimate: f_hat,
-                avoidance,
-                nominal,
-                safety,
-            };
-        }
-        for (i, law) in &mut self.altitude {
-            let state = measurements[*i].altitude.unwrap_or_else(|| {
-                panic!("agent {i} is a UAV but its measurement has no altitude")
-            });
-            out[*i].vertical = law.control(&state, altitude_reference, dt);
-        }
-        Ok(())
+                    neighbours: &self.lanes[lane].views[start..end],
+                    dt: self.dt,
+                },
+                scratch,
+            )
+        };
+        let det = m.input_matrix.determinant();
+        let g_inv = m
+            .input_matrix
+            .try_inverse()
+            .filter(|_| det.abs() > f64::EPSILON)
+            .ok_or(FormationError::SingularInput { agent: i, det })?;
+        Ok(AgentCommand {
+            input: g_inv * wanted,
+            vertical: 0.0,
+            e1,
+            e2,
+            lumped_estimate: f_hat,
+            avoidance,
+            nominal,
+            safety,
+        })
     }
 
     /// For a USV at `m` whose law without avoidance asks for `tracking` (G·u), the part of it
@@ -747,7 +1185,7 @@ where
     fn slide(&self, m: &AgentMeasurement, tracking: Vec2, leader: &Vec2, offset: &Vec2) -> Vec2 {
         let range = self.avoidance.detection_radius().max(self.filter.range());
         let mut out = Vec2::zeros();
-        for obstacle in &self.obstacles {
+        for obstacle in self.obstacles {
             let (point, distance) = obstacle.nearest(&m.position);
             if distance >= range {
                 continue;
@@ -773,174 +1211,5 @@ where
             out += tangent * (side * push * weight);
         }
         out
-    }
-
-    /// Every USV's avoidance acceleration into `avoidance_acc`, and its neighbours for the
-    /// safety filter into `views`. Each vessel's neighbours are the other USVs within range,
-    /// seen through the channel, in index order whatever the search, so the grid and all
-    /// pairs give bit-identical forces.
-    fn avoid(&mut self, measurements: &[AgentMeasurement], ideal: bool) {
-        let n = measurements.len();
-        let Self {
-            kinds,
-            avoidance,
-            channel,
-            filter,
-            vessels,
-            found,
-            neighbours,
-            avoidance_acc,
-            views,
-            view_ranges,
-            grid,
-            traffic,
-            obstacles,
-            obstacle_ids,
-            ..
-        } = self;
-        avoidance_acc.clear();
-        avoidance_acc.resize(n, Vec2::zeros());
-        views.clear();
-        if !S::PASS_THROUGH {
-            view_ranges.fill((0, 0));
-        }
-        let (avoid_range, filter_range) = (avoidance.detection_radius(), filter.range());
-        let range = avoid_range.max(filter_range);
-        // No range (no avoidance, no filter) needs no neighbours at all.
-        if range <= 0.0 {
-            return;
-        }
-        let usvs = measurements
-            .iter()
-            .zip(kinds.iter())
-            .enumerate()
-            .filter(|(_, (_, kind))| **kind == AgentKind::Usv)
-            .map(|(i, (m, _))| (i, VesselState::new(m.position, m.velocity, m.heading)));
-        let within = |r: f64, own: &VesselState, other: &VesselState| {
-            (other.position - own.position).norm_squared() <= r * r
-        };
-        // One vessel: `found` holds its candidates (j, true state) in agent order.
-        let mut serve = |i: usize, own: &VesselState, found: &[(usize, VesselState)]| {
-            neighbours.clear();
-            let start = views.len();
-            for &(j, truth) in found {
-                // One view per pair, shared by avoidance and the filter.
-                let view = (!ideal).then(|| channel.view(i, j, &measurements[j]));
-                let seen = view.map_or(truth, |v| v.vessel());
-                // Candidates are within the larger range already.
-                if avoid_range >= range || within(avoid_range, own, &truth) {
-                    neighbours.push(seen);
-                }
-                if !S::PASS_THROUGH && filter_range > 0.0 && within(filter_range, own, &truth) {
-                    views.push(view.unwrap_or_else(|| NeighbourView::current(j, &measurements[j])));
-                }
-            }
-            // Traffic after the team, so neighbours stay in index order; obstacles last.
-            let boundary = (obstacles.iter().enumerate())
-                .map(|(k, obstacle)| boundary_view(own, obstacle, *obstacle_ids + k));
-            for view in traffic.iter().copied().chain(boundary) {
-                let seen = view.vessel();
-                if avoid_range > 0.0 && within(avoid_range, own, &seen) {
-                    neighbours.push(seen);
-                }
-                if !S::PASS_THROUGH && filter_range > 0.0 && within(filter_range, own, &seen) {
-                    views.push(view);
-                }
-            }
-            if !S::PASS_THROUGH {
-                view_ranges[i] = (start, views.len());
-            }
-            if avoid_range > 0.0 {
-                avoidance_acc[i] = avoidance.acceleration(own, neighbours);
-            }
-        };
-        // For small teams testing every pair is cheaper than building the grid.
-        if n <= SMALL_TEAM || self.search == NeighbourSearch::AllPairs {
-            vessels.clear();
-            vessels.extend(usvs);
-            for &(i, own) in vessels.iter() {
-                found.clear();
-                let others = vessels
-                    .iter()
-                    .filter(|(j, v)| *j != i && within(range, &own, v));
-                found.extend(others);
-                serve(i, &own, found);
-            }
-            return;
-        }
-        grid.rebuild(usvs, |(_, v)| v.position);
-        // Vessels in grid order: consecutive queries touch neighbouring cells, and the
-        // grid's own copies of the states, which keeps large fleets in cache.
-        for k in 0..grid.len() {
-            let (i, own) = *grid.item(k);
-            found.clear();
-            grid.for_each_candidate_of(k, |&(j, v)| {
-                if j != i && within(range, &own, &v) {
-                    found.push((j, v));
-                }
-            });
-            found.sort_unstable_by_key(|&(j, _)| j);
-            serve(i, &own, found);
-        }
-    }
-
-    /// Every UAV's neighbours for the safety filter into `views`: the other UAVs within its
-    /// range in the x-y plane, whatever their altitudes (so horizontal separation keeps them
-    /// apart in 3-D too), seen through the channel. All pairs: teams carry few UAVs.
-    fn uav_views(&mut self, measurements: &[AgentMeasurement], ideal: bool) {
-        let range = self.filter.range();
-        if S::PASS_THROUGH || range <= 0.0 {
-            return;
-        }
-        let Self {
-            kinds,
-            channel,
-            views,
-            view_ranges,
-            ..
-        } = self;
-        let uavs = || (0..kinds.len()).filter(|&i| kinds[i] == AgentKind::Uav);
-        for i in uavs() {
-            let start = views.len();
-            for j in uavs().filter(|&j| j != i) {
-                let gap = measurements[j].position - measurements[i].position;
-                if gap.norm_squared() <= range * range {
-                    views.push(if ideal {
-                        NeighbourView::current(j, &measurements[j])
-                    } else {
-                        channel.view(i, j, &measurements[j])
-                    });
-                }
-            }
-            view_ranges[i] = (start, views.len());
-        }
-    }
-
-    /// Advances every observer with the measured positions and the accelerations G·u that
-    /// were actually applied over the coming period.
-    pub fn observe(&mut self, measurements: &[AgentMeasurement], applied: impl Fn(usize) -> Vec2) {
-        for (i, (o, m)) in self.observers.iter_mut().zip(measurements).enumerate() {
-            o.update(&m.position, &applied(i));
-        }
-    }
-
-    /// [`Self::compute`] then [`Self::observe`] with the commanded inputs (no actuator limits).
-    ///
-    /// # Errors
-    /// A singular input matrix.
-    pub fn step(
-        &mut self,
-        t: f64,
-        measurements: &[AgentMeasurement],
-        leader: &LeaderState,
-        altitude_reference: &AltitudeReference,
-        dt: f64,
-        out: &mut [AgentCommand],
-    ) -> Result<(), FormationError> {
-        self.compute(t, measurements, leader, altitude_reference, dt, out)?;
-        self.observe(measurements, |i| {
-            measurements[i].input_matrix * out[i].input
-        });
-        Ok(())
     }
 }

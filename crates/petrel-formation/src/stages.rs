@@ -203,10 +203,20 @@ impl Default for SafetyReport {
 
 /// Stage 3: sees an agent's nominal G·u and returns the one actually commanded. A USV's
 /// neighbours are the other USVs, a UAV's the other UAVs (the UAVs fly above the vessels).
-pub trait SafetyFilter {
+///
+/// A filter is a function of its parameters and its input: `filter` takes `&self`, and
+/// whatever working memory it needs is its [`Self::Scratch`], one per thread, so the
+/// controller can filter many agents at once on the step's threads with the same result.
+pub trait SafetyFilter: Sync {
     /// Whether the filter always returns the nominal command unchanged. The controller then
     /// skips it, so having no filter costs nothing.
     const PASS_THROUGH: bool = false;
+
+    /// The working memory of one thread (`()` for none).
+    type Scratch: Send + Clone + std::fmt::Debug;
+
+    /// Working memory sized for every agent this filter knows, so filtering never allocates.
+    fn scratch(&self) -> Self::Scratch;
 
     /// Neighbours farther than this (m) are not passed to [`Self::filter`]; 0 passes none.
     fn range(&self) -> f64 {
@@ -214,14 +224,18 @@ pub trait SafetyFilter {
     }
 
     /// The G·u to command instead of `input.nominal`, and a report. Must not allocate.
-    fn filter(&mut self, input: &SafetyInput<'_>) -> (Vec2, SafetyReport);
+    fn filter(&self, input: &SafetyInput<'_>, scratch: &mut Self::Scratch) -> (Vec2, SafetyReport);
 }
 
 /// No filter: the nominal command passes unchanged.
 impl SafetyFilter for () {
     const PASS_THROUGH: bool = true;
 
-    fn filter(&mut self, input: &SafetyInput<'_>) -> (Vec2, SafetyReport) {
+    type Scratch = ();
+
+    fn scratch(&self) {}
+
+    fn filter(&self, input: &SafetyInput<'_>, (): &mut ()) -> (Vec2, SafetyReport) {
         (input.nominal, SafetyReport::default())
     }
 }

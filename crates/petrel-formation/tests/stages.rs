@@ -10,6 +10,7 @@ use petrel_formation::{
     NeighbourChannel, NeighbourView, SafetyFilter, SafetyInput, SafetyReport,
 };
 use petrel_observer::NoObserver;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The truth, but through the general (non-ideal) path of the controller.
 struct Truthful;
@@ -37,15 +38,19 @@ impl NeighbourChannel for Stale {
 }
 
 /// Returns the nominal command, but counts its neighbours (it sees them within 3 m).
-struct Counting(usize);
+struct Counting(std::sync::atomic::AtomicUsize);
 
 impl SafetyFilter for Counting {
+    type Scratch = ();
+
+    fn scratch(&self) {}
+
     fn range(&self) -> f64 {
         3.0
     }
 
-    fn filter(&mut self, input: &SafetyInput<'_>) -> (Vec2, SafetyReport) {
-        self.0 += input.neighbours.len();
+    fn filter(&self, input: &SafetyInput<'_>, (): &mut ()) -> (Vec2, SafetyReport) {
+        (self.0).fetch_add(input.neighbours.len(), Ordering::Relaxed);
         assert!(input.neighbours.windows(2).all(|w| w[0].agent < w[1].agent));
         (input.nominal, SafetyReport::default())
     }
@@ -141,7 +146,7 @@ fn a_truthful_channel_on_the_general_path_gives_the_ideal_commands() {
 fn a_filter_that_passes_its_nominal_command_changes_nothing_and_sees_its_range() {
     let (c, meas) = team();
     let plain = commands(c.clone(), &meas);
-    let mut filtered = c.with_safety_filter(Counting(0));
+    let mut filtered = c.with_safety_filter(Counting(AtomicUsize::new(0)));
     let leader = LeaderState {
         position: Vec2::new(3.0, 3.0),
         velocity: Vec2::new(0.5, 0.0),
@@ -158,5 +163,14 @@ fn a_filter_that_passes_its_nominal_command_changes_nothing_and_sees_its_range()
         .flat_map(|i| (0..N).map(move |j| (i, j)))
         .filter(|&(i, j)| i != j && (meas[i].position - meas[j].position).norm() <= 3.0)
         .count();
-    assert_eq!(filtered.safety_filter().0, within);
+    assert_eq!(filtered.safety_filter().0.load(Ordering::Relaxed), within);
+    // Split over three lanes on rayon's threads: the same commands, every pair seen once.
+    let mut threaded = filtered.with_threads(3);
+    threaded.safety_filter().0.store(0, Ordering::Relaxed);
+    let mut again = vec![AgentCommand::default(); N];
+    threaded
+        .compute(0.0, &meas, &leader, &reference, 0.01, &mut again)
+        .unwrap();
+    assert_eq!(out, again);
+    assert_eq!(threaded.safety_filter().0.load(Ordering::Relaxed), within);
 }

@@ -88,8 +88,9 @@ impl ObserverError {
     }
 }
 
-/// An observer of the lumped unknown dynamics F of one agent in the x-y plane.
-pub trait DisturbanceObserver {
+/// An observer of the lumped unknown dynamics F of one agent in the x-y plane. `Send + Sync`:
+/// the controller's threads read and update the observers of their agents.
+pub trait DisturbanceObserver: Send + Sync {
     /// Initialises the estimates from a first measurement: x̂₁ = `position`, x̂₂ = `velocity`,
     /// F̂ = 0.
     fn reset(&mut self, position: &Vec2, velocity: &Vec2);

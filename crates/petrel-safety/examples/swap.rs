@@ -12,7 +12,7 @@ use petrel_safety::{CbfFilter, CbfParams};
 
 /// Runs the swap for 40 s; returns the smallest distance between any two vessels and how
 /// many reached their goal (within 0.2 m).
-fn swap(filter: Option<&mut CbfFilter>) -> (f64, usize) {
+fn swap(filter: Option<&CbfFilter>) -> (f64, usize) {
     let (n, dt, bound) = (6, 0.02, Vec2::new(1.0, 1.0));
     let inputs = InputSet {
         input_matrix: Mat2::identity(),
@@ -27,15 +27,14 @@ fn swap(filter: Option<&mut CbfFilter>) -> (f64, usize) {
     let goal: Vec<Vec2> = start.iter().map(|p| -p).collect();
     let (mut p, mut v) = (start.clone(), vec![Vec2::zeros(); n]);
     let mut closest = f64::INFINITY;
-    let mut filter = filter;
+    let mut scratch = filter.map(CbfFilter::scratch);
     let mut views = Vec::with_capacity(n);
     for _ in 0..2000 {
         let mut a = vec![Vec2::zeros(); n];
         for i in 0..n {
             let nominal = ((goal[i] - p[i]) * 0.5 - v[i] * 1.2).map(|c| c.clamp(-1.0, 1.0));
-            a[i] = match filter.as_deref_mut() {
-                None => nominal,
-                Some(f) => {
+            a[i] = match (filter, scratch.as_mut()) {
+                (Some(f), Some(scratch)) => {
                     views.clear();
                     views.extend((0..n).filter(|&j| j != i).map(|j| NeighbourView {
                         agent: j,
@@ -53,17 +52,21 @@ fn swap(filter: Option<&mut CbfFilter>) -> (f64, usize) {
                         input_matrix: Mat2::identity(),
                         altitude: None,
                     };
-                    f.filter(&SafetyInput {
-                        agent: i,
-                        own: &own,
-                        lumped_estimate: Vec2::zeros(),
-                        nominal,
-                        inputs,
-                        neighbours: &views,
-                        dt,
-                    })
+                    f.filter(
+                        &SafetyInput {
+                            agent: i,
+                            own: &own,
+                            lumped_estimate: Vec2::zeros(),
+                            nominal,
+                            inputs,
+                            neighbours: &views,
+                            dt,
+                        },
+                        scratch,
+                    )
                     .0
                 }
+                _ => nominal,
             };
         }
         for i in 0..n {
@@ -87,9 +90,9 @@ fn main() {
         bound: Vec2::new(1.0, 1.0),
     };
     let braking = params.braking(&inputs);
-    let mut filter = CbfFilter::new(params, vec![braking; 6]).expect("default parameters");
+    let filter = CbfFilter::new(params, vec![braking; 6]).expect("default parameters");
     let (alone, arrived_alone) = swap(None);
-    let (filtered, arrived) = swap(Some(&mut filter));
+    let (filtered, arrived) = swap(Some(&filter));
     println!("without the filter: closest pair {alone:.3} m, {arrived_alone} of 6 at their goals");
     println!(
         "with the filter:    closest pair {filtered:.3} m (collision distance {} m), \

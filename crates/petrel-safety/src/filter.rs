@@ -294,9 +294,14 @@ pub struct CbfFilter {
     /// Per agent, the radius about its controlled point that must stay clear (m): a pair's
     /// barrier keeps the two points reach_i + reach_j + margin apart.
     reach: Vec<f64>,
+}
+
+/// The working memory of one thread of a [`CbfFilter`]: the half-planes of one agent's QP.
+#[derive(Debug, Clone, Default)]
+pub struct CbfScratch {
     planes: Vec<HalfPlane>,
     /// The loosened constraints of an infeasible step.
-    scratch: Vec<HalfPlane>,
+    loosened: Vec<HalfPlane>,
 }
 
 impl CbfFilter {
@@ -313,16 +318,11 @@ impl CbfFilter {
                 value,
             });
         }
-        // At most every other agent plus the hard set and the speed: sized once, so no step
-        // ever allocates.
-        let most = braking.len() + 8;
         Ok(Self {
             params,
             colregs: vec![true; braking.len()],
             reach: vec![0.5 * params.collision_distance; braking.len()],
             braking,
-            planes: Vec::with_capacity(most),
-            scratch: Vec::with_capacity(most),
         })
     }
 
@@ -403,9 +403,6 @@ impl CbfFilter {
         self.braking.extend(radii.iter().map(|_| 0.0));
         self.colregs.extend(radii.iter().map(|_| false));
         self.reach.extend_from_slice(radii);
-        let most = self.braking.len() + 8;
-        self.planes.reserve(most);
-        self.scratch.reserve(most);
         Ok(self)
     }
 
@@ -434,26 +431,34 @@ impl CbfFilter {
 }
 
 impl SafetyFilter for CbfFilter {
+    type Scratch = CbfScratch;
+
+    /// At most every other vessel plus the hard set and the speed: sized once, so no step
+    /// ever allocates.
+    fn scratch(&self) -> CbfScratch {
+        let most = self.braking.len() + 8;
+        CbfScratch {
+            planes: Vec::with_capacity(most),
+            loosened: Vec::with_capacity(most),
+        }
+    }
+
     fn range(&self) -> f64 {
         self.params.range
     }
 
-    fn filter(&mut self, input: &SafetyInput<'_>) -> (Vec2, SafetyReport) {
+    fn filter(&self, input: &SafetyInput<'_>, scratch: &mut CbfScratch) -> (Vec2, SafetyReport) {
         let p = &self.params;
         let own = input.own;
         let alpha_own = self.braking[input.agent];
         let reach_own = self.reach[input.agent];
-        self.planes.clear();
+        let CbfScratch { planes, loosened } = scratch;
+        planes.clear();
         // The observer's error per axis moves nᵀa by at most ‖n‖₁ε ≤ √2ε.
         let robust = std::f64::consts::SQRT_2 * p.estimate_error;
-        input_planes(
-            &input.inputs,
-            own.yaw_rate,
-            p.max_yaw_rate,
-            &mut self.planes,
-        );
+        input_planes(&input.inputs, own.yaw_rate, p.max_yaw_rate, planes);
         // The hard constraints: the input set and the yaw-rate governor, never empty.
-        let hard = self.planes.len();
+        let hard = planes.len();
         let mut report = SafetyReport::default();
         let bow = Vec2::new(own.heading.cos(), own.heading.sin());
         for view in input.neighbours {
@@ -493,10 +498,10 @@ impl SafetyFilter for CbfFilter {
             // changes no solution: it is left out, which keeps the QPs short in a crowd.
             if least_along(&input.inputs, &barrier.normal) <= offset + 1e-9 * offset.abs().max(1.0)
             {
-                self.planes.push(HalfPlane::new(barrier.normal, offset));
+                planes.push(HalfPlane::new(barrier.normal, offset));
             }
         }
-        let barriers = self.planes.len();
+        let barriers = planes.len();
         // ‖v‖ ≤ v̄: d‖v‖/dt = v̂ᵀ(F̂ + w) ≤ γ(v̄ − ‖v‖), with the observer's error. Last, so
         // that it is the first constraint given up.
         let speed = own.velocity.norm();
@@ -504,17 +509,17 @@ impl SafetyFilter for CbfFilter {
             let along = own.velocity / speed;
             let offset =
                 along.dot(&input.lumped_estimate) + robust - p.gamma * (p.max_speed - speed);
-            self.planes.push(HalfPlane::new(-along, offset));
+            planes.push(HalfPlane::new(-along, offset));
         }
         // The nominal as the actuators would deliver it: a saturated nominal lies far outside
         // the input set, and measured from there the least correction slides along a barrier
         // to whichever side keeps the most of the unattainable command.
-        let nominal = closest_point(input.nominal, &self.planes[..hard]).unwrap_or(input.nominal);
+        let nominal = closest_point(input.nominal, &planes[..hard]).unwrap_or(input.nominal);
         // The speed cap is given up when not all can be met: it guards the drift's size, the
         // barriers guard the separation.
         let mut command = None;
-        for end in [self.planes.len(), barriers] {
-            let planes = &self.planes[..end];
+        for end in [planes.len(), barriers] {
+            let planes = &planes[..end];
             let Ok(w) = closest_point(nominal, planes) else {
                 continue;
             };
@@ -553,7 +558,7 @@ impl SafetyFilter for CbfFilter {
             // the limits allow. The hard set is a box less at most 90 % of one axis, never
             // empty; 0 stands in should rounding ever claim otherwise.
             let stop = -own.velocity / input.dt - input.lumped_estimate;
-            least_violation(stop, &self.planes[..barriers], hard, &mut self.scratch)
+            least_violation(stop, &planes[..barriers], hard, loosened)
                 .map_or_else(|_| Vec2::zeros(), |(w, _)| w)
         });
         (command, report)

@@ -41,7 +41,8 @@
 //!     age: 0.0,
 //!     extrapolated: false,
 //! };
-//! let mut filter = CbfFilter::new(CbfParams::default(), vec![0.5, 0.5]).unwrap();
+//! let filter = CbfFilter::new(CbfParams::default(), vec![0.5, 0.5]).unwrap();
+//! let mut scratch = filter.scratch(); // working memory, one per thread
 //! let (command, report) = filter.filter(&SafetyInput {
 //!     agent: 0,
 //!     own: &own,
@@ -50,7 +51,7 @@
 //!     inputs: InputSet { input_matrix: g, bound: Vec2::new(30.0, 10.0) },
 //!     neighbours: &[other],
 //!     dt: 0.01,
-//! });
+//! }, &mut scratch);
 //! assert!(report.active && command.x < 0.0); // it brakes instead
 //! assert!(command.y < 0.0); // and turns to starboard (−y when heading +x)
 //! ```
@@ -62,5 +63,5 @@ mod filter;
 pub mod qp;
 
 pub use barrier::PairBarrier;
-pub use filter::{CbfFilter, CbfParams, SafetyError, inscribed_radius};
+pub use filter::{CbfFilter, CbfParams, CbfScratch, SafetyError, inscribed_radius};
 pub use qp::{HalfPlane, Infeasible, closest_point, least_violation};

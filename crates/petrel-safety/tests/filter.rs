@@ -55,7 +55,7 @@ proptest! {
                 extrapolated: false,
             })
             .collect();
-        let mut filter = CbfFilter::new(params, vec![alpha; others.len() + 1]).unwrap();
+        let filter = CbfFilter::new(params, vec![alpha; others.len() + 1]).unwrap();
         let (w, report) = filter.filter(&SafetyInput {
             agent: 0,
             own: &own,
@@ -64,7 +64,7 @@ proptest! {
             inputs,
             neighbours: &neighbours,
             dt: 0.01,
-        });
+        }, &mut filter.scratch());
         prop_assert!(w.iter().all(|x| x.is_finite()));
         prop_assert!(inputs.contains(w), "{w:?} is not deliverable");
         prop_assert_eq!(report.constraints as usize, neighbours.len());

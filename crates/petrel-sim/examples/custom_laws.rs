@@ -45,11 +45,15 @@ struct NoCloser {
 }
 
 impl SafetyFilter for NoCloser {
+    type Scratch = ();
+
+    fn scratch(&self) {}
+
     fn range(&self) -> f64 {
         self.radius
     }
 
-    fn filter(&mut self, input: &SafetyInput<'_>) -> (Vec2, SafetyReport) {
+    fn filter(&self, input: &SafetyInput<'_>, (): &mut ()) -> (Vec2, SafetyReport) {
         let mut command = input.nominal;
         let mut report = SafetyReport::default();
         for n in input.neighbours {

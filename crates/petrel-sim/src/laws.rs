@@ -11,7 +11,7 @@ use petrel_formation::{
     SafetyInput, SafetyReport,
 };
 use petrel_observer::{DisturbanceObserver, Eso, NoObserver};
-use petrel_safety::CbfFilter;
+use petrel_safety::{CbfFilter, CbfScratch};
 use petrel_vehicles::Disturbance;
 use petrel_vehicles::disturbance::{ConstantDisturbance, Heading, PaperDisturbance, RandomGust};
 use petrel_vehicles::usv::UsvParams;
@@ -150,6 +150,16 @@ pub enum Safety {
 }
 
 impl SafetyFilter for Safety {
+    /// The CBF filter's (empty, never used, without one).
+    type Scratch = CbfScratch;
+
+    fn scratch(&self) -> CbfScratch {
+        match self {
+            Self::None => CbfScratch::default(),
+            Self::Cbf(f) => f.scratch(),
+        }
+    }
+
     fn range(&self) -> f64 {
         match self {
             Self::None => 0.0,
@@ -157,10 +167,10 @@ impl SafetyFilter for Safety {
         }
     }
 
-    fn filter(&mut self, input: &SafetyInput<'_>) -> (Vec2, SafetyReport) {
+    fn filter(&self, input: &SafetyInput<'_>, scratch: &mut CbfScratch) -> (Vec2, SafetyReport) {
         match self {
             Self::None => (input.nominal, SafetyReport::default()),
-            Self::Cbf(f) => f.filter(input),
+            Self::Cbf(f) => f.filter(input, scratch),
         }
     }
 }

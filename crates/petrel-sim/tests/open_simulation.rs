@@ -88,7 +88,7 @@ fn a_user_avoidance_law_replaces_the_apf() {
 
 /// An observer that knows nothing (F̂ = 0) and counts its updates.
 struct Blind {
-    updates: std::rc::Rc<std::cell::Cell<usize>>,
+    updates: std::sync::Arc<std::sync::atomic::AtomicUsize>,
     position: Vec2,
 }
 
@@ -98,7 +98,8 @@ impl DisturbanceObserver for Blind {
     }
 
     fn update(&mut self, position: &Vec2, _applied: &Vec2) {
-        self.updates.set(self.updates.get() + 1);
+        self.updates
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         self.position = *position;
     }
 
@@ -117,7 +118,7 @@ impl DisturbanceObserver for Blind {
 
 #[test]
 fn a_user_observer_is_fed_once_per_agent_and_step() {
-    let updates = std::rc::Rc::new(std::cell::Cell::new(0));
+    let updates = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
     let sim = Simulation::new(&paper(1.0)).map_controller(|c| {
         c.with_observers(|_| Blind {
             updates: updates.clone(),
@@ -126,14 +127,21 @@ fn a_user_observer_is_fed_once_per_agent_and_step() {
     });
     let agents = sim.bodies().len();
     let seen = run(sim);
-    assert_eq!(updates.get(), agents * seen.samples);
+    assert_eq!(
+        updates.load(std::sync::atomic::Ordering::Relaxed),
+        agents * seen.samples
+    );
 }
 
 /// Scales G·u into the actuators' box, so the plant-side limits never have to act.
 struct Saturate;
 
 impl SafetyFilter for Saturate {
-    fn filter(&mut self, input: &SafetyInput<'_>) -> (Vec2, SafetyReport) {
+    type Scratch = ();
+
+    fn scratch(&self) {}
+
+    fn filter(&self, input: &SafetyInput<'_>, (): &mut ()) -> (Vec2, SafetyReport) {
         let u = input.inputs.input_for(input.nominal).unwrap();
         let scale = (0..2)
             .map(|k| (input.inputs.bound[k] / u[k].abs()).min(1.0))

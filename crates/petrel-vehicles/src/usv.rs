@@ -175,7 +175,17 @@ impl Usv {
     /// p̈_x = u̇ cos ψ − (v̇ + L ṙ) sin ψ − u r sin ψ − (v r + L r²) cos ψ
     /// p̈_y = u̇ sin ψ + (v̇ + L ṙ) cos ψ + u r cos ψ − (v r + L r²) sin ψ
     pub fn hand_point_acceleration(&self, x: &Vector6<f64>, body_accel: &Vector3<f64>) -> Vec2 {
-        let (s, c) = x[PSI].sin_cos();
+        self.hand_point_acceleration_at(Heading::new(x[PSI]), x, body_accel)
+    }
+
+    /// [`Self::hand_point_acceleration`] with the heading's sine and cosine given.
+    fn hand_point_acceleration_at(
+        &self,
+        heading: Heading,
+        x: &Vector6<f64>,
+        body_accel: &Vector3<f64>,
+    ) -> Vec2 {
+        let (s, c) = (heading.sin, heading.cos);
         let (u, v, r, l) = (x[U], x[V], x[R], self.p.l);
         let (du, dv, dr) = (body_accel[0], body_accel[1], body_accel[2]);
         let lateral = dv + l * dr;
@@ -204,7 +214,12 @@ impl Usv {
     /// `w = [w_u (N), w_v (N), w_r (N·m)]`: w_xy of (9) with w_v divided by m_v (the paper's m_u
     /// there is a typo).
     pub fn disturbance_xy(&self, psi: f64, w: &Vector3<f64>) -> Vec2 {
-        let (s, c) = psi.sin_cos();
+        self.disturbance_xy_at(Heading::new(psi), w)
+    }
+
+    /// [`Self::disturbance_xy`] with the heading's sine and cosine given.
+    fn disturbance_xy_at(&self, heading: Heading, w: &Vector3<f64>) -> Vec2 {
+        let (s, c) = (heading.sin, heading.cos);
         let p = &self.p;
         let along = w[0] / p.m_u;
         let across = w[1] / p.m_v + p.l * w[2] / p.m_r;
@@ -258,7 +273,10 @@ impl UnifiedModel<6> for Usv {
     }
 
     fn lumped<D: Disturbance + ?Sized>(&self, t: f64, x: &Vector6<f64>, disturbance: &D) -> Vec2 {
-        let w = disturbance.usv(t, Heading::new(x[PSI]), &self.p);
-        self.drift(x) + self.disturbance_xy(x[PSI], &w)
+        // One sine and cosine of ψ for the drift (9) and the disturbance.
+        let heading = Heading::new(x[PSI]);
+        let w = disturbance.usv(t, heading, &self.p);
+        let f = self.coriolis_damping(x[U], x[V], x[R]);
+        self.hand_point_acceleration_at(heading, x, &f) + self.disturbance_xy_at(heading, &w)
     }
 }
