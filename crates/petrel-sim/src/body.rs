@@ -76,6 +76,15 @@ impl Body {
         petrel_apf::VesselState::new(self.position(), self.velocity(), self.heading())
     }
 
+    /// x₁, x₂ and G of the unified model (11) at once (a USV's from one sine and cosine of
+    /// its heading).
+    pub fn unified_state(&self) -> (Vec2, Vec2, Mat2) {
+        match self {
+            Self::Usv { model, state } => model.hand_point_state(state),
+            _ => (self.position(), self.velocity(), self.input_matrix()),
+        }
+    }
+
     /// G of (11).
     pub fn input_matrix(&self) -> Mat2 {
         match self {

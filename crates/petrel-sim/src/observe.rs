@@ -43,6 +43,9 @@ pub struct StepContext<'a> {
     pub channel: Option<ChannelStats>,
     /// The communication graph in use: an index into [`Scenario::graphs`].
     pub graph: usize,
+    /// How many lanes the step ran on (`Simulation::with_threads`): an observer with work
+    /// per agent or pair may split it as finely, on the same rayon pool.
+    pub threads: usize,
 }
 
 /// Receives every control sample of a run.

@@ -1,6 +1,7 @@
 //! The recorder: one sample per control step, pairwise vessel distances and hull clearances,
 //! encounter events and COLREGs assessments, and the CSV outputs.
 
+use crate::body::Body;
 use crate::leader::LeaderSample;
 use crate::links::{self, LinkChange, LinkWatch};
 use crate::metrics::{
@@ -17,6 +18,7 @@ use petrel_core::obstacle::Obstacle;
 use petrel_core::{Vec2, Vec3};
 use petrel_formation::{AgentMeasurement, ChannelStats};
 use petrel_vehicles::hull::Hull;
+use rayon::prelude::*;
 use std::io::{self, Write};
 
 pub use crate::sample::AgentSample;
@@ -246,6 +248,32 @@ pub struct Recording {
     /// hand point costs a sine and a cosine, and a crowded sample would otherwise recompute it
     /// for every pair.
     states: Vec<VesselState>,
+    /// Work of the current sample done ahead of the serial bookkeeping.
+    ahead: Ahead,
+}
+
+/// What a sample computes before its serial bookkeeping: every agent's sample, and on
+/// several threads the hull clearance of each pair in `near` and the report of each pair in
+/// `seen` (on one, these are computed as used).
+#[derive(Debug, Clone, Default)]
+struct Ahead {
+    /// Whether the step ran on several threads ([`StepContext::threads`]).
+    parallel: bool,
+    samples: Vec<AgentSample>,
+    near_clearances: Vec<f64>,
+    reports: Vec<PairReport>,
+}
+
+impl Ahead {
+    /// Room for `agents` samples and `pairs` pairs.
+    fn new(agents: usize, pairs: usize) -> Self {
+        Self {
+            parallel: false,
+            samples: vec![AgentSample::default(); agents],
+            near_clearances: Vec::with_capacity(pairs),
+            reports: Vec::with_capacity(pairs),
+        }
+    }
 }
 
 impl Summary {
@@ -362,6 +390,7 @@ impl Recording {
             seen: Vec::with_capacity(tracked),
             gone: Vec::with_capacity(tracked),
             states: Vec::with_capacity(n + ships.len()),
+            ahead: Ahead::new(n, tracked),
             traffic_names: ships.iter().map(|s| s.name.clone()).collect(),
             traffic: Vec::with_capacity(steps * ships.len()),
             radii,
@@ -437,13 +466,8 @@ impl StepObserver for Recording {
         let StepContext {
             t,
             leader,
-            altitude_reference: altitude,
             bodies,
             measurements,
-            disturbances,
-            commands,
-            offsets,
-            applied,
             traffic,
             ..
         } = *step;
@@ -462,43 +486,16 @@ impl StepObserver for Recording {
         );
         // Traffic ships are vessels `names.len()` on.
         self.states.extend_from_slice(traffic);
-        for (i, b) in bodies.iter().enumerate() {
-            let (z, vz) = b.altitude().map_or((0.0, 0.0), |a| (a.z, a.vz));
-            let VesselState {
-                position,
-                velocity,
-                heading,
-            } = self.states[i];
-            let sample = AgentSample {
-                position,
-                velocity,
-                heading,
-                body_velocity: b.body_velocity().unwrap_or_else(Vec3::zeros),
-                z,
-                vz,
-                z_ref: if self.is_uav[i] { altitude.c_p } else { 0.0 },
-                error: position - leader.position - offsets[i],
-                velocity_error: velocity - leader.velocity,
-                command: commands[i],
-                applied: applied[i].xy,
-                applied_vertical: applied[i].vertical,
-                limited: applied[i].limited,
-                lumped: b.lumped(t, &disturbances[i]),
-                centre: b.centre(),
-            };
-            self.metrics.agent(t, i, self.is_uav[i], &sample);
+        self.ahead.parallel = step.threads > 1;
+        self.sample_agents(step);
+        for (i, sample) in self.ahead.samples.iter().enumerate() {
+            self.metrics.agent(t, i, self.is_uav[i], sample);
             if full {
-                self.agents.push(sample);
+                self.agents.push(*sample);
             }
         }
-        self.footprints.clear();
-        self.footprints.extend(
-            self.hulls
-                .iter()
-                .zip(bodies)
-                .map(|(hull, b)| hull.map(|h| h.footprint(b.centre(), b.heading()))),
-        );
         let ships = traffic.iter().zip(&self.radii[self.names.len()..]);
+        self.footprints.truncate(bodies.len());
         self.footprints.extend(ships.map(|(s, &r)| {
             let bow = Vec2::new(s.heading.cos(), s.heading.sin());
             Some(Footprint::capsule(s.position, bow, 2.0 * r, 2.0 * r))
@@ -693,9 +690,20 @@ impl Recording {
     fn examine_hulls(&mut self, t: f64) {
         let full = self.detail == Detail::Full;
         self.touching_now.clear();
+        let ahead = &mut self.ahead;
+        ahead.near_clearances.clear();
+        if ahead.parallel {
+            let (near, footprints) = (&self.near, &self.footprints);
+            let each = (near.par_iter().with_min_len(PAIRS_PER_TASK))
+                .map(|&(i, j)| clearance_between(footprints, i, j));
+            ahead.near_clearances.par_extend(each);
+        }
         for k in 0..self.near.len() {
             let (i, j) = self.near[k];
-            let clearance = self.clearance(i, j);
+            let clearance = match self.ahead.near_clearances.get(k) {
+                Some(&c) => c,
+                None => self.clearance(i, j),
+            };
             self.metrics.hulls(t, i, j, clearance);
             if full && clearance <= 0.0 {
                 self.touching_now.push((i, j));
@@ -721,6 +729,14 @@ impl Recording {
     fn examine_pairs(&mut self, t: f64) {
         let small = self.find_pairs();
         self.examine_hulls(t);
+        let ahead = &mut self.ahead;
+        ahead.reports.clear();
+        if ahead.parallel {
+            let (seen, states, classifier) = (&self.seen, &self.states, &self.classifier);
+            let each = (seen.par_iter().with_min_len(PAIRS_PER_TASK))
+                .map(|&(i, j)| classifier.pair(&states[i], &states[j]));
+            ahead.reports.par_extend(each);
+        }
         for k in 0..self.seen.len() {
             let (i, j) = self.seen[k];
             let (own, other) = (&self.states[i], &self.states[j]);
@@ -728,7 +744,10 @@ impl Recording {
                 let d = (own.position - other.position).norm();
                 self.metrics.pair(t, i, j, d, self.radii[i] + self.radii[j]);
             }
-            let r = self.classifier.pair(own, other);
+            let r = match self.ahead.reports.get(k) {
+                Some(&r) => r,
+                None => self.classifier.pair(own, other),
+            };
             let now = (r.ring, r.situation);
             let at = self.last.binary_search_by_key(&(i, j), |e| e.0);
             let before = at.ok().map(|k| self.last[k].1);
@@ -841,9 +860,70 @@ impl Recording {
 
     /// The clearance between USVs `i` and `j`'s hulls at the current sample (m).
     fn clearance(&self, i: usize, j: usize) -> f64 {
-        match (&self.footprints[i], &self.footprints[j]) {
-            (Some(a), Some(b)) => a.clearance(b),
-            _ => f64::INFINITY,
+        clearance_between(&self.footprints, i, j)
+    }
+
+    /// Every agent's sample and footprint at this step, into `ahead.samples` and the first
+    /// `footprints` (on the step's threads when there are several).
+    fn sample_agents(&mut self, step: &StepContext<'_>) {
+        let StepContext {
+            t,
+            leader,
+            altitude_reference: altitude,
+            bodies,
+            disturbances,
+            commands,
+            offsets,
+            applied,
+            ..
+        } = *step;
+        let (states, is_uav) = (&self.states, &self.is_uav);
+        let sample = |(i, (s, b)): (usize, (&mut AgentSample, &Body))| {
+            let (z, vz) = b.altitude().map_or((0.0, 0.0), |a| (a.z, a.vz));
+            let VesselState {
+                position,
+                velocity,
+                heading,
+            } = states[i];
+            *s = AgentSample {
+                position,
+                velocity,
+                heading,
+                body_velocity: b.body_velocity().unwrap_or_else(Vec3::zeros),
+                z,
+                vz,
+                z_ref: if is_uav[i] { altitude.c_p } else { 0.0 },
+                error: position - leader.position - offsets[i],
+                velocity_error: velocity - leader.velocity,
+                command: commands[i],
+                applied: applied[i].xy,
+                applied_vertical: applied[i].vertical,
+                limited: applied[i].limited,
+                lumped: b.lumped(t, &disturbances[i]),
+                centre: b.centre(),
+            };
+        };
+        let footprint = |(f, (hull, b)): (&mut Option<Footprint>, (&Option<Hull>, &Body))| {
+            *f = hull.map(|h| h.footprint(b.centre(), b.heading()));
+        };
+        self.footprints.resize(bodies.len(), None);
+        let (samples, footprints) = (
+            &mut self.ahead.samples,
+            &mut self.footprints[..bodies.len()],
+        );
+        if self.ahead.parallel {
+            let run = bodies.len().div_ceil(step.threads);
+            (samples.par_iter_mut().zip(bodies).enumerate())
+                .with_min_len(run)
+                .for_each(sample);
+            (footprints
+                .par_iter_mut()
+                .zip(self.hulls.par_iter().zip(bodies)))
+            .with_min_len(run)
+            .for_each(footprint);
+        } else {
+            samples.iter_mut().zip(bodies).enumerate().for_each(sample);
+            (footprints.iter_mut().zip(self.hulls.iter().zip(bodies))).for_each(footprint);
         }
     }
 
@@ -1056,3 +1136,14 @@ impl Recording {
         Ok(())
     }
 }
+
+/// The clearance between footprints i and j (m; ≤ 0 touching; infinite when one has none).
+fn clearance_between(footprints: &[Option<Footprint>], i: usize, j: usize) -> f64 {
+    match (&footprints[i], &footprints[j]) {
+        (Some(a), Some(b)) => a.clearance(b),
+        _ => f64::INFINITY,
+    }
+}
+
+/// The fewest pairs one thread takes at a time.
+const PAIRS_PER_TASK: usize = 256;

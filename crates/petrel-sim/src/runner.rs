@@ -579,6 +579,7 @@ where
             traffic: &self.traffic,
             channel: self.controller.channel().stats(),
             graph,
+            threads: self.controller.threads(),
         });
         self.advance_plants(t);
         self.step += 1;
@@ -745,12 +746,13 @@ fn sensed_or_true<'a>(
 
 /// What the controller measures of a body.
 fn measure(b: &Body) -> AgentMeasurement {
+    let (position, velocity, input_matrix) = b.unified_state();
     AgentMeasurement {
-        position: b.position(),
-        velocity: b.velocity(),
+        position,
+        velocity,
         heading: b.heading(),
         yaw_rate: b.body_velocity().map_or(0.0, |v| v.z),
-        input_matrix: b.input_matrix(),
+        input_matrix,
         altitude: b.altitude(),
     }
 }

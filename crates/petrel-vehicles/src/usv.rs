@@ -144,8 +144,22 @@ impl Usv {
 
     /// The hand point (7): `[x + L cos ψ, y + L sin ψ]` (m).
     pub fn hand_point(&self, x: &Vector6<f64>) -> Vec2 {
-        let (s, c) = x[PSI].sin_cos();
-        Vec2::new(x[X] + self.p.l * c, x[Y] + self.p.l * s)
+        self.hand_point_at(Heading::new(x[PSI]), x)
+    }
+
+    fn hand_point_at(&self, heading: Heading, x: &Vector6<f64>) -> Vec2 {
+        Vec2::new(x[X] + self.p.l * heading.cos, x[Y] + self.p.l * heading.sin)
+    }
+
+    /// The hand point (7), its velocity and the input matrix G (10), from one sine and cosine
+    /// of ψ: what a measurement of the unified model (11) needs.
+    pub fn hand_point_state(&self, x: &Vector6<f64>) -> (Vec2, Vec2, Mat2) {
+        let heading = Heading::new(x[PSI]);
+        (
+            self.hand_point_at(heading, x),
+            self.hand_point_velocity_at(heading, x),
+            self.input_matrix_from(heading),
+        )
     }
 
     /// The hull state whose hand point (7) is `p` for the given heading and body velocities.
@@ -163,7 +177,11 @@ impl Usv {
 
     /// The hand point's velocity, the time derivative of (7) (m/s).
     pub fn hand_point_velocity(&self, x: &Vector6<f64>) -> Vec2 {
-        let (s, c) = x[PSI].sin_cos();
+        self.hand_point_velocity_at(Heading::new(x[PSI]), x)
+    }
+
+    fn hand_point_velocity_at(&self, heading: Heading, x: &Vector6<f64>) -> Vec2 {
+        let (s, c) = (heading.sin, heading.cos);
         let (u, v, r, l) = (x[U], x[V], x[R], self.p.l);
         Vec2::new(u * c - (v + l * r) * s, u * s + (v + l * r) * c)
     }
@@ -199,7 +217,11 @@ impl Usv {
     /// The input matrix of (10): G(ψ) = Ω(ψ)·diag(1/m_u, L/m_r)
     /// = [[cos ψ/m_u, −L sin ψ/m_r], [sin ψ/m_u, L cos ψ/m_r]], det G = L/(m_u m_r).
     pub fn input_matrix_at(&self, psi: f64) -> Mat2 {
-        let (s, c) = psi.sin_cos();
+        self.input_matrix_from(Heading::new(psi))
+    }
+
+    fn input_matrix_from(&self, heading: Heading) -> Mat2 {
+        let (s, c) = (heading.sin, heading.cos);
         let (mu, lr) = (1.0 / self.p.m_u, self.p.l / self.p.m_r);
         Mat2::new(c * mu, -s * lr, s * mu, c * lr)
     }
