@@ -332,10 +332,89 @@ fn pretty<T: Serialize>(v: &T) -> Result<String, Failure> {
     serde_json::to_string_pretty(v).map_err(|e| failure(e.to_string()))
 }
 
+/// The shard directories `args` name: a directory with a `sweep.json` is one; any other
+/// directory holds them (its subdirectories with a `sweep.json`); an argument whose last
+/// component has `*` or `?` is a glob of directories. `out` is never one of them, so a merge
+/// into a directory beside the shards can be run again.
+fn shard_dirs(args: &[PathBuf], out: &Path) -> Result<Vec<PathBuf>, Failure> {
+    let is_shard = |d: &Path| d.join("sweep.json").is_file();
+    let is_out = |d: &Path| match (d.canonicalize(), out.canonicalize()) {
+        (Ok(d), Ok(out)) => d == out,
+        _ => false,
+    };
+    let mut dirs = Vec::new();
+    for arg in args {
+        let name = arg.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+        let found: Vec<PathBuf> = if name.contains(['*', '?']) {
+            let parent = arg.parent().filter(|p| !p.as_os_str().is_empty());
+            subdirectories(parent.unwrap_or(Path::new(".")))?
+                .into_iter()
+                .filter(|d| {
+                    d.file_name()
+                        .and_then(|n| n.to_str())
+                        .is_some_and(|n| matches_glob(name, n))
+                })
+                .collect()
+        } else if is_shard(arg) || !arg.is_dir() {
+            // Not a directory at all: reading its sweep.json names it.
+            vec![arg.clone()]
+        } else {
+            subdirectories(arg)?
+                .into_iter()
+                .filter(|d| is_shard(d))
+                .collect()
+        };
+        let found: Vec<PathBuf> = found.into_iter().filter(|d| !is_out(d)).collect();
+        if found.is_empty() {
+            return Err(Failure::usage(format!(
+                "{}: no shard directories (none holds a sweep.json)",
+                arg.display()
+            )));
+        }
+        dirs.extend(found);
+    }
+    Ok(dirs)
+}
+
+/// The subdirectories of `dir`, by name.
+fn subdirectories(dir: &Path) -> Result<Vec<PathBuf>, Failure> {
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| Failure::usage(format!("cannot read {}: {e}", dir.display())))?;
+    let mut dirs: Vec<PathBuf> = entries
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| p.is_dir())
+        .collect();
+    dirs.sort();
+    Ok(dirs)
+}
+
+/// Whether `name` matches `pattern`, where `*` stands for any run of characters and `?` for
+/// one.
+fn matches_glob(pattern: &str, name: &str) -> bool {
+    let (p, n): (Vec<char>, Vec<char>) = (pattern.chars().collect(), name.chars().collect());
+    // The last `*` seen and where in `name` it was tried: on a mismatch it takes one more.
+    let (mut i, mut j, mut star) = (0, 0, None);
+    while j < n.len() {
+        if i < p.len() && (p[i] == '?' || p[i] == n[j]) {
+            (i, j) = (i + 1, j + 1);
+        } else if i < p.len() && p[i] == '*' {
+            star = Some((i, j));
+            i += 1;
+        } else if let Some((si, sj)) = star {
+            star = Some((si, sj + 1));
+            (i, j) = (si + 1, sj + 1);
+        } else {
+            return false;
+        }
+    }
+    p[i..].iter().all(|&c| c == '*')
+}
+
 pub(crate) fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
     let mut manifest: Option<Manifest> = None;
     let mut rows: Vec<RunRow> = Vec::new();
-    for dir in dirs {
+    for dir in &shard_dirs(dirs, out)? {
         let read = |name: &str| {
             std::fs::read_to_string(dir.join(name)).map_err(|e| Failure {
                 status: 2,
@@ -399,4 +478,25 @@ pub(crate) fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
         });
     }
     write_campaign(&manifest, &rows, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::matches_glob;
+
+    #[test]
+    fn globs_match_runs_and_single_characters() {
+        for (pattern, name, expected) in [
+            ("shard-*", "shard-0", true),
+            ("shard-*", "shard-", true),
+            ("shard-*", "merged", false),
+            ("shard-?", "shard-12", false),
+            ("shard-??", "shard-12", true),
+            ("*-*-x", "a-b-c-x", true),
+            ("*x", "abc", false),
+            ("s*d*", "shard", true),
+        ] {
+            assert_eq!(matches_glob(pattern, name), expected, "{pattern} ~ {name}");
+        }
+    }
 }

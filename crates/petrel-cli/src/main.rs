@@ -45,7 +45,7 @@ use petrel_sim::generate::{GenerateError, GenerateSpec, GraphShape, Layout, gene
 use petrel_sim::laws::Safety;
 use petrel_sim::record::Detail;
 use petrel_sim::scenario::{AgentConfig, AvoidanceLaw, CollisionCriterion, SafetyFilterKind};
-use petrel_sim::sweep::{Shard, SweepError, SweepSpec, Vary};
+use petrel_sim::sweep::{Shard, ShardSpec, SweepError, SweepSpec, Vary};
 use petrel_sim::{Recording, Scenario, ScenarioError, SimError, Simulation, Summary};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -166,9 +166,15 @@ enum Command {
         /// USV heading jitter (degrees): each start heading turns by a uniform draw in ±this.
         #[arg(long, default_value_t = 10.0)]
         heading_jitter: f64,
-        /// Run only shard I of N (runs r with r mod N = I).
-        #[arg(long)]
-        shard: Option<Shard>,
+        /// Run only shard I of N (runs r with r mod N = I), or `auto`: this task's shard from
+        /// the job scheduler (a Slurm array's SLURM_ARRAY_TASK_ID, a Kubernetes Indexed Job's
+        /// JOB_COMPLETION_INDEX; docs/cluster.md).
+        #[arg(long, value_name = "I/N|auto")]
+        shard: Option<ShardSpec>,
+        /// The number of shards for `--shard auto` in a Kubernetes Indexed Job (its
+        /// completions; or set PETREL_SHARD_COUNT).
+        #[arg(long, value_name = "N")]
+        shard_count: Option<usize>,
         /// Worker threads (0: every core).
         #[arg(long, default_value_t = 0)]
         threads: usize,
@@ -189,7 +195,7 @@ enum Command {
         /// files; the runs already done are kept.
         #[arg(long, value_name = "OUT", conflicts_with_all = [
             "scenario", "runs", "seed", "vary", "jitter", "heading_jitter", "shard",
-            "avoidance", "no_avoidance", "safety", "out",
+            "shard_count", "avoidance", "no_avoidance", "safety", "out",
         ])]
         resume: Option<PathBuf>,
     },
@@ -201,7 +207,8 @@ enum Command {
     Animate(animate::AnimateArgs),
     /// Combine the outputs of sharded sweeps into the files one unsharded sweep writes.
     Merge {
-        /// Shard output directories.
+        /// Shard output directories, directories holding them (each subdirectory with a
+        /// sweep.json is a shard), or globs of them ("out/shard-*").
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
         /// Output directory.
@@ -337,6 +344,7 @@ fn main() -> ExitCode {
             jitter,
             heading_jitter,
             shard,
+            shard_count,
             threads,
             avoidance,
             no_avoidance,
@@ -357,7 +365,9 @@ fn main() -> ExitCode {
                     avoidance: law_override(avoidance, no_avoidance),
                     safety,
                 };
-                campaign::sweep(&scenario, &spec, shard, threads, overrides, &out)
+                resolve_shard(shard, shard_count).and_then(|shard| {
+                    campaign::sweep(&scenario, &spec, shard, threads, overrides, &out)
+                })
             }
             // clap requires all three without --resume.
             _ => Err(Failure::usage(
@@ -377,6 +387,19 @@ fn main() -> ExitCode {
             ExitCode::from(f.status)
         }
     }
+}
+
+/// The shard `--shard` names, read from the job scheduler's environment for `auto` (with
+/// `--shard-count`), and said.
+fn resolve_shard(shard: Option<ShardSpec>, count: Option<usize>) -> Result<Option<Shard>, Failure> {
+    let shard = match shard {
+        None => return Ok(None),
+        Some(ShardSpec::Given(shard)) => shard,
+        Some(ShardSpec::Auto) => Shard::from_scheduler(|name| std::env::var(name).ok(), count)
+            .map_err(|e| Failure::usage(e.to_string()))?,
+    };
+    say!("shard {}/{}", shard.index, shard.count);
+    Ok(Some(shard))
 }
 
 /// Set by SIGINT/SIGTERM: the run stops at its next progress report, and output stops before

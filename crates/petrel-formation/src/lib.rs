@@ -754,7 +754,8 @@ where
 
     /// Every agent's x-y command into `out`: its consensus errors (22)–(23), read through
     /// the channel unless it is `ideal`, then [`Law::command`]; on the lanes' threads when
-    /// `parallel`, each lane with its own filter scratch and a contiguous run of agents.
+    /// `parallel` (an ideal channel), each lane with its own filter scratch and a contiguous
+    /// run of agents.
     fn commands(
         &mut self,
         measurements: &[AgentMeasurement],
@@ -764,45 +765,46 @@ where
         scratch: &mut [Padded<S::Scratch>],
         out: &mut [AgentCommand],
     ) -> Result<(), FormationError> {
-        let n = self.len();
-        if parallel {
-            let chunk = n.div_ceil(scratch.len());
+        if ideal {
             let law = self.law(measurements, leader, dt);
             let (graph, relative) = (&self.graphs[self.graph_in_use], &self.relative);
+            // Agents `first..` into `run`, with the errors (22)–(23) of the true states.
+            let run = |first: usize, run: &mut [AgentCommand], scratch: &mut S::Scratch| {
+                run.iter_mut().enumerate().try_for_each(|(k, o)| {
+                    let i = first + k;
+                    *o = law.command(i, graph.error(i, relative, leader), scratch)?;
+                    Ok(())
+                })
+            };
+            if !parallel {
+                return run(0, out, &mut scratch[0].0);
+            }
+            let chunk = self.len().div_ceil(scratch.len());
             // The first failing run holds the first failing agent, as on one thread.
             return out
                 .par_chunks_mut(chunk)
                 .zip(scratch.par_iter_mut())
                 .enumerate()
-                .filter_map(|(c, (run, scratch))| {
-                    let failed = run.iter_mut().enumerate().try_for_each(|(k, o)| {
-                        let i = c * chunk + k;
-                        *o = law.command(i, graph.error(i, relative, leader), &mut scratch.0)?;
-                        Ok(())
-                    });
+                .filter_map(|(c, (agents, scratch))| {
+                    let failed = run(c * chunk, agents, &mut scratch.0);
                     failed.err().map(|e| (c, e))
                 })
                 .min_by_key(|(c, _)| *c)
                 .map_or(Ok(()), |(_, e)| Err(e));
         }
         for (i, command) in out.iter_mut().enumerate() {
-            let errors = if ideal {
-                self.graphs[self.graph_in_use].error(i, &self.relative, leader)
-            } else {
-                let (channel, offsets, rates) =
-                    (&mut self.channel, &self.offsets, &self.offset_rates);
-                self.graphs[self.graph_in_use].error_with(
-                    i,
-                    |j| {
-                        if j != i && !channel.linked(i, j) {
-                            return None;
-                        }
-                        let v = channel.view(i, j, &measurements[j]);
-                        Some((v.position - offsets[j], v.velocity - rates[j]))
-                    },
-                    leader,
-                )
-            };
+            let (channel, offsets, rates) = (&mut self.channel, &self.offsets, &self.offset_rates);
+            let errors = self.graphs[self.graph_in_use].error_with(
+                i,
+                |j| {
+                    if j != i && !channel.linked(i, j) {
+                        return None;
+                    }
+                    let v = channel.view(i, j, &measurements[j]);
+                    Some((v.position - offsets[j], v.velocity - rates[j]))
+                },
+                leader,
+            );
             *command = self
                 .law(measurements, leader, dt)
                 .command(i, errors, &mut scratch[0].0)?;
