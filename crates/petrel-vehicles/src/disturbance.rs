@@ -140,12 +140,61 @@ pub struct PaperDisturbance {
 impl Disturbance for PaperDisturbance {
     #[inline]
     fn usv(&self, t: f64, heading: Heading, params: &UsvParams) -> Vec3 {
-        let e = Vec2::new(1.1 * (0.5 * t).cos(), -0.2 * (2.0 * t).sin());
+        let [cos_half, sin_double] =
+            USV_WAVES.with_borrow_mut(|m| m.at(t, |t| [(0.5 * t).cos(), (2.0 * t).sin()]));
+        let e = Vec2::new(1.1 * cos_half, -0.2 * sin_double);
         usv_body_forces(&e, heading, params, self.usv_reading)
     }
 
     fn uav(&self, t: f64) -> Vec3 {
-        Vec3::new(0.2 * (0.5 * t).cos(), 0.8 * t.cos(), 0.3 * (0.2 * t).cos())
+        let [cos_half, cos_t, cos_fifth] =
+            UAV_WAVES.with_borrow_mut(|m| m.at(t, |t| [(0.5 * t).cos(), t.cos(), (0.2 * t).cos()]));
+        Vec3::new(0.2 * cos_half, 0.8 * cos_t, 0.3 * cos_fifth)
+    }
+}
+
+// The paper's signals are functions of time alone, and every vessel of a team feels them at
+// the same RK4 stage times: each thread remembers them for the last few times, so they are
+// computed once per time rather than once per vessel (a thousand hulls called cos and sin
+// 8,000 times a step for three distinct times).
+thread_local! {
+    static USV_WAVES: std::cell::RefCell<Recent<2>> = const { std::cell::RefCell::new(Recent::new()) };
+    static UAV_WAVES: std::cell::RefCell<Recent<3>> = const { std::cell::RefCell::new(Recent::new()) };
+}
+
+/// Times a [`Recent`] remembers: an RK4 step has three distinct stage times.
+const KEPT: usize = 4;
+
+/// The values of a function of time at the last [`KEPT`] times asked for.
+struct Recent<const N: usize> {
+    times: [u64; KEPT],
+    values: [[f64; N]; KEPT],
+    next: usize,
+}
+
+impl<const N: usize> Recent<N> {
+    const fn new() -> Self {
+        // NaN times: no finite time matches them.
+        Self {
+            times: [0x7FF8_0000_0000_0000; KEPT],
+            values: [[0.0; N]; KEPT],
+            next: 0,
+        }
+    }
+
+    /// `f(t)`, remembered: the same value as computing it (f depends on t alone).
+    fn at(&mut self, t: f64, f: impl Fn(f64) -> [f64; N]) -> [f64; N] {
+        if !t.is_finite() {
+            return f(t);
+        }
+        let key = t.to_bits();
+        if let Some(k) = self.times.iter().position(|&s| s == key) {
+            return self.values[k];
+        }
+        let value = f(t);
+        let k = self.next;
+        (self.times[k], self.values[k], self.next) = (key, value, (k + 1) % KEPT);
+        value
     }
 }
 
@@ -279,6 +328,26 @@ mod tests {
             .sum::<f64>()
             / f64::from(n);
         assert!((ms.sqrt() - 0.5).abs() < 0.1, "rms {}", ms.sqrt());
+    }
+
+    /// The remembered waves are the waves: the paper's signals at many times, in an order that
+    /// revisits some and evicts others, equal the formulas bit for bit.
+    #[test]
+    fn the_paper_signals_are_the_formulas_whatever_was_asked_before() {
+        let d = PaperDisturbance::default();
+        let p = UsvParams::cybership2();
+        let times: [f64; 11] = [
+            0.0, 0.005, 0.005, 0.01, 0.0, 7.3, 0.01, 1e6, 0.005, -2.0, 7.3,
+        ];
+        for (k, &t) in times.iter().cycle().take(60).enumerate() {
+            let heading = Heading::new(0.1 * k as f64);
+            let e = Vec2::new(1.1 * (0.5 * t).cos(), -0.2 * (2.0 * t).sin());
+            let want = usv_body_forces(&e, heading, &p, UsvReading::EarthForce);
+            assert_eq!(d.usv(t, heading, &p), want, "usv at {t}");
+            let want = Vec3::new(0.2 * (0.5 * t).cos(), 0.8 * t.cos(), 0.3 * (0.2 * t).cos());
+            assert_eq!(d.uav(t), want, "uav at {t}");
+        }
+        assert!(d.uav(f64::NAN).x.is_nan());
     }
 
     #[test]
