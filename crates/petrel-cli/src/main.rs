@@ -95,7 +95,7 @@ enum Command {
         /// Frames per second of simulated time in the MCAP file (at most the control rate).
         #[arg(long, default_value_t = 10.0, value_name = "HZ")]
         mcap_rate: f64,
-        /// Threads of a step (0: every core); teams under 256 agents step on one. The output
+        /// Threads of a step (0: every core); teams under 64 agents step on one. The output
         /// is the same on any number.
         #[arg(long, default_value_t = 0)]
         threads: usize,

@@ -306,9 +306,12 @@ impl Lane {
 #[repr(align(128))]
 struct Padded<T>(T);
 
-/// Below this many agents a step stays on one thread: the threads' hand-overs cost more than
-/// they save (measured by `scenario/usvs_*` in `benches/`).
-pub const PARALLEL_FROM: usize = 256;
+/// Below this many agents a step stays on one thread: the threads' hand-overs cost about what
+/// they save. Measured with `petrel run --metrics-only` of generated crowds with the filter,
+/// 20 s, best of three on two cores, threads 1 → 2: 32 USVs 0.100 → 0.100 s, 64 USVs
+/// 0.140 → 0.135 s, 128 USVs 0.202 → 0.167 s, 256 USVs 0.402 → 0.282 s, 512 USVs 0.745 →
+/// 0.482 s.
+pub const PARALLEL_FROM: usize = 64;
 
 /// How a USV at `own` sees `obstacle`: the nearest point of its boundary (inside, its mirror
 /// image, so it pushes outwards), moving with own velocity along the boundary, as agent `id`.
