@@ -1127,6 +1127,7 @@ struct Law<'a, O, A, S> {
 impl<O: DisturbanceObserver, A: CollisionAvoidance, S: SafetyFilter> Law<'_, O, A, S> {
     /// Agent i's command from its consensus errors `(e1, e2)`: the nominal law (26), slid
     /// along nearby obstacles, through the safety filter, then G⁻¹.
+    #[inline]
     fn command(
         &self,
         i: usize,
