@@ -47,7 +47,7 @@ fn an_unfiltered_crowd_among_traffic_and_an_island_is_the_same_on_two_threads() 
     // Without the filter, so that pairs close in within r₃ and the event log fills.
     let s = crowd(world).with_safety(SafetyFilterKind::None);
     let one = outputs(&s, 1);
-    let events = one.1.iter().filter(|&&b| b == b'\n').count();
+    let events = String::from_utf8_lossy(&one.1).lines().count();
     assert!(events > 10, "the crowd has encounters to log: {events} lines");
     assert!(one == outputs(&s, 2), "the outputs differ on two threads");
 }
