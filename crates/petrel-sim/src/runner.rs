@@ -411,7 +411,9 @@ where
     /// team has at least [`PARALLEL_FROM`] agents (smaller teams stay on one thread, which is
     /// faster): the measurements, the controller ([`FormationController::with_threads`]) and
     /// the plants. The results are bit-identical to one thread's. `petrel run --threads`
-    /// sizes the pool.
+    /// sizes the pool. `run` and `run_recorded*` keep the pool's threads awake through the
+    /// run; [`Self::step`] called alone is as correct but slower, each parallel part waking
+    /// them.
     #[must_use]
     pub fn with_threads(mut self, threads: usize) -> Self {
         // Four lanes a thread: rayon hands them out as threads come free, which evens out a
