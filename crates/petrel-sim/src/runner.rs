@@ -627,12 +627,22 @@ where
         }
     }
 
+    /// How many of the pool's other threads a run keeps awake: all of them when the step is
+    /// split (it has four lanes a thread, not one), none otherwise.
+    fn helpers(&self) -> usize {
+        if self.controller.threads() > 1 {
+            rayon::current_num_threads() - 1
+        } else {
+            0
+        }
+    }
+
     /// Runs to the end without recording (the benchmark path).
     ///
     /// # Errors
     /// As [`Self::step`].
     pub fn run(&mut self) -> Result<(), SimError> {
-        let helpers = self.controller.threads() - 1;
+        let helpers = self.helpers();
         awake(helpers, || {
             while !self.finished() {
                 self.step(&mut ())?;
@@ -682,7 +692,7 @@ where
     ) -> Result<Recording, SimError> {
         let mut rec = Recording::new(&self.scenario, detail);
         let every = (self.scenario.steps() / 100).max(1);
-        let helpers = self.controller.threads() - 1;
+        let helpers = self.helpers();
         awake(helpers, || {
             while !self.finished() {
                 self.step(&mut (&mut rec, &mut *also))?;
