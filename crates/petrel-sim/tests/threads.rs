@@ -48,7 +48,10 @@ fn an_unfiltered_crowd_among_traffic_and_an_island_is_the_same_on_two_threads() 
     let s = crowd(world).with_safety(SafetyFilterKind::None);
     let one = outputs(&s, 1);
     let events = String::from_utf8_lossy(&one.1).lines().count();
-    assert!(events > 10, "the crowd has encounters to log: {events} lines");
+    assert!(
+        events > 10,
+        "the crowd has encounters to log: {events} lines"
+    );
     assert!(one == outputs(&s, 2), "the outputs differ on two threads");
 }
 
