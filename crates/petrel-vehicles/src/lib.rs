@@ -52,7 +52,9 @@ pub trait Plant<const N: usize> {
     ) -> SVector<f64, N>;
 
     /// Advances the state over one control period `period` (s) in `substeps` RK4 steps with
-    /// the input `u` held (zero-order hold).
+    /// the input `u` held (zero-order hold). RK4's two middle stages share a time, so a UAV's
+    /// disturbance, a function of time alone, is evaluated once for both (the same value:
+    /// disturbances are pure).
     fn advance<D: Disturbance + ?Sized>(
         &self,
         t: f64,
@@ -62,8 +64,9 @@ pub trait Plant<const N: usize> {
         period: f64,
         substeps: usize,
     ) -> SVector<f64, N> {
+        let disturbance = disturbance::LastUav::new(disturbance);
         zoh_advance(
-            |t, x| self.derivative(t, x, u, disturbance),
+            |t, x| self.derivative(t, x, u, &disturbance),
             t,
             x,
             period,

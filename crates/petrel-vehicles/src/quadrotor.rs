@@ -4,11 +4,9 @@
 //! Full state layout (`SVector<f64, 12>`): `[p_x, p_y, p_z, ṗ_x, ṗ_y, ṗ_z, φ, θ, ψ, φ̇, θ̇, ψ̇]`
 //! (m, m/s, rad, rad/s; z up). Reduced state layout (`Vector6`): `[p, ṗ]`.
 
-use crate::disturbance::LastUav;
 use crate::error::{VehicleError, non_negative, positive};
 use crate::{Disturbance, Plant, UnifiedModel};
 use nalgebra::{SVector, Vector6};
-use petrel_core::integrate::zoh_advance;
 use petrel_core::{Mat2, Vec2, Vec3, frames::wrap_pi};
 
 /// Physical parameters of a quadrotor, eqs. (1)–(3). `Default` is the paper's Table 1.
@@ -307,26 +305,6 @@ impl Plant<12> for Quadrotor {
         let torques = self.torques_given_drift(x, cmd, &drift);
         self.derivative_given_drift(t, x, cmd.thrust, &torques, &drift, disturbance)
     }
-
-    /// RK4 with the disturbance evaluated once per distinct stage time.
-    fn advance<D: Disturbance + ?Sized>(
-        &self,
-        t: f64,
-        x: &SVector<f64, 12>,
-        u: &Self::Input,
-        disturbance: &D,
-        period: f64,
-        substeps: usize,
-    ) -> SVector<f64, 12> {
-        let disturbance = LastUav::new(disturbance);
-        zoh_advance(
-            |t, x| self.derivative(t, x, u, &disturbance),
-            t,
-            x,
-            period,
-            substeps,
-        )
-    }
 }
 
 impl UnifiedModel<12> for Quadrotor {
@@ -389,26 +367,6 @@ impl Plant<6> for ReducedQuadrotor {
         let vel = Vec3::new(x[3], x[4], x[5]);
         let acc = u_a / p.m - vel * (p.drag / p.m) - Vec3::z() * p.g + disturbance.uav(t);
         Vector6::new(vel.x, vel.y, vel.z, acc.x, acc.y, acc.z)
-    }
-
-    /// RK4 with the disturbance evaluated once per distinct stage time.
-    fn advance<D: Disturbance + ?Sized>(
-        &self,
-        t: f64,
-        x: &SVector<f64, 6>,
-        u: &Self::Input,
-        disturbance: &D,
-        period: f64,
-        substeps: usize,
-    ) -> SVector<f64, 6> {
-        let disturbance = LastUav::new(disturbance);
-        zoh_advance(
-            |t, x| self.derivative(t, x, u, &disturbance),
-            t,
-            x,
-            period,
-            substeps,
-        )
     }
 }
 
