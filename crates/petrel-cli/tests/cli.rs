@@ -14,6 +14,14 @@ fn paper() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper.toml")
 }
 
+/// The paper's scenario with the first `from` replaced by `to`, written to `path`.
+fn paper_with(path: &Path, from: &str, to: &str) -> PathBuf {
+    let text = std::fs::read_to_string(paper()).unwrap();
+    assert!(text.contains(from), "the paper's scenario has no {from:?}");
+    std::fs::write(path, text.replacen(from, to, 1)).unwrap();
+    path.to_path_buf()
+}
+
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("petrel-cli-test-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -383,14 +391,7 @@ fn merge_refuses_gaps_and_overlaps(dir: &Path, shards: &[PathBuf]) {
 fn merging_three_shards_writes_exactly_what_one_sweep_writes() {
     let dir = scratch("sweep");
     std::fs::create_dir_all(&dir).unwrap();
-    let short = dir.join("short.toml");
-    std::fs::write(
-        &short,
-        std::fs::read_to_string(paper())
-            .unwrap()
-            .replacen("duration = 80.0", "duration = 4.0", 1),
-    )
-    .unwrap();
+    let short = paper_with(&dir.join("short.toml"), "duration = 80.0", "duration = 4.0");
     let sweep = |extra: &[&str], out: &str| {
         let mut args = vec![
             "sweep",
@@ -668,14 +669,7 @@ fn a_killed_run_leaves_no_truncated_file_under_its_own_name() {
 fn a_diverging_run_exits_1_and_writes_nothing() {
     let dir = scratch("diverge");
     std::fs::create_dir_all(&dir).unwrap();
-    let bad = dir.join("unstable.toml");
-    std::fs::write(
-        &bad,
-        std::fs::read_to_string(paper())
-            .unwrap()
-            .replacen("gain = 2.0 ", "gain = 1.0e4 ", 1),
-    )
-    .unwrap();
+    let bad = paper_with(&dir.join("unstable.toml"), "gain = 2.0 ", "gain = 1.0e4 ");
     let out = dir.join("out");
     let o = petrel(&["run", bad.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
@@ -827,9 +821,7 @@ fn avoidance_is_chosen_by_name_and_no_avoidance_is_its_shorthand() {
 fn one_error_is_one_error() {
     let dir = scratch("one-error");
     std::fs::create_dir_all(&dir).unwrap();
-    let bad = dir.join("bad.toml");
-    let text = std::fs::read_to_string(paper()).unwrap();
-    std::fs::write(&bad, text.replacen("duration = 80.0", "duration = -3.0", 1)).unwrap();
+    let bad = paper_with(&dir.join("bad.toml"), "duration = 80.0", "duration = -3.0");
     let o = petrel(&["check", bad.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("invalid scenario (1 error):"), "{err}");
@@ -956,14 +948,11 @@ fn curve_writes_a_point_per_value_and_line() {
 fn run_exports_mcap_and_animate_writes_a_gif() {
     let dir = scratch("animate");
     std::fs::create_dir_all(&dir).unwrap();
-    let short = dir.join("short.toml");
-    std::fs::write(
-        &short,
-        std::fs::read_to_string(paper())
-            .unwrap()
-            .replacen("duration = 80.0", "duration = 10.0", 1),
-    )
-    .unwrap();
+    let short = paper_with(
+        &dir.join("short.toml"),
+        "duration = 80.0",
+        "duration = 10.0",
+    );
     let (run, mcap) = (dir.join("run"), dir.join("run.mcap"));
     let o = petrel(&[
         "run",
@@ -1090,14 +1079,7 @@ fn journal_runs(out: &Path) -> usize {
 fn a_sweep_killed_three_times_resumes_to_the_same_files() {
     let dir = scratch("resume");
     std::fs::create_dir_all(&dir).unwrap();
-    let short = dir.join("short.toml");
-    std::fs::write(
-        &short,
-        std::fs::read_to_string(paper())
-            .unwrap()
-            .replacen("duration = 80.0", "duration = 3.0", 1),
-    )
-    .unwrap();
+    let short = paper_with(&dir.join("short.toml"), "duration = 80.0", "duration = 3.0");
     let whole = dir.join("whole");
     let started = std::time::Instant::now();
     assert!(resumable_sweep(&short, &whole).wait().unwrap().success());
@@ -1154,14 +1136,7 @@ fn a_sweep_killed_three_times_resumes_to_the_same_files() {
 fn a_cut_or_corrupted_journal_line_is_run_again() {
     let dir = scratch("journal");
     std::fs::create_dir_all(&dir).unwrap();
-    let short = dir.join("short.toml");
-    std::fs::write(
-        &short,
-        std::fs::read_to_string(paper())
-            .unwrap()
-            .replacen("duration = 80.0", "duration = 2.0", 1),
-    )
-    .unwrap();
+    let short = paper_with(&dir.join("short.toml"), "duration = 80.0", "duration = 2.0");
     let out = dir.join("campaign");
     assert!(resumable_sweep(&short, &out).wait().unwrap().success());
     let before: Vec<Vec<u8>> = CAMPAIGN_FILES
