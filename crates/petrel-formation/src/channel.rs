@@ -4,10 +4,12 @@
 //! receiver uses the newest state it has received, held or extrapolated at constant velocity,
 //! and knows its age (`docs/communication.md`).
 //!
-//! Every random draw is keyed by (receiver, sender, packet) through
-//! [`petrel_core::rng::keyed_uniform`], so a link's history does not depend on when or how
-//! often it is read. Links are kept per receiver, sorted by sender, and made when first read:
-//! a step allocates only when a pair talks for the first time.
+//! The loss chain is drawn a run at a time: each run's length is geometric, keyed by
+//! (receiver, sender, the run's first packet) through [`petrel_core::rng::keyed_uniform`],
+//! and so are the jitters by packet, so a link's history does not depend on when or how
+//! often it is read, and a read costs one draw per run of packets rather than one per packet.
+//! Links are kept per receiver, sorted by sender, and made when first read: a step allocates
+//! only when a pair talks for the first time.
 
 use crate::AgentMeasurement;
 use crate::stages::{ChannelStats, NeighbourChannel, NeighbourView};
@@ -17,6 +19,12 @@ use petrel_core::rng::{keyed_hash, keyed_uniform, keyed_uniform_after};
 /// How many packets may be in flight on a link at once: `(latency + jitter) × rate` must
 /// stay below it.
 pub const MAX_IN_FLIGHT: usize = 120;
+
+/// How many packets apart a link may be read and still tell the same story as one read at
+/// every packet: the history keeps this many beyond those in flight. A link left unread for
+/// longer decides the same fates, but may have missed a state that arrived and has left
+/// the history since; it then holds an older one.
+pub const READ_GAP: usize = 8;
 
 /// The channel's parameters. Defaults: the ideal channel.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -191,15 +199,18 @@ impl Packet {
 #[derive(Debug, Clone, Copy)]
 struct Link {
     sender: usize,
-    /// The loss and jitter draws' keys hashed up to the packet number.
+    /// The loss and jitter draws' keys hashed up to the run's first packet or the packet.
     loss_key: u64,
     jitter_key: u64,
-    /// The next packet whose fate is not yet drawn.
+    /// The next packet whose fate is not yet known.
     next: u64,
-    /// The Gilbert–Elliott chain's state after packet `next − 1`.
+    /// The Gilbert–Elliott chain's state for the packets from `next` up to `flip`.
     bad: bool,
-    /// Bit b: packet `next − 1 − b` was delivered and is not yet in use (in flight, or
-    /// arrived after a newer one).
+    /// The first packet of the chain's next run (the other state).
+    flip: u64,
+    /// With jitter, bit b: packet `next − 1 − b` was delivered and is not yet in use (in
+    /// flight, or arrived after a newer one). Without, packets are known only once the
+    /// latency has let them through, and the newest delivered is in use at once.
     pending: u128,
     /// The newest packet in use, and its number.
     held: Packet,
@@ -216,12 +227,25 @@ const START: u64 = 3;
 /// The radio channel of a team.
 #[derive(Debug, Clone)]
 pub struct RadioChannel {
+    radio: Radio,
+    /// Every receiver's links, sorted by sender.
+    links: Vec<Vec<Link>>,
+    /// The (receiver, index) of the link found last: readers go through a receiver's senders
+    /// in order, so the next one is usually the one after it.
+    last_found: (usize, usize),
+}
+
+/// The senders' side of the channel, the clock and the counts: all but the links.
+#[derive(Debug, Clone)]
+struct Radio {
     params: ChannelParams,
-    /// The loss chain's (good → bad, bad → good) probabilities.
-    transitions: (f64, f64),
+    /// ln of the loss chain's probability of staying in its (good, bad) state from one
+    /// packet to the next: a run's length is geometric in it.
+    ln_stay: [f64; 2],
     /// Between broadcasts (s); the control period when `rate_hz` is 0.
     period: f64,
-    /// Packets kept per sender: every one that may still be in flight, and two more.
+    /// Packets kept per sender: every one that may still be in flight, and [`READ_GAP`]
+    /// more.
     depth: usize,
     /// Slots of the history ring: `depth` rounded up to a power of two, so that a packet's
     /// slot is a mask, not a division.
@@ -246,10 +270,6 @@ pub struct RadioChannel {
     now: f64,
     /// Steps so far.
     step: u64,
-    links: Vec<Vec<Link>>,
-    /// The (receiver, index) of the link found last: readers go through a receiver's senders
-    /// in order, so the next one is usually the one after it.
-    last_found: (usize, usize),
     stats: ChannelStats,
 }
 
@@ -288,7 +308,7 @@ impl RadioChannel {
             });
         }
         let in_flight = in_flight as usize;
-        let depth = in_flight + 2;
+        let depth = in_flight + READ_GAP;
         let ring = depth.next_power_of_two();
         let blank = Packet {
             sent: 0.0,
@@ -296,8 +316,11 @@ impl RadioChannel {
             velocity: Vec2::zeros(),
             heading: 0.0,
         };
-        Ok(Self {
-            transitions: params.transitions(),
+        let radio = Radio {
+            ln_stay: {
+                let (to_bad, to_good) = params.transitions();
+                [(1.0 - to_bad).ln(), (1.0 - to_good).ln()]
+            },
             params,
             period,
             depth,
@@ -311,22 +334,60 @@ impl RadioChannel {
             now_position: vec![Vec2::zeros(); agents],
             now: f64::NAN,
             step: 0,
+            stats: ChannelStats::default(),
+        };
+        Ok(Self {
+            radio,
             links: vec![Vec::new(); agents],
             last_found: (usize::MAX, 0),
-            stats: ChannelStats::default(),
         })
     }
 
     /// The parameters.
     pub fn params(&self) -> &ChannelParams {
-        &self.params
+        &self.radio.params
     }
 
     /// The time between one agent's broadcasts (s).
     pub fn period(&self) -> f64 {
-        self.period
+        self.radio.period
     }
 
+    /// The link from `sender` to `receiver`, made on first use (the state from the plan,
+    /// the chain in its long-run distribution).
+    fn link(&mut self, receiver: usize, sender: usize) -> usize {
+        let links = &self.links[receiver];
+        let (last_receiver, last) = self.last_found;
+        let next = if last_receiver == receiver {
+            last + 1
+        } else {
+            0
+        };
+        if links.get(next).is_some_and(|l| l.sender == sender) {
+            self.last_found = (receiver, next);
+            return next;
+        }
+        let k = self.find_or_make(receiver, sender);
+        self.last_found = (receiver, k);
+        k
+    }
+
+    // Out of line: the link after the last one found is the usual case.
+    #[cold]
+    fn find_or_make(&mut self, receiver: usize, sender: usize) -> usize {
+        let links = &self.links[receiver];
+        match links.binary_search_by_key(&sender, |l| l.sender) {
+            Ok(k) => k,
+            Err(k) => {
+                let link = self.radio.new_link(receiver, sender);
+                self.links[receiver].insert(k, link);
+                k
+            }
+        }
+    }
+}
+
+impl Radio {
     fn slot(&self, sender: usize, seq: u64) -> usize {
         (seq as usize & (self.ring - 1)) * self.agents + sender
     }
@@ -357,105 +418,124 @@ impl RadioChannel {
         r == f64::INFINITY || (self.now_position[a] - self.now_position[b]).norm_squared() <= r * r
     }
 
-    /// The link from `sender` to `receiver`, made on first use (the state from the plan,
-    /// the chain in its long-run distribution).
-    fn link(&mut self, receiver: usize, sender: usize) -> usize {
-        let links = &self.links[receiver];
-        let (last_receiver, last) = self.last_found;
-        let next = if last_receiver == receiver {
-            last + 1
-        } else {
-            0
-        };
-        if links.get(next).is_some_and(|l| l.sender == sender) {
-            self.last_found = (receiver, next);
-            return next;
-        }
-        let k = self.find_or_make(receiver, sender);
-        self.last_found = (receiver, k);
-        k
-    }
-
-    fn find_or_make(&mut self, receiver: usize, sender: usize) -> usize {
-        let links = &self.links[receiver];
-        match links.binary_search_by_key(&sender, |l| l.sender) {
-            Ok(k) => k,
-            Err(k) => {
-                let bad = keyed_uniform(
-                    self.params.seed ^ START,
-                    [receiver as u64, sender as u64, 0],
-                ) < self.params.loss;
-                let next = self.oldest(sender);
-                let key =
-                    |salt| keyed_hash(self.params.seed ^ salt, &[receiver as u64, sender as u64]);
-                let (loss_key, jitter_key) = (key(LOSS), key(JITTER));
-                self.links[receiver].insert(
-                    k,
-                    Link {
-                        sender,
-                        loss_key,
-                        jitter_key,
-                        next,
-                        bad,
-                        pending: 0,
-                        held: self.first[sender],
-                        held_seq: 0,
-                        read_at: u64::MAX,
-                    },
-                );
-                k
-            }
+    /// A new link from `sender` to `receiver`: the state from the plan, the chain in its
+    /// long-run distribution from the oldest packet still kept.
+    fn new_link(&self, receiver: usize, sender: usize) -> Link {
+        let (r, s) = (receiver as u64, sender as u64);
+        let loss_key = keyed_hash(self.params.seed ^ LOSS, &[r, s]);
+        let bad = keyed_uniform(self.params.seed ^ START, [r, s, 0]) < self.params.loss;
+        let next = self.oldest(sender);
+        Link {
+            sender,
+            loss_key,
+            jitter_key: keyed_hash(self.params.seed ^ JITTER, &[r, s]),
+            next,
+            bad,
+            // The chain is memoryless: the rest of the run it is in is as long as a new one.
+            flip: next.saturating_add(self.run_length(loss_key, next, bad)),
+            pending: 0,
+            held: self.first[sender],
+            held_seq: 0,
+            read_at: u64::MAX,
         }
     }
 
-    /// Draws the fate of every packet `sender` has sent since the link was last read, and
-    /// puts the newest one that has arrived in use; returns it.
-    fn advance(&mut self, receiver: usize, k: usize) -> Packet {
-        let (to_bad, to_good) = self.transitions;
-        let depth = self.depth as u64;
-        let mut link = self.links[receiver][k];
-        let sent = self.sent[link.sender];
-        // Unread for longer than the history: what is older is gone.
-        let oldest = self.oldest(link.sender);
-        if link.next < oldest {
-            link.next = oldest;
-            link.pending = 0;
+    /// The length of the loss chain's run that starts at packet `start` in state `bad`:
+    /// geometric, 1 + ⌊ln U / ln(stay)⌋ for U uniform in (0, 1].
+    fn run_length(&self, loss_key: u64, start: u64, bad: bool) -> u64 {
+        let ln_stay = self.ln_stay[usize::from(bad)];
+        if ln_stay == 0.0 {
+            // A state the chain never leaves (no loss at all).
+            return u64::MAX;
         }
-        let up = link.next < sent && self.in_range(receiver, link.sender);
-        while link.next < sent {
-            let u = keyed_uniform_after(link.loss_key, link.next);
-            link.bad = if link.bad { u >= to_good } else { u < to_bad };
+        let u = 1.0 - keyed_uniform_after(loss_key, start);
+        // ln_stay = −∞ (a state always left) gives 1; `as` saturates a huge quotient.
+        ((u.ln() / ln_stay) as u64).saturating_add(1)
+    }
+
+    /// Decides the fates of packets `link.next..until`, a run of the loss chain at a time:
+    /// none is delivered unless the link is `up`. Counts them, keeps the delivered ones
+    /// pending when there is jitter, and returns the newest delivered.
+    fn decide(&mut self, link: &mut Link, until: u64, up: bool) -> Option<u64> {
+        let mut newest = None;
+        while link.next < until {
+            let end = link.flip.min(until);
+            let count = end - link.next;
             let delivered = up && !link.bad;
-            link.pending = (link.pending << 1) | u128::from(delivered);
-            self.stats.packets += 1;
-            self.stats.delivered += u64::from(delivered);
-            link.next += 1;
-        }
-        // The newest arrived: among the delivered packets the latency has let through,
-        // newest first, the first the jitter has too.
-        let top = self.due[link.sender];
-        if top > link.held_seq + 1 {
-            let skip = link.next - top;
-            let mut candidates = link.pending.checked_shr(skip as u32).unwrap_or(0);
-            while candidates != 0 {
-                let b = u64::from(candidates.trailing_zeros()) + skip;
-                let seq = link.next - 1 - b;
-                if seq <= link.held_seq || b >= depth {
-                    break;
-                }
-                if self.params.jitter_s == 0.0 || self.arrived(link.jitter_key, link.sender, seq) {
-                    link.held = *self.packet(link.sender, seq);
-                    link.held_seq = seq;
-                    // Older packets can no longer be used.
-                    link.pending &= (1u128 << b) - 1;
-                    break;
-                }
-                candidates &= candidates - 1;
+            self.stats.packets += count;
+            if delivered {
+                self.stats.delivered += count;
+                newest = Some(end - 1);
             }
+            if self.params.jitter_s > 0.0 {
+                let ones = if count >= 128 {
+                    u128::MAX
+                } else {
+                    (1u128 << count) - 1
+                };
+                let shifted = link.pending.checked_shl(count as u32).unwrap_or(0);
+                link.pending = if delivered { shifted | ones } else { shifted };
+            }
+            link.next = end;
+            if end == link.flip {
+                link.bad = !link.bad;
+                link.flip = end.saturating_add(self.run_length(link.loss_key, end, link.bad));
+            }
+        }
+        newest
+    }
+
+    /// Decides the fate of every packet `sender` has sent since the link was last read, and
+    /// puts the newest one that has arrived in use; returns it.
+    fn advance(&mut self, receiver: usize, link: &mut Link) {
+        let jitter = self.params.jitter_s > 0.0;
+        // Without jitter a packet has arrived exactly when the latency has let it through;
+        // with it, any packet sent may have.
+        let until = if jitter {
+            self.sent[link.sender]
+        } else {
+            self.due[link.sender]
+        };
+        if link.next < until {
+            let up = self.in_range(receiver, link.sender);
+            let newest = self.decide(link, until, up);
+            // Unread for longer than the history, the newest may be gone.
+            let kept = |&seq: &u64| !jitter && seq >= self.oldest(link.sender);
+            if let Some(seq) = newest.filter(kept) {
+                link.held = *self.packet(link.sender, seq);
+                link.held_seq = seq;
+            }
+        }
+        if jitter {
+            self.newest_arrived(link);
         }
         link.read_at = self.step;
-        self.links[receiver][k] = link;
-        link.held
+    }
+
+    /// With jitter: puts in use the newest delivered packet that has arrived, among those
+    /// the latency has let through, newest first.
+    fn newest_arrived(&self, link: &mut Link) {
+        let top = self.due[link.sender];
+        if top <= link.held_seq + 1 {
+            return;
+        }
+        let skip = link.next - top;
+        let mut candidates = link.pending.checked_shr(skip as u32).unwrap_or(0);
+        while candidates != 0 {
+            let b = u64::from(candidates.trailing_zeros()) + skip;
+            let seq = link.next - 1 - b;
+            if seq <= link.held_seq || b >= self.depth as u64 {
+                break;
+            }
+            if self.arrived(link.jitter_key, link.sender, seq) {
+                link.held = *self.packet(link.sender, seq);
+                link.held_seq = seq;
+                // Older packets can no longer be used.
+                link.pending &= (1u128 << b) - 1;
+                break;
+            }
+            candidates &= candidates - 1;
+        }
     }
 
     /// The oldest packet of `sender` still in its history (packet 0, the plan, is never in
@@ -472,6 +552,14 @@ impl RadioChannel {
             .rev()
             .find(|&seq| self.arrived(key, agent, seq))
             .map_or(self.first[agent], |seq| *self.packet(agent, seq))
+    }
+
+    /// [`Self::view_of`] a neighbour, counted in the stats.
+    fn counted_view(&mut self, sender: usize, held: &Packet) -> NeighbourView {
+        let view = self.view_of(sender, held);
+        self.stats.views += 1;
+        self.stats.age_sum += view.age;
+        view
     }
 
     fn view_of(&self, sender: usize, held: &Packet) -> NeighbourView {
@@ -494,10 +582,44 @@ impl RadioChannel {
 
 impl NeighbourChannel for RadioChannel {
     fn is_ideal(&self) -> bool {
-        self.params.is_ideal()
+        self.radio.params.is_ideal()
     }
 
     fn broadcast(&mut self, t: f64, measurements: &[AgentMeasurement]) {
+        self.radio.send(t, measurements);
+    }
+
+    #[inline]
+    fn view(&mut self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
+        let radio = &mut self.radio;
+        if receiver == sender {
+            let own = if radio.params.self_delay {
+                radio.own_delayed(receiver)
+            } else {
+                Packet::of(radio.now, truth)
+            };
+            return radio.view_of(sender, &own);
+        }
+        let k = self.link(receiver, sender);
+        let (radio, link) = (&mut self.radio, &mut self.links[receiver][k]);
+        if link.read_at != radio.step {
+            radio.advance(receiver, link);
+        }
+        radio.counted_view(sender, &link.held)
+    }
+
+    fn linked(&self, receiver: usize, sender: usize) -> bool {
+        self.radio.in_range(receiver, sender)
+    }
+
+    fn stats(&self) -> Option<ChannelStats> {
+        Some(self.radio.stats)
+    }
+}
+
+impl Radio {
+    /// Every agent's broadcast of the step at `t` (s), if it sends one now.
+    fn send(&mut self, t: f64, measurements: &[AgentMeasurement]) {
         let first = self.now.is_nan();
         self.now = t;
         self.step += 1;
@@ -534,34 +656,5 @@ impl NeighbourChannel for RadioChannel {
                 self.due[j] += 1;
             }
         }
-    }
-
-    fn view(&mut self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
-        if receiver == sender {
-            let own = if self.params.self_delay {
-                self.own_delayed(receiver)
-            } else {
-                Packet::of(self.now, truth)
-            };
-            return self.view_of(sender, &own);
-        }
-        let k = self.link(receiver, sender);
-        let held = if self.links[receiver][k].read_at == self.step {
-            self.links[receiver][k].held
-        } else {
-            self.advance(receiver, k)
-        };
-        let view = self.view_of(sender, &held);
-        self.stats.views += 1;
-        self.stats.age_sum += view.age;
-        view
-    }
-
-    fn linked(&self, receiver: usize, sender: usize) -> bool {
-        self.in_range(receiver, sender)
-    }
-
-    fn stats(&self) -> Option<ChannelStats> {
-        Some(self.stats)
     }
 }

@@ -186,23 +186,29 @@ fn out_of_range_the_link_is_down_and_the_state_ages() {
 
 #[test]
 fn a_link_read_now_and_then_tells_the_same_story() {
-    let params = ChannelParams {
-        latency_s: 0.05,
-        jitter_s: 0.04,
-        loss: 0.3,
-        burst: 3.0,
-        seed: 9,
-        ..ChannelParams::default()
-    };
-    let every = ages(params, 3000);
-    let mut channel = RadioChannel::new(params, 2, DT).unwrap();
-    for (k, seen) in every.iter().enumerate() {
-        let t = k as f64 * DT;
-        let m = pair(t, 1.0);
-        channel.broadcast(t, &m);
-        if k % 4 == 0 {
-            let v = channel.view(0, 1, &m[1]);
-            assert_eq!((v.age, v.position.x), *seen, "step {k}");
+    // With jitter (every packet's fate is drawn as it is sent) and without (only once the
+    // latency has let it through), the loss chain a run at a time either way.
+    for jitter_s in [0.04, 0.0] {
+        let params = ChannelParams {
+            latency_s: 0.05,
+            jitter_s,
+            loss: 0.3,
+            burst: 3.0,
+            seed: 9,
+            ..ChannelParams::default()
+        };
+        let every = ages(params, 3000);
+        for gap in [2, 4, 7] {
+            let mut channel = RadioChannel::new(params, 2, DT).unwrap();
+            for (k, seen) in every.iter().enumerate() {
+                let t = k as f64 * DT;
+                let m = pair(t, 1.0);
+                channel.broadcast(t, &m);
+                if k % gap == 0 {
+                    let v = channel.view(0, 1, &m[1]);
+                    assert_eq!((v.age, v.position.x), *seen, "jitter {jitter_s}, step {k}");
+                }
+            }
         }
     }
 }

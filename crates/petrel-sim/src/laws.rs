@@ -116,6 +116,7 @@ impl NeighbourChannel for Channel {
         }
     }
 
+    #[inline]
     fn view(&mut self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
         match self {
             Self::Ideal => NeighbourView::current(sender, truth),
@@ -123,6 +124,7 @@ impl NeighbourChannel for Channel {
         }
     }
 
+    #[inline]
     fn linked(&self, receiver: usize, sender: usize) -> bool {
         match self {
             Self::Ideal => true,
