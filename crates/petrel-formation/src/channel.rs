@@ -473,7 +473,10 @@ impl Radio {
                 } else {
                     (1u128 << count) - 1
                 };
-                let shifted = link.pending.checked_shl(count as u32).unwrap_or(0);
+                let shifted = u32::try_from(count)
+                    .ok()
+                    .and_then(|c| link.pending.checked_shl(c))
+                    .unwrap_or(0);
                 link.pending = if delivered { shifted | ones } else { shifted };
             }
             link.next = end;
@@ -486,7 +489,7 @@ impl Radio {
     }
 
     /// Decides the fate of every packet `sender` has sent since the link was last read, and
-    /// puts the newest one that has arrived in use; returns it.
+    /// puts the newest one that has arrived in use.
     fn advance(&mut self, receiver: usize, link: &mut Link) {
         let jitter = self.params.jitter_s > 0.0;
         // Without jitter a packet has arrived exactly when the latency has let it through;
