@@ -21,8 +21,10 @@ pub struct NeighbourGrid<T> {
     mask: usize,
     /// Dense layout: (lowest cell x, lowest cell y, width, height) of the occupied region.
     dense: Option<(i64, i64, i64, i64)>,
-    /// Bucket b holds `sorted[start[b]..start[b + 1]]` (length buckets + 2).
-    start: Vec<usize>,
+    /// Bucket b holds `sorted[start[b]..start[b + 1]]` (length buckets + 2). 32 bits: a
+    /// dense grid has up to 16 entries an item, cleared and summed every rebuild, and half
+    /// the bytes is half that work.
+    start: Vec<u32>,
     /// The items with their cells, bucket by bucket.
     sorted: Vec<(Cell, T)>,
     /// The items' cells in the order given (used while rebuilding).
@@ -100,6 +102,10 @@ impl<T: Copy> NeighbourGrid<T> {
             first.get_or_insert((c, item));
         }
         let n = self.cells.len();
+        assert!(
+            u32::try_from(n).is_ok(),
+            "a grid holds fewer than 2^32 items"
+        );
         let (w, h) = (
             i64::from(hi.0) - i64::from(lo.0) + 1,
             i64::from(hi.1) - i64::from(lo.1) + 1,
@@ -137,7 +143,7 @@ impl<T: Copy> NeighbourGrid<T> {
         for (k, item) in items.enumerate() {
             let c = self.cells[k];
             let b = self.bucket(c);
-            self.sorted[self.start[b + 1]] = (c, item);
+            self.sorted[self.start[b + 1] as usize] = (c, item);
             self.start[b + 1] += 1;
         }
     }
@@ -196,7 +202,7 @@ impl<T: Copy> NeighbourGrid<T> {
             for y in (cy - 1).max(y0)..=(cy + 1).min(y0 + h - 1) {
                 let row = (y - y0) * w - x0;
                 let (a, b) = ((row + xa) as usize, (row + xb) as usize);
-                for (_, item) in &self.sorted[self.start[a]..self.start[b + 1]] {
+                for (_, item) in &self.sorted[self.start[a] as usize..self.start[b + 1] as usize] {
                     visit(item);
                 }
             }
@@ -212,7 +218,8 @@ impl<T: Copy> NeighbourGrid<T> {
                 }
                 seen[k] = b;
                 k += 1;
-                for ((jx, jy), item) in &self.sorted[self.start[b]..self.start[b + 1]] {
+                let run = self.start[b] as usize..self.start[b + 1] as usize;
+                for ((jx, jy), item) in &self.sorted[run] {
                     let near = |a: i32, b: i32| (i64::from(a) - i64::from(b)).abs() <= 1;
                     if near(*jx, cx) && near(*jy, cy) {
                         visit(item);
