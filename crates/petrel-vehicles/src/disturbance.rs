@@ -8,12 +8,12 @@
 use crate::usv::UsvParams;
 use petrel_core::{Vec2, Vec3, rng::SplitMix64};
 
-/// A USV's heading ψ (rad) with its sine and cosine: the plant's derivative computes them once
-/// and hands them to the disturbance, which turns Earth-frame forces into the hull frame.
+/// A USV's heading ψ as its sine and cosine: the plant's derivative computes them once and
+/// hands them to the disturbance, which turns Earth-frame forces into the hull frame. Two
+/// numbers, so that a call passes them in registers (with ψ as a third, the callee loaded
+/// them back from where the caller had just stored them: a stall in every RK4 stage).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Heading {
-    /// ψ (rad, counter-clockwise from +x).
-    pub psi: f64,
     /// sin ψ.
     pub sin: f64,
     /// cos ψ.
@@ -21,11 +21,11 @@ pub struct Heading {
 }
 
 impl Heading {
-    /// The heading `psi` (rad).
+    /// The heading `psi` (rad, counter-clockwise from +x).
     #[inline]
     pub fn new(psi: f64) -> Self {
         let (sin, cos) = psi.sin_cos();
-        Self { psi, sin, cos }
+        Self { sin, cos }
     }
 }
 
