@@ -885,11 +885,15 @@ impl Recording {
                 velocity,
                 heading,
             } = states[i];
+            // The calls first: with one among the fields, the sample was built aside and
+            // copied over (a fifth of the recorder's time).
+            let (lumped, centre) = (b.lumped(t, &disturbances[i]), b.centre());
+            let body_velocity = b.body_velocity().unwrap_or_else(Vec3::zeros);
             *s = AgentSample {
                 position,
                 velocity,
                 heading,
-                body_velocity: b.body_velocity().unwrap_or_else(Vec3::zeros),
+                body_velocity,
                 z,
                 vz,
                 z_ref: if is_uav[i] { altitude.c_p } else { 0.0 },
@@ -899,8 +903,8 @@ impl Recording {
                 applied: applied[i].xy,
                 applied_vertical: applied[i].vertical,
                 limited: applied[i].limited,
-                lumped: b.lumped(t, &disturbances[i]),
-                centre: b.centre(),
+                lumped,
+                centre,
             };
         };
         let footprint = |(f, (hull, b)): (&mut Option<Footprint>, (&Option<Hull>, &Body))| {
