@@ -87,6 +87,9 @@ impl<T: Copy> NeighbourGrid<T> {
 
     /// Re-indexes the grid for `items`, each at `position(item)` (m). O(N + buckets). The
     /// items are iterated twice (cells, then placement), so nothing is staged in between.
+    ///
+    /// # Panics
+    /// With 2³² items or more (the buckets count in 32 bits).
     pub fn rebuild<I>(&mut self, items: I, position: impl Fn(&T) -> Vec2)
     where
         I: Iterator<Item = T> + Clone,
