@@ -199,7 +199,8 @@ impl Packet {
 #[derive(Debug, Clone, Copy)]
 struct Link {
     sender: usize,
-    /// The loss and jitter draws' keys hashed up to the run's first packet or the packet.
+    /// (seed, receiver, sender) hashed once for the loss and the jitter draws; a draw then
+    /// hashes in the run's first packet (loss) or the packet (jitter).
     loss_key: u64,
     jitter_key: u64,
     /// The next packet whose fate is not yet known.
@@ -557,14 +558,6 @@ impl Radio {
             .map_or(self.first[agent], |seq| *self.packet(agent, seq))
     }
 
-    /// [`Self::view_of`] a neighbour, counted in the stats.
-    fn counted_view(&mut self, sender: usize, held: &Packet) -> NeighbourView {
-        let view = self.view_of(sender, held);
-        self.stats.views += 1;
-        self.stats.age_sum += view.age;
-        view
-    }
-
     fn view_of(&self, sender: usize, held: &Packet) -> NeighbourView {
         let age = (self.now - held.sent).max(0.0);
         let extrapolate = self.params.extrapolate && age > 0.0;
@@ -608,7 +601,10 @@ impl NeighbourChannel for RadioChannel {
         if link.read_at != radio.step {
             radio.advance(receiver, link);
         }
-        radio.counted_view(sender, &link.held)
+        let view = radio.view_of(sender, &link.held);
+        radio.stats.views += 1;
+        radio.stats.age_sum += view.age;
+        view
     }
 
     fn linked(&self, receiver: usize, sender: usize) -> bool {
