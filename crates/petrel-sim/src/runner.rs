@@ -201,6 +201,9 @@ impl Sensor {
 fn controller_of(
     scenario: &Scenario,
 ) -> FormationController<Observer, Avoidance, Altitude, Channel, Safety> {
+    // One observer copied to every agent: building one checks its discretisation's
+    // eigenvalues, about 2 µs, which for 1000 agents cost as much as eight of their steps.
+    let observer = scenario.observer();
     let specs = scenario
         .agents()
         .iter()
@@ -212,7 +215,7 @@ fn controller_of(
             },
             gain: a.gain(),
             offset: a.offset(),
-            observer: scenario.observer(),
+            observer: observer.clone(),
             altitude: a.is_uav().then(|| scenario.altitude_law()),
             input_bound: a.input_bound(),
         })
