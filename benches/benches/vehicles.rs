@@ -7,9 +7,9 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{SVector, Vector2, Vector6};
 use petrel_core::Vec3;
 use petrel_vehicles::Plant;
-use petrel_vehicles::disturbance::PaperDisturbance;
+use petrel_vehicles::disturbance::{Heading, PaperDisturbance};
 use petrel_vehicles::quadrotor::{AttitudeGains, Quadrotor, QuadrotorParams, ReducedQuadrotor};
-use petrel_vehicles::usv::{Usv, UsvParams};
+use petrel_vehicles::usv::{PSI, Usv, UsvParams};
 use std::hint::black_box;
 
 fn rk4_steps(c: &mut Criterion) {
@@ -17,12 +17,15 @@ fn rk4_steps(c: &mut Criterion) {
     let usv = Usv::new(UsvParams::cybership2()).unwrap();
     let x = Vector6::new(1.0, 2.0, 0.3, 0.5, 0.05, 0.1);
     let tau = Vector2::new(3.0, 0.2);
+    // As the runner steps a hull: from the heading's sine and cosine the last step ended on,
+    // computing the new ones (`Usv::advance_from`; `advance` is the same RK4 without them).
+    let heading = Heading::new(x[PSI]);
     c.bench_function("rk4_step/usv", |b| {
         let mut t = 0.0;
         b.iter(|| {
             // Within the paper's 80 s: trigonometry costs more on larger arguments.
             t = (t + 0.01) % 80.0;
-            usv.advance(black_box(t), black_box(&x), &tau, &dist, 0.01, 1)
+            usv.advance_from(heading, black_box(t), black_box(&x), &tau, &dist, 0.01, 1)
         });
     });
 
@@ -31,7 +34,8 @@ fn rk4_steps(c: &mut Criterion) {
     let fleet: Vec<_> = (0..1000)
         .map(|k| {
             let k = f64::from(k);
-            Vector6::new(k, -k, 0.01 * k, 0.5 + 0.001 * k, 0.05, 0.1)
+            let x = Vector6::new(k, -k, 0.01 * k, 0.5 + 0.001 * k, 0.05, 0.1);
+            (x, Heading::new(x[PSI]))
         })
         .collect();
     let mut group = c.benchmark_group("rk4_step");
@@ -40,9 +44,9 @@ fn rk4_steps(c: &mut Criterion) {
         let mut t = 0.0;
         b.iter(|| {
             t = (t + 0.01) % 80.0;
-            let mut last = Vector6::zeros();
-            for x in &fleet {
-                last = usv.advance(black_box(t), x, &tau, &dist, 0.01, 1);
+            let mut last = (Vector6::zeros(), heading);
+            for (x, heading) in &fleet {
+                last = usv.advance_from(*heading, black_box(t), x, &tau, &dist, 0.01, 1);
             }
             last
         });

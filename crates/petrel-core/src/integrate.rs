@@ -14,8 +14,21 @@ pub fn rk4_step<const N: usize>(
     x: &SVector<f64, N>,
     dt: f64,
 ) -> SVector<f64, N> {
-    let h = 0.5 * dt;
     let k1 = f(t, x);
+    rk4_step_from(f, t, x, k1, dt)
+}
+
+/// [`rk4_step`] with its first stage `k1 = f(t, x)` already known: for a caller that shares
+/// work between that stage and what it computed at `x` before (a USV's heading sine and
+/// cosine). The result is the same, bit for bit.
+pub fn rk4_step_from<const N: usize>(
+    mut f: impl FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    t: f64,
+    x: &SVector<f64, N>,
+    k1: SVector<f64, N>,
+    dt: f64,
+) -> SVector<f64, N> {
+    let h = 0.5 * dt;
     let k2 = f(t + h, &(x + k1 * h));
     let k3 = f(t + h, &(x + k2 * h));
     let k4 = f(t + dt, &(x + k3 * dt));

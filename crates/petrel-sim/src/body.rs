@@ -4,6 +4,7 @@ use crate::laws::DisturbanceModel;
 use nalgebra::{SVector, Vector2, Vector6};
 use petrel_altitude::AltitudeState;
 use petrel_core::{Mat2, Vec2, Vec3};
+use petrel_vehicles::disturbance::Heading;
 use petrel_vehicles::quadrotor::{Quadrotor, ReducedQuadrotor, thrust_direction};
 use petrel_vehicles::usv::{PSI, Usv};
 use petrel_vehicles::{Plant, UnifiedModel};
@@ -17,6 +18,10 @@ pub enum Body {
         model: Usv,
         /// `[x, y, ψ, u, v, r]`.
         state: Vector6<f64>,
+        /// sin ψ and cos ψ of `state`, kept with it by [`Body::usv`] and [`Body::advance`]:
+        /// the measurement (7)–(10), G·u, the lumped term, the footprint and the next RK4
+        /// step all turn with the same heading, so it is taken once a step.
+        heading: Heading,
     },
     /// A UAV simulated with the reduced model (3).
     UavReduced {
@@ -44,10 +49,24 @@ pub enum BodyInput {
 }
 
 impl Body {
+    /// A USV body in `state`, with its heading's sine and cosine.
+    pub fn usv(model: Usv, state: Vector6<f64>) -> Self {
+        let heading = Heading::new(state[PSI]);
+        Self::Usv {
+            model,
+            state,
+            heading,
+        }
+    }
+
     /// x₁ of (11) (m).
     pub fn position(&self) -> Vec2 {
         match self {
-            Self::Usv { model, state } => model.position(state),
+            Self::Usv {
+                model,
+                state,
+                heading,
+            } => model.hand_point_at(*heading, state),
             Self::UavReduced { model, state } => model.position(state),
             Self::UavFull { model, state } => model.position(state),
         }
@@ -56,7 +75,11 @@ impl Body {
     /// x₂ of (11) (m/s).
     pub fn velocity(&self) -> Vec2 {
         match self {
-            Self::Usv { model, state } => model.velocity(state),
+            Self::Usv {
+                model,
+                state,
+                heading,
+            } => model.hand_point_velocity_at(*heading, state),
             Self::UavReduced { model, state } => model.velocity(state),
             Self::UavFull { model, state } => model.velocity(state),
         }
@@ -71,6 +94,14 @@ impl Body {
         }
     }
 
+    /// The heading's sine and cosine (a UAV's yaw; 0 for the reduced model).
+    pub fn heading_sin_cos(&self) -> Heading {
+        match self {
+            Self::Usv { heading, .. } => *heading,
+            _ => Heading::new(self.heading()),
+        }
+    }
+
     /// What the vessel shares with its neighbours: x₁, x₂ and heading.
     pub fn vessel(&self) -> petrel_apf::VesselState {
         petrel_apf::VesselState::new(self.position(), self.velocity(), self.heading())
@@ -80,7 +111,11 @@ impl Body {
     /// its heading).
     pub fn unified_state(&self) -> (Vec2, Vec2, Mat2) {
         match self {
-            Self::Usv { model, state } => model.hand_point_state(state),
+            Self::Usv {
+                model,
+                state,
+                heading,
+            } => model.hand_point_state_at(*heading, state),
             _ => (self.position(), self.velocity(), self.input_matrix()),
         }
     }
@@ -88,7 +123,7 @@ impl Body {
     /// G of (11).
     pub fn input_matrix(&self) -> Mat2 {
         match self {
-            Self::Usv { model, state } => model.input_matrix(state),
+            Self::Usv { model, heading, .. } => model.input_matrix_from(*heading),
             Self::UavReduced { model, state } => model.input_matrix(state),
             Self::UavFull { model, state } => model.input_matrix(state),
         }
@@ -97,7 +132,11 @@ impl Body {
     /// The true lumped F of (18) at time `t` (m/s²).
     pub fn lumped(&self, t: f64, d: &DisturbanceModel) -> Vec2 {
         match self {
-            Self::Usv { model, state } => model.lumped(t, state, d),
+            Self::Usv {
+                model,
+                state,
+                heading,
+            } => model.lumped_at(*heading, t, state, d),
             Self::UavReduced { model, state } => model.lumped(t, state, d),
             Self::UavFull { model, state } => model.lumped(t, state, d),
         }
@@ -148,7 +187,9 @@ impl Body {
     /// the attitude loop's lag as a disturbance and destabilise the outer loop.
     pub fn applied_acceleration(&self, input: &BodyInput) -> Vec2 {
         match (self, input) {
-            (Self::Usv { model, state }, BodyInput::Usv(tau)) => model.input_matrix(state) * tau,
+            (Self::Usv { model, heading, .. }, BodyInput::Usv(tau)) => {
+                model.input_matrix_from(*heading) * tau
+            }
             (Self::UavReduced { model, .. }, BodyInput::Uav(u)) => u.xy() / model.params().m,
             (Self::UavFull { model, state }, BodyInput::Uav(u)) => {
                 let cmd = model.command_for_force(u, 0.0);
@@ -169,8 +210,16 @@ impl Body {
         substeps: usize,
     ) {
         match (self, input) {
-            (Self::Usv { model, state }, BodyInput::Usv(tau)) => {
-                *state = model.advance(t, state, tau, d, period, substeps);
+            (
+                Self::Usv {
+                    model,
+                    state,
+                    heading,
+                },
+                BodyInput::Usv(tau),
+            ) => {
+                (*state, *heading) =
+                    model.advance_from(*heading, t, state, tau, d, period, substeps);
             }
             (Self::UavReduced { model, state }, BodyInput::Uav(u)) => {
                 *state = model.advance(t, state, u, d, period, substeps);

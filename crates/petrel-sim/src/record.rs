@@ -908,7 +908,7 @@ impl Recording {
             };
         };
         let footprint = |(f, (hull, b)): (&mut Option<Footprint>, (&Option<Hull>, &Body))| {
-            *f = hull.map(|h| h.footprint(b.centre(), b.heading()));
+            *f = hull.map(|h| h.footprint_at(b.centre(), b.heading_sin_cos()));
         };
         self.footprints.resize(bodies.len(), None);
         let (samples, footprints) = (

@@ -1,6 +1,7 @@
 //! A vessel's hull footprint: its shape, length and beam, placed at the hull's centre and
 //! heading. The default is CyberShip II, 1.255 m long and 0.29 m wide (`docs/hulls.md`).
 
+use crate::disturbance::Heading;
 use crate::error::{VehicleError, positive};
 use petrel_core::Vec2;
 use petrel_core::footprint::Footprint;
@@ -65,8 +66,12 @@ impl Hull {
     /// The footprint of the hull centred at `centre` (m) with heading `heading` (rad, CCW
     /// from +x).
     pub fn footprint(&self, centre: Vec2, heading: f64) -> Footprint {
-        let (sin, cos) = heading.sin_cos();
-        let bow = Vec2::new(cos, sin);
+        self.footprint_at(centre, Heading::new(heading))
+    }
+
+    /// [`Self::footprint`] from the heading's sine and cosine.
+    pub fn footprint_at(&self, centre: Vec2, heading: Heading) -> Footprint {
+        let bow = Vec2::new(heading.cos, heading.sin);
         match self.shape {
             HullShape::Capsule => Footprint::capsule(centre, bow, self.length, self.beam),
             HullShape::Box => Footprint::rectangle(centre, bow, self.length, self.beam),

@@ -10,6 +10,7 @@ use crate::disturbance::Heading;
 use crate::error::{VehicleError, non_negative, positive};
 use crate::{Disturbance, Plant, UnifiedModel};
 use nalgebra::{Vector2, Vector3, Vector6};
+use petrel_core::integrate::rk4_step_from;
 use petrel_core::{Mat2, Vec2};
 
 /// Index of x (m) in the USV state.
@@ -147,14 +148,19 @@ impl Usv {
         self.hand_point_at(Heading::new(x[PSI]), x)
     }
 
-    fn hand_point_at(&self, heading: Heading, x: &Vector6<f64>) -> Vec2 {
+    /// [`Self::hand_point`] with the sine and cosine of the state's heading given.
+    pub fn hand_point_at(&self, heading: Heading, x: &Vector6<f64>) -> Vec2 {
         Vec2::new(x[X] + self.p.l * heading.cos, x[Y] + self.p.l * heading.sin)
     }
 
     /// The hand point (7), its velocity and the input matrix G (10), from one sine and cosine
     /// of ψ: what a measurement of the unified model (11) needs.
     pub fn hand_point_state(&self, x: &Vector6<f64>) -> (Vec2, Vec2, Mat2) {
-        let heading = Heading::new(x[PSI]);
+        self.hand_point_state_at(Heading::new(x[PSI]), x)
+    }
+
+    /// [`Self::hand_point_state`] with the sine and cosine of the state's heading given.
+    pub fn hand_point_state_at(&self, heading: Heading, x: &Vector6<f64>) -> (Vec2, Vec2, Mat2) {
         (
             self.hand_point_at(heading, x),
             self.hand_point_velocity_at(heading, x),
@@ -180,7 +186,8 @@ impl Usv {
         self.hand_point_velocity_at(Heading::new(x[PSI]), x)
     }
 
-    fn hand_point_velocity_at(&self, heading: Heading, x: &Vector6<f64>) -> Vec2 {
+    /// [`Self::hand_point_velocity`] with the sine and cosine of the state's heading given.
+    pub fn hand_point_velocity_at(&self, heading: Heading, x: &Vector6<f64>) -> Vec2 {
         let (s, c) = (heading.sin, heading.cos);
         let (u, v, r, l) = (x[U], x[V], x[R], self.p.l);
         Vec2::new(u * c - (v + l * r) * s, u * s + (v + l * r) * c)
@@ -220,7 +227,8 @@ impl Usv {
         self.input_matrix_from(Heading::new(psi))
     }
 
-    fn input_matrix_from(&self, heading: Heading) -> Mat2 {
+    /// [`Self::input_matrix_at`] from the heading's sine and cosine.
+    pub fn input_matrix_from(&self, heading: Heading) -> Mat2 {
         let (s, c) = (heading.sin, heading.cos);
         let (mu, lr) = (1.0 / self.p.m_u, self.p.l / self.p.m_r);
         Mat2::new(c * mu, -s * lr, s * mu, c * lr)
@@ -248,6 +256,83 @@ impl Usv {
         Vec2::new(along * c - across * s, along * s + across * c)
     }
 
+    /// The true lumped term F of (18) ([`UnifiedModel::lumped`]) with the sine and cosine of
+    /// the state's heading given.
+    pub fn lumped_at<D: Disturbance + ?Sized>(
+        &self,
+        heading: Heading,
+        t: f64,
+        x: &Vector6<f64>,
+        disturbance: &D,
+    ) -> Vec2 {
+        let w = disturbance.usv(t, heading, &self.p);
+        let f = self.coriolis_damping(x[U], x[V], x[R]);
+        self.hand_point_acceleration_at(heading, x, &f) + self.disturbance_xy_at(heading, &w)
+    }
+
+    /// [`Plant::derivative`], eqs. (4)–(6), with the sine and cosine of the state's heading
+    /// given.
+    // Measured: called rather than inlined into `advance_from`, a step takes 129 ns, not 105.
+    #[allow(clippy::inline_always)]
+    #[inline(always)]
+    pub fn derivative_at<D: Disturbance + ?Sized>(
+        &self,
+        heading: Heading,
+        t: f64,
+        x: &Vector6<f64>,
+        tau: &Vector2<f64>,
+        disturbance: &D,
+    ) -> Vector6<f64> {
+        let (s, c) = (heading.sin, heading.cos);
+        let (u, v, r) = (x[U], x[V], x[R]);
+        let f = self.coriolis_damping(u, v, r);
+        let w = disturbance.usv(t, heading, &self.p);
+        Vector6::new(
+            u * c - v * s,
+            u * s + v * c,
+            r,
+            f[0] + (tau[0] + w[0]) / self.p.m_u,
+            f[1] + w[1] / self.p.m_v,
+            f[2] + (tau[1] + w[2]) / self.p.m_r,
+        )
+    }
+
+    /// [`Plant::advance`] from the sine and cosine of `x`'s heading, returning the new state
+    /// with those of its own heading. Each RK4 step's first stage starts where the last one
+    /// ended, so a runner that keeps the pair (for the measurement (7)–(10), G·u and the
+    /// footprint) computes it once a step, not in every use. Bit-identical to `advance`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn advance_from<D: Disturbance + ?Sized>(
+        &self,
+        heading: Heading,
+        t: f64,
+        x: &Vector6<f64>,
+        tau: &Vector2<f64>,
+        disturbance: &D,
+        period: f64,
+        substeps: usize,
+    ) -> (Vector6<f64>, Heading) {
+        let n = substeps.max(1);
+        let dt = period / n as f64;
+        let (mut state, mut heading) = (*x, heading);
+        for k in 0..n {
+            let t = t + k as f64 * dt;
+            let k1 = self.derivative_at(heading, t, &state, tau, disturbance);
+            // Inlined, the stages' states and results stay in registers; called, each went
+            // through memory and was loaded back at another width (a stall per stage).
+            state = rk4_step_from(
+                #[inline(always)]
+                |t, x| self.derivative_at(Heading::new(x[PSI]), t, x, tau, disturbance),
+                t,
+                &state,
+                k1,
+                dt,
+            );
+            heading = Heading::new(state[PSI]);
+        }
+        (state, heading)
+    }
+
     /// Kinetic energy ½(m_u u² + m_v v² + m_r r²) (J); unforced, it never grows.
     pub fn kinetic_energy(&self, x: &Vector6<f64>) -> f64 {
         0.5 * (self.p.m_u * x[U] * x[U] + self.p.m_v * x[V] * x[V] + self.p.m_r * x[R] * x[R])
@@ -265,19 +350,7 @@ impl Plant<6> for Usv {
         tau: &Vector2<f64>,
         disturbance: &D,
     ) -> Vector6<f64> {
-        let heading = Heading::new(x[PSI]);
-        let (s, c) = (heading.sin, heading.cos);
-        let (u, v, r) = (x[U], x[V], x[R]);
-        let f = self.coriolis_damping(u, v, r);
-        let w = disturbance.usv(t, heading, &self.p);
-        Vector6::new(
-            u * c - v * s,
-            u * s + v * c,
-            r,
-            f[0] + (tau[0] + w[0]) / self.p.m_u,
-            f[1] + w[1] / self.p.m_v,
-            f[2] + (tau[1] + w[2]) / self.p.m_r,
-        )
+        self.derivative_at(Heading::new(x[PSI]), t, x, tau, disturbance)
     }
 }
 
@@ -296,9 +369,6 @@ impl UnifiedModel<6> for Usv {
 
     fn lumped<D: Disturbance + ?Sized>(&self, t: f64, x: &Vector6<f64>, disturbance: &D) -> Vec2 {
         // One sine and cosine of ψ for the drift (9) and the disturbance.
-        let heading = Heading::new(x[PSI]);
-        let w = disturbance.usv(t, heading, &self.p);
-        let f = self.coriolis_damping(x[U], x[V], x[R]);
-        self.hand_point_acceleration_at(heading, x, &f) + self.disturbance_xy_at(heading, &w)
+        self.lumped_at(Heading::new(x[PSI]), t, x, disturbance)
     }
 }

@@ -110,3 +110,34 @@ fn hand_point_inverse_round_trips() {
     let x = usv.state_from_hand_point(&p, 0.7, 0.1, 0.0, 0.0);
     assert_relative_eq!(usv.hand_point(&x), p, epsilon = 1e-14);
 }
+
+/// `advance` starts each RK4 step from the heading the last one ended on; the state it
+/// reaches is the plain RK4 of `derivative`, bit for bit, and the heading it hands back is
+/// that of the new state. The `_at` forms equal the plain ones.
+#[test]
+fn advance_is_plain_rk4_bit_for_bit() {
+    use petrel_core::integrate::zoh_advance;
+    use petrel_vehicles::disturbance::Heading;
+    let (usv, d) = (usv(), PaperDisturbance::default());
+    let x = Vector6::new(1.0, -2.0, 2.9, 0.7, -0.1, 0.3);
+    let tau = Vector2::new(4.0, -1.5);
+    for (t, substeps) in [(0.0, 1), (1.37, 1), (12.5, 4)] {
+        let plain = zoh_advance(|t, x| usv.derivative(t, x, &tau, &d), t, &x, 0.01, substeps);
+        assert_eq!(usv.advance(t, &x, &tau, &d, 0.01, substeps), plain);
+        let (state, heading) =
+            usv.advance_from(Heading::new(x[PSI]), t, &x, &tau, &d, 0.01, substeps);
+        assert_eq!((state, heading), (plain, Heading::new(plain[PSI])));
+        assert_eq!(
+            usv.lumped_at(heading, t, &state, &d),
+            usv.lumped(t, &state, &d)
+        );
+        assert_eq!(
+            usv.hand_point_state_at(heading, &state),
+            (
+                usv.position(&state),
+                usv.velocity(&state),
+                usv.input_matrix(&state)
+            )
+        );
+    }
+}

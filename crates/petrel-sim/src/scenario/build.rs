@@ -179,7 +179,7 @@ impl Scenario {
                     *sway,
                     *yaw_rate,
                 );
-                Body::Usv { model, state }
+                Body::usv(model, state)
             }
             AgentFile::Uav {
                 position,
