@@ -3,6 +3,7 @@
 use crate::sample::AgentSample;
 use crate::scenario::{AgentConfig, CollisionCriterion, Scenario};
 use petrel_colregs::{AssessParams, Assessment};
+use petrel_formation::SafetyReport;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -304,7 +305,7 @@ pub struct Summary {
 
 /// Per-agent running metrics.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-struct AgentAcc {
+pub(crate) struct AgentAcc {
     track_max: f64,
     /// Smallest tracking error in the final window (+∞ before it).
     track_min: f64,
@@ -412,8 +413,44 @@ impl Accumulator {
         self.samples += 1;
     }
 
-    pub(crate) fn agent(&mut self, t: f64, i: usize, is_uav: bool, a: &AgentSample) {
-        let m = &mut self.agents[i];
+    /// What each agent's sample adds to its own metrics ([`AgentRules::add`]), with them:
+    /// the part of a sample that needs no other agent, which the recorder does where it
+    /// builds the sample. The rest is [`Self::safety`], agent by agent in order.
+    pub(crate) fn agents_mut(&mut self) -> (AgentRules, &mut [AgentAcc]) {
+        let rules = AgentRules {
+            window_start: self.window_start,
+            transient: self.transient,
+        };
+        (rules, &mut self.agents)
+    }
+
+    /// Agent i's safety filter report at this sample: whether the filter acted, and the
+    /// smallest barrier.
+    pub(crate) fn safety(&mut self, t: f64, i: usize, safety: &SafetyReport) {
+        if safety.active && !self.safety_acting {
+            self.safety_acting = true;
+            self.safety_active_samples += 1;
+        }
+        self.infeasible += usize::from(safety.infeasible);
+        if let Some(j) = safety.closest {
+            if self.min_barrier.is_none_or(|b| safety.min_barrier < b.0) {
+                self.min_barrier = Some((safety.min_barrier, t, i, j));
+            }
+        }
+    }
+}
+
+/// When an agent's sample counts toward its metrics: from the start of the final window
+/// and from the end of the transient (s).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct AgentRules {
+    window_start: f64,
+    transient: f64,
+}
+
+impl AgentRules {
+    /// Adds the agent's sample `a` at `t` to its metrics `m`.
+    pub(crate) fn add(self, m: &mut AgentAcc, t: f64, is_uav: bool, a: &AgentSample) {
         let c = &a.command;
         m.samples += 1;
         m.track_last = a.error.norm();
@@ -447,19 +484,10 @@ impl Accumulator {
                 .max((a.applied.norm_squared() + a.applied_vertical * a.applied_vertical).sqrt());
         }
         m.limited += usize::from(a.limited);
-        let safety = &c.safety;
-        if safety.active && !self.safety_acting {
-            self.safety_acting = true;
-            self.safety_active_samples += 1;
-        }
-        self.infeasible += usize::from(safety.infeasible);
-        if let Some(j) = safety.closest {
-            if self.min_barrier.is_none_or(|b| safety.min_barrier < b.0) {
-                self.min_barrier = Some((safety.min_barrier, t, i, j));
-            }
-        }
     }
+}
 
+impl Accumulator {
     /// Vessel pair (i < j) at hand-point distance `d` (m), colliding at or below
     /// `collision` (m): d_c = 2r₁ for two USVs, r₁ plus a traffic ship's radius.
     pub(crate) fn pair(&mut self, t: f64, i: usize, j: usize, d: f64, collision: f64) {

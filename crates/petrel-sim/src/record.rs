@@ -5,7 +5,7 @@ use crate::body::Body;
 use crate::leader::LeaderSample;
 use crate::links::{self, LinkChange, LinkWatch};
 use crate::metrics::{
-    Accumulator, ColregsSummary, CommunicationSummary, Summary, SwitchingSummary,
+    Accumulator, AgentAcc, ColregsSummary, CommunicationSummary, Summary, SwitchingSummary,
 };
 use crate::observe::{StepContext, StepObserver};
 use crate::scenario::{AgentConfig, Scenario};
@@ -488,11 +488,11 @@ impl StepObserver for Recording {
         self.states.extend_from_slice(traffic);
         self.ahead.parallel = step.threads > 1;
         self.sample_agents(step);
-        for (i, sample) in self.ahead.samples.iter().enumerate() {
-            self.metrics.agent(t, i, self.is_uav[i], sample);
-            if full {
-                self.agents.push(*sample);
-            }
+        for (i, c) in step.commands.iter().enumerate() {
+            self.metrics.safety(t, i, &c.safety);
+        }
+        if full {
+            self.agents.extend_from_slice(&self.ahead.samples);
         }
         let ships = traffic.iter().zip(&self.radii[self.names.len()..]);
         self.footprints.truncate(bodies.len());
@@ -864,7 +864,9 @@ impl Recording {
     }
 
     /// Every agent's sample and footprint at this step, into `ahead.samples` and the first
-    /// `footprints` (on the step's threads when there are several).
+    /// `footprints`, and what each sample adds to its agent's metrics (on the step's threads
+    /// when there are several: read back on another thread, the samples cost more than the
+    /// metrics).
     fn sample_agents(&mut self, step: &StepContext<'_>) {
         let StepContext {
             t,
@@ -878,7 +880,8 @@ impl Recording {
             ..
         } = *step;
         let (states, is_uav) = (&self.states, &self.is_uav);
-        let sample = |(i, (s, b)): (usize, (&mut AgentSample, &Body))| {
+        let (rules, metrics) = self.metrics.agents_mut();
+        let sample = |(i, ((s, m), b)): (usize, ((&mut AgentSample, &mut AgentAcc), &Body))| {
             let (z, vz) = b.altitude().map_or((0.0, 0.0), |a| (a.z, a.vz));
             let VesselState {
                 position,
@@ -906,6 +909,7 @@ impl Recording {
                 lumped,
                 centre,
             };
+            rules.add(m, t, is_uav[i], s);
         };
         let footprint = |(f, (hull, b)): (&mut Option<Footprint>, (&Option<Hull>, &Body))| {
             *f = hull.map(|h| h.footprint_at(b.centre(), b.heading_sin_cos()));
@@ -917,7 +921,7 @@ impl Recording {
         );
         if self.ahead.parallel {
             let run = bodies.len().div_ceil(step.threads);
-            (samples.par_iter_mut().zip(bodies).enumerate())
+            (samples.par_iter_mut().zip(metrics).zip(bodies).enumerate())
                 .with_min_len(run)
                 .for_each(sample);
             (footprints
@@ -926,7 +930,7 @@ impl Recording {
             .with_min_len(run)
             .for_each(footprint);
         } else {
-            samples.iter_mut().zip(bodies).enumerate().for_each(sample);
+            (samples.iter_mut().zip(metrics).zip(bodies).enumerate()).for_each(sample);
             (footprints.iter_mut().zip(self.hulls.iter().zip(bodies))).for_each(footprint);
         }
     }

@@ -542,28 +542,19 @@ where
                 &mut self.commands,
             )
             .map_err(|source| SimError::Controller { t, source })?;
-        for (i, c) in self.commands.iter().enumerate() {
-            if let Some((quantity, value)) = [
-                ("input[0]", c.input.x),
-                ("input[1]", c.input.y),
-                ("vertical input", c.vertical),
-            ]
-            .into_iter()
-            .find(|(_, v)| !v.is_finite())
-            {
-                return Err(self.diverged(t, i, quantity, value));
+        if self.limit_commands() {
+            for (i, c) in self.commands.iter().enumerate() {
+                if let Some((quantity, value)) = [
+                    ("input[0]", c.input.x),
+                    ("input[1]", c.input.y),
+                    ("vertical input", c.vertical),
+                ]
+                .into_iter()
+                .find(|(_, v)| !v.is_finite())
+                {
+                    return Err(self.diverged(t, i, quantity, value));
+                }
             }
-        }
-        for (((input, applied), b), (c, limits)) in self
-            .inputs
-            .iter_mut()
-            .zip(&mut self.applied)
-            .zip(&self.bodies)
-            .zip(self.commands.iter().zip(&self.actuators))
-        {
-            let is_uav = !matches!(b, Body::Usv { .. });
-            *applied = limits.apply(is_uav, c.input, c.vertical);
-            *input = b.input(&applied.xy, applied.vertical);
         }
         let (bodies, inputs) = (&self.bodies, &self.inputs);
         let seen = sensed_or_true(self.sensor.as_ref(), &self.sensed, &self.measurements);
@@ -586,38 +577,78 @@ where
             graph,
             threads: self.controller.threads(),
         });
-        self.advance_plants(t);
+        let faulty = self.advance_plants(t);
         self.step += 1;
         let t_next = self.time();
-        for i in 0..self.bodies.len() {
-            if let Some((quantity, value)) = self.bodies[i].fault() {
-                return Err(self.diverged(t_next, i, quantity, value));
+        if faulty {
+            for i in 0..self.bodies.len() {
+                if let Some((quantity, value)) = self.bodies[i].fault() {
+                    return Err(self.diverged(t_next, i, quantity, value));
+                }
             }
         }
         Ok(())
     }
 
+    /// Every command through its vehicle's actuator limits into the plant's input (on the
+    /// step's threads when there are several: the commands were computed there). Whether
+    /// some command is not finite: the step then fails, and what the limits made of it is
+    /// never used.
+    fn limit_commands(&mut self) -> bool {
+        type Vehicle<'a> = (&'a Body, (&'a AgentCommand, &'a Limits));
+        let limit = |((input, applied), (b, (c, limits))): (
+            (&mut BodyInput, &mut AppliedInput),
+            Vehicle<'_>,
+        )| {
+            let is_uav = !matches!(b, Body::Usv { .. });
+            *applied = limits.apply(is_uav, c.input, c.vertical);
+            *input = b.input(&applied.xy, applied.vertical);
+            !(c.input.x.is_finite() && c.input.y.is_finite() && c.vertical.is_finite())
+        };
+        let (inputs, applied) = (&mut self.inputs, &mut self.applied);
+        if self.controller.threads() > 1 {
+            let run = self.bodies.len().div_ceil(self.controller.threads());
+            let vehicles =
+                (self.bodies.par_iter()).zip(self.commands.par_iter().zip(&self.actuators));
+            (inputs.par_iter_mut().zip(applied))
+                .zip(vehicles)
+                .with_min_len(run)
+                .map(limit)
+                .reduce(|| false, |a, b| a | b)
+        } else {
+            let vehicles = (self.bodies.iter()).zip(self.commands.iter().zip(&self.actuators));
+            (inputs.iter_mut().zip(applied))
+                .zip(vehicles)
+                .fold(false, |bad, vehicle| limit(vehicle) | bad)
+        }
+    }
+
     /// Advances every plant from `t` over one control period with its input held, and
     /// measures it for the next step: on the step's threads when there are several, a run
-    /// of plants per lane (each hand-over to a thread costs).
-    fn advance_plants(&mut self, t: f64) {
+    /// of plants per lane (each hand-over to a thread costs). Whether some state has become
+    /// non-finite or runaway ([`Body::fault`]): checked here, on the thread that has it in
+    /// cache.
+    fn advance_plants(&mut self, t: f64) -> bool {
         let (dt, substeps) = (self.scenario.dt(), self.scenario.substeps());
         let advance = |(((b, m), input), d): (((&mut Body, &mut AgentMeasurement), _), _)| {
             b.advance(t, input, d, dt, substeps);
             *m = measure(b);
+            b.fault().is_some()
         };
         if self.controller.threads() > 1 {
             let run = self.bodies.len().div_ceil(self.controller.threads());
+            // Not `any`, which would leave the plants after a faulty one unstepped.
             (self.bodies.par_iter_mut().zip(&mut self.measurements))
                 .zip(&self.inputs)
                 .zip(&self.disturbances)
                 .with_min_len(run)
-                .for_each(advance);
+                .map(advance)
+                .reduce(|| false, |a, b| a | b)
         } else {
             (self.bodies.iter_mut().zip(&mut self.measurements))
                 .zip(&self.inputs)
                 .zip(&self.disturbances)
-                .for_each(advance);
+                .fold(false, |faulty, plant| advance(plant) | faulty)
         }
     }
 
