@@ -438,6 +438,40 @@ impl Accumulator {
             }
         }
     }
+
+    /// Vessel pair (i < j) at hand-point distance `d` (m), colliding at or below
+    /// `collision` (m): d_c = 2r₁ for two USVs, r₁ plus a traffic ship's radius.
+    pub(crate) fn pair(&mut self, t: f64, i: usize, j: usize, d: f64, collision: f64) {
+        if self.closest.is_none_or(|c| d < c.0) {
+            self.closest = Some((d, t, i, j));
+        }
+        self.hand_points
+            .sample(t, (i, j), (d, collision), &self.names);
+    }
+
+    /// USV pair (i < j) at hull clearance `clearance` (m).
+    pub(crate) fn hulls(&mut self, t: f64, i: usize, j: usize, clearance: f64) {
+        if self.closest_hull.is_none_or(|c| clearance < c.0) {
+            self.closest_hull = Some((clearance, t, i, j));
+        }
+        self.hulls.sample(t, (i, j), (clearance, 0.0), &self.names);
+    }
+
+    /// USV `i`'s hull at clearance `clearance` (m) from obstacle `k` (its index among the
+    /// names, after the traffic).
+    pub(crate) fn obstacle(&mut self, t: f64, i: usize, k: usize, clearance: f64) {
+        if self.closest_obstacle.is_none_or(|c| clearance < c.0) {
+            self.closest_obstacle = Some((clearance, t, i, k));
+        }
+        self.obstacle_contacts
+            .sample(t, (i, k), (clearance, 0.0), &self.names);
+    }
+
+    pub(crate) fn end_sample(&mut self) {
+        self.hand_points.end_sample(self.t);
+        self.hulls.end_sample(self.t);
+        self.obstacle_contacts.end_sample(self.t);
+    }
 }
 
 /// When an agent's sample counts toward its metrics: from the start of the final window
@@ -484,42 +518,6 @@ impl AgentRules {
                 .max((a.applied.norm_squared() + a.applied_vertical * a.applied_vertical).sqrt());
         }
         m.limited += usize::from(a.limited);
-    }
-}
-
-impl Accumulator {
-    /// Vessel pair (i < j) at hand-point distance `d` (m), colliding at or below
-    /// `collision` (m): d_c = 2r₁ for two USVs, r₁ plus a traffic ship's radius.
-    pub(crate) fn pair(&mut self, t: f64, i: usize, j: usize, d: f64, collision: f64) {
-        if self.closest.is_none_or(|c| d < c.0) {
-            self.closest = Some((d, t, i, j));
-        }
-        self.hand_points
-            .sample(t, (i, j), (d, collision), &self.names);
-    }
-
-    /// USV pair (i < j) at hull clearance `clearance` (m).
-    pub(crate) fn hulls(&mut self, t: f64, i: usize, j: usize, clearance: f64) {
-        if self.closest_hull.is_none_or(|c| clearance < c.0) {
-            self.closest_hull = Some((clearance, t, i, j));
-        }
-        self.hulls.sample(t, (i, j), (clearance, 0.0), &self.names);
-    }
-
-    /// USV `i`'s hull at clearance `clearance` (m) from obstacle `k` (its index among the
-    /// names, after the traffic).
-    pub(crate) fn obstacle(&mut self, t: f64, i: usize, k: usize, clearance: f64) {
-        if self.closest_obstacle.is_none_or(|c| clearance < c.0) {
-            self.closest_obstacle = Some((clearance, t, i, k));
-        }
-        self.obstacle_contacts
-            .sample(t, (i, k), (clearance, 0.0), &self.names);
-    }
-
-    pub(crate) fn end_sample(&mut self) {
-        self.hand_points.end_sample(self.t);
-        self.hulls.end_sample(self.t);
-        self.obstacle_contacts.end_sample(self.t);
     }
 }
 

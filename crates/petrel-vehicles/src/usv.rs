@@ -272,7 +272,8 @@ impl Usv {
 
     /// [`Plant::derivative`], eqs. (4)–(6), with the sine and cosine of the state's heading
     /// given.
-    // Measured: called rather than inlined into `advance_from`, a step takes 129 ns, not 105.
+    // Measured: left to the compiler, it is called from `advance_from` and a step takes
+    // 143 ns, not 105.
     #[allow(clippy::inline_always)]
     #[inline(always)]
     pub fn derivative_at<D: Disturbance + ?Sized>(
