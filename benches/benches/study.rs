@@ -92,6 +92,19 @@ fn fleet_step(c: &mut Criterion) {
             black_box(frozen.out[0].input)
         });
     });
+    // The same radio at 10 Hz, each agent at its own phase: a link's state is renewed every
+    // tenth step, and read as held on the other nine.
+    let radio = format!("{radio}rate_hz = 10.0\n");
+    let mut sim = Simulation::new(&fleet_with(1000, 10.0, &radio));
+    sim.step(&mut ()).unwrap();
+    let mut frozen = FrozenStep::of(&sim);
+    group.bench_function("usvs_1000_lossy_10hz", |b| {
+        b.iter(|| {
+            frozen.t += 0.01;
+            frozen.step();
+            black_box(frozen.out[0].input)
+        });
+    });
     group.finish();
 }
 

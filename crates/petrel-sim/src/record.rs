@@ -201,8 +201,8 @@ pub struct Recording {
     pub metrics: Accumulator,
     detail: Detail,
     classifier: ImprovedApf,
-    /// USV agent indices by position, in cells of the larger of r₃ and `hull_range`.
-    grid: NeighbourGrid<usize>,
+    /// USV agent indices and positions, in cells of the larger of r₃ and `hull_range`.
+    grid: NeighbourGrid<(usize, Vec2)>,
     /// Each agent's hull (`None` for a UAV).
     hulls: Vec<Option<Hull>>,
     /// The static obstacles, numbered after the agents and the traffic ships, and their names.
@@ -664,17 +664,23 @@ impl Recording {
                 }
             }
         } else {
-            self.grid
-                .rebuild(self.vessels.iter().copied(), |&i| states[i].position);
-            for &i in &self.vessels {
-                let p = states[i].position;
-                let (seen, near) = (&mut self.seen, &mut self.near);
-                self.grid.for_each_candidate(&p, |&j| {
-                    let d = (states[j].position - p).norm();
-                    if j != i && d <= r3 {
-                        seen.push((i, j));
+            let vessels = self.vessels.iter().map(|&i| (i, states[i].position));
+            self.grid.rebuild(vessels, |&(_, p)| p);
+            let (grid, seen, near) = (&self.grid, &mut self.seen, &mut self.near);
+            // In grid order, each pair once, from its lower index: the distance is symmetric
+            // to the bit, and both lists are sorted afterwards.
+            for k in 0..grid.len() {
+                let (i, p) = *grid.item(k);
+                grid.for_each_candidate_of(k, |&(j, q)| {
+                    if i >= j {
+                        return;
                     }
-                    if i < j && d <= hull_range {
+                    let d = (q - p).norm();
+                    if d <= r3 {
+                        seen.push((i, j));
+                        seen.push((j, i));
+                    }
+                    if d <= hull_range {
                         near.push((i, j));
                     }
                 });
