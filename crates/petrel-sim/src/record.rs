@@ -869,10 +869,10 @@ impl Recording {
         clearance_between(&self.footprints, i, j)
     }
 
-    /// Every agent's sample and footprint at this step, into `ahead.samples` and the first
-    /// `footprints`, and what each sample adds to its agent's metrics (on the step's threads
-    /// when there are several: read back on another thread, the samples cost more than the
-    /// metrics).
+    /// Every agent's sample at this step (into `ahead.samples` when the run keeps them) and
+    /// footprint (into the first `footprints`), and what each sample adds to its agent's
+    /// metrics (on the step's threads when there are several: read back on another thread,
+    /// the samples cost more than the metrics).
     fn sample_agents(&mut self, step: &StepContext<'_>) {
         let StepContext {
             t,
@@ -886,6 +886,7 @@ impl Recording {
             ..
         } = *step;
         let (states, is_uav) = (&self.states, &self.is_uav);
+        let keep = self.detail == Detail::Full;
         let (rules, metrics) = self.metrics.agents_mut();
         let sample = |(i, ((s, m), b)): (usize, ((&mut AgentSample, &mut AgentAcc), &Body))| {
             let (z, vz) = b.altitude().map_or((0.0, 0.0), |a| (a.z, a.vz));
@@ -895,10 +896,12 @@ impl Recording {
                 heading,
             } = states[i];
             // The calls first: with one among the fields, the sample was built aside and
-            // copied over (a fifth of the recorder's time).
+            // copied over (a fifth of the recorder's time). Built on the stack, it is stored
+            // only when the run keeps its samples: written out at every step, a metrics-only
+            // run's 300-byte samples cost 1.5 ms of a 1000-agent, 2 s run.
             let (lumped, centre) = (b.lumped(t, &disturbances[i]), b.centre());
             let body_velocity = b.body_velocity().unwrap_or_else(Vec3::zeros);
-            *s = AgentSample {
+            let built = AgentSample {
                 position,
                 velocity,
                 heading,
@@ -915,7 +918,10 @@ impl Recording {
                 lumped,
                 centre,
             };
-            rules.add(m, t, is_uav[i], s);
+            rules.add(m, t, is_uav[i], &built);
+            if keep {
+                *s = built;
+            }
         };
         let footprint = |(f, (hull, b)): (&mut Option<Footprint>, (&Option<Hull>, &Body))| {
             *f = hull.map(|h| h.footprint_at(b.centre(), b.heading_sin_cos()));
