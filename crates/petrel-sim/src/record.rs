@@ -874,6 +874,17 @@ impl Recording {
     /// metrics (on the step's threads when there are several: read back on another thread,
     /// the samples cost more than the metrics).
     fn sample_agents(&mut self, step: &StepContext<'_>) {
+        /// An agent's index, sample, metrics, footprint and hull, and body.
+        type Agent<'a> = (
+            usize,
+            (
+                (
+                    (&'a mut AgentSample, &'a mut AgentAcc),
+                    (&'a mut Option<Footprint>, &'a Option<Hull>),
+                ),
+                &'a Body,
+            ),
+        );
         let StepContext {
             t,
             leader,
@@ -888,7 +899,7 @@ impl Recording {
         let (states, is_uav) = (&self.states, &self.is_uav);
         let keep = self.detail == Detail::Full;
         let (rules, metrics) = self.metrics.agents_mut();
-        let sample = |(i, ((s, m), b)): (usize, ((&mut AgentSample, &mut AgentAcc), &Body))| {
+        let sample = |(i, (((s, m), (f, hull)), b)): Agent<'_>| {
             let (z, vz) = b.altitude().map_or((0.0, 0.0), |a| (a.z, a.vz));
             let VesselState {
                 position,
@@ -898,7 +909,9 @@ impl Recording {
             // The calls first: with one among the fields, the sample was built aside and
             // copied over (a fifth of the recorder's time). Built on the stack, it is stored
             // only when the run keeps its samples: written out at every step, a metrics-only
-            // run's 300-byte samples cost 1.5 ms of a 1000-agent, 2 s run.
+            // run's 300-byte samples cost 1.5 ms of a 1000-agent, 2 s run. The footprint is
+            // made here too, while the body is in cache (a pass of its own cost 0.8 ms on two
+            // threads).
             let (lumped, centre) = (b.lumped(t, &disturbances[i]), b.centre());
             let body_velocity = b.body_velocity().unwrap_or_else(Vec3::zeros);
             let built = AgentSample {
@@ -922,28 +935,27 @@ impl Recording {
             if keep {
                 *s = built;
             }
-        };
-        let footprint = |(f, (hull, b)): (&mut Option<Footprint>, (&Option<Hull>, &Body))| {
-            *f = hull.map(|h| h.footprint_at(b.centre(), b.heading_sin_cos()));
+            *f = hull.map(|h| h.footprint_at(centre, b.heading_sin_cos()));
         };
         self.footprints.resize(bodies.len(), None);
-        let (samples, footprints) = (
+        let (samples, footprints, hulls) = (
             &mut self.ahead.samples,
             &mut self.footprints[..bodies.len()],
+            &self.hulls,
         );
         if self.ahead.parallel {
             let run = bodies.len().div_ceil(step.threads);
-            (samples.par_iter_mut().zip(metrics).zip(bodies).enumerate())
-                .with_min_len(run)
-                .for_each(sample);
-            (footprints
+            let outlines = footprints.par_iter_mut().zip(hulls);
+            let agents = samples
                 .par_iter_mut()
-                .zip(self.hulls.par_iter().zip(bodies)))
-            .with_min_len(run)
-            .for_each(footprint);
+                .zip(metrics)
+                .zip(outlines)
+                .zip(bodies);
+            agents.enumerate().with_min_len(run).for_each(sample);
         } else {
-            (samples.iter_mut().zip(metrics).zip(bodies).enumerate()).for_each(sample);
-            (footprints.iter_mut().zip(self.hulls.iter().zip(bodies))).for_each(footprint);
+            let outlines = footprints.iter_mut().zip(hulls);
+            let agents = samples.iter_mut().zip(metrics).zip(outlines).zip(bodies);
+            agents.enumerate().for_each(sample);
         }
     }
 
