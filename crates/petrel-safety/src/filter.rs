@@ -255,17 +255,22 @@ fn input_planes(inputs: &InputSet, yaw_rate: f64, max_yaw_rate: f64, out: &mut V
     let Some(inverse) = inputs.input_matrix.try_inverse() else {
         return;
     };
-    let row = |k: usize| Vec2::new(inverse[(k, 0)], inverse[(k, 1)]);
-    for k in 0..2 {
+    // Row k of G⁻¹ as a unit normal and its length, found once: a row and its negation have
+    // one length, so a limit's two planes and the governor share one root and its divisions
+    // (the same numbers as normalising each plane on its own).
+    let unit = |k: usize| {
+        let row = Vec2::new(inverse[(k, 0)], inverse[(k, 1)]);
+        let norm = row.norm();
+        (norm > 0.0 && norm.is_finite()).then(|| (row / norm, norm))
+    };
+    let rows = [unit(0), unit(1)];
+    for (k, row) in rows.iter().enumerate() {
         let bound = inputs.bound[k] * (1.0 - INSIDE);
-        if !bound.is_finite() {
-            continue;
-        }
         // |rowᵀw| ≤ bound as rowᵀw ≥ −bound and −rowᵀw ≥ −bound.
-        for sign in [1.0, -1.0] {
-            if let Some(p) = HalfPlane::new(row(k) * sign, -bound).normalised() {
-                out.push(p);
-            }
+        if let (true, Some((normal, norm))) = (bound.is_finite(), row) {
+            let offset = -bound / norm;
+            out.push(HalfPlane::new(*normal, offset));
+            out.push(HalfPlane::new(-normal, offset));
         }
     }
     // sign(r)·τ_r ≤ cap: the full moment below r̄/2, none that turns faster at r̄, and above
@@ -273,10 +278,8 @@ fn input_planes(inputs: &InputSet, yaw_rate: f64, max_yaw_rate: f64, out: &mut V
     let cap = (2.0 * (max_yaw_rate - yaw_rate.abs()) / max_yaw_rate).clamp(-0.9, 1.0)
         * inputs.bound[1]
         * (1.0 - INSIDE);
-    if yaw_rate != 0.0 && cap.is_finite() {
-        if let Some(p) = HalfPlane::new(row(1) * -yaw_rate.signum(), -cap).normalised() {
-            out.push(p);
-        }
+    if let (true, Some((normal, norm))) = (yaw_rate != 0.0 && cap.is_finite(), rows[1]) {
+        out.push(HalfPlane::new(normal * -yaw_rate.signum(), -cap / norm));
     }
 }
 
@@ -562,5 +565,71 @@ impl SafetyFilter for CbfFilter {
                 .map_or_else(|_| Vec2::zeros(), |(w, _)| w)
         });
         (command, report)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use petrel_core::Mat2;
+    use petrel_core::rng::SplitMix64;
+
+    /// The hard set as each plane normalised on its own, as [`HalfPlane::normalised`] does.
+    fn planes_one_by_one(inputs: &InputSet, yaw_rate: f64, max_yaw_rate: f64) -> Vec<HalfPlane> {
+        let mut out = Vec::new();
+        let Some(inverse) = inputs.input_matrix.try_inverse() else {
+            return out;
+        };
+        let row = |k: usize| Vec2::new(inverse[(k, 0)], inverse[(k, 1)]);
+        for k in 0..2 {
+            let bound = inputs.bound[k] * (1.0 - INSIDE);
+            for sign in [1.0, -1.0] {
+                if let Some(p) = HalfPlane::new(row(k) * sign, -bound).normalised() {
+                    out.push(p);
+                }
+            }
+        }
+        let cap = (2.0 * (max_yaw_rate - yaw_rate.abs()) / max_yaw_rate).clamp(-0.9, 1.0)
+            * inputs.bound[1]
+            * (1.0 - INSIDE);
+        if yaw_rate != 0.0 && cap.is_finite() {
+            if let Some(p) = HalfPlane::new(row(1) * -yaw_rate.signum(), -cap).normalised() {
+                out.push(p);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn shared_normalisation_gives_the_planes_bit_for_bit() {
+        let mut rng = SplitMix64::new(11);
+        let mut planes = Vec::new();
+        for case in 0..2000 {
+            let entry = |rng: &mut SplitMix64| rng.uniform(-3.0, 3.0);
+            let g = Mat2::new(
+                entry(&mut rng),
+                entry(&mut rng),
+                entry(&mut rng),
+                entry(&mut rng),
+            );
+            // Limited, unlimited and singular cases, turning either way or not at all.
+            let bound = |rng: &mut SplitMix64| match case % 5 {
+                0 => f64::INFINITY,
+                _ => rng.uniform(0.1, 30.0),
+            };
+            let inputs = InputSet {
+                input_matrix: if case % 7 == 0 { Mat2::zeros() } else { g },
+                bound: Vec2::new(bound(&mut rng), bound(&mut rng)),
+            };
+            let yaw_rate = [0.0, rng.uniform(-1.5, 1.5)][case % 2];
+            planes.clear();
+            input_planes(&inputs, yaw_rate, 0.6, &mut planes);
+            let expected = planes_one_by_one(&inputs, yaw_rate, 0.6);
+            assert_eq!(planes.len(), expected.len(), "case {case}");
+            let bits = |p: &HalfPlane| [p.normal.x, p.normal.y, p.offset].map(f64::to_bits);
+            for (got, want) in planes.iter().zip(&expected) {
+                assert_eq!(bits(got), bits(want), "case {case}");
+            }
+        }
     }
 }
