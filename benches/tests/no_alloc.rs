@@ -103,6 +103,21 @@ fn a_recorded_step_keeping_only_metrics_does_not_allocate() {
     assert_eq!(during, 0, "{during} heap allocations in 100 recorded steps");
 }
 
+/// The same path in a fleet large enough for the recorder's pair list (above
+/// `ALL_PAIRS_MAX` vessels), whose builds in these steps fit the room it was given.
+#[test]
+fn a_recorded_step_of_a_100_usv_fleet_does_not_allocate() {
+    use petrel_sim::record::{Detail, Recording};
+    let scenario = petrel_benches::fleet(100, 10.0);
+    let mut sim = petrel_sim::Simulation::new(&scenario);
+    let mut rec = Recording::new(&scenario, Detail::Metrics);
+    for _ in 0..50 {
+        sim.step(&mut rec).unwrap();
+    }
+    let during = allocations_in(|| sim.step(&mut rec).unwrap());
+    assert_eq!(during, 0, "{during} heap allocations in 100 recorded steps");
+}
+
 /// The world beyond the team: two vessels on their own routes under COLREGs guidance, a
 /// traffic ship, an island and a bank, the filter on, recorded with metrics (hull clearances
 /// to the obstacles every sample). Warm-up lets the guidance's and the grid's buffers grow.

@@ -35,7 +35,7 @@ mod potential;
 
 pub use encounter::{Ring, Role, Situation, Zone, role_toward};
 pub use geometry::PairGeometry;
-pub use neighbours::NeighbourGrid;
+pub use neighbours::{NeighbourGrid, PairList};
 pub use params::{ApfError, ApfParams, GiveWayTurn};
 pub use potential::{ClassicApf, ImprovedApf, barrier, barrier_gradient, closing_potential};
 

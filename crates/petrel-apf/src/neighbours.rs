@@ -233,6 +233,100 @@ impl<T: Copy> NeighbourGrid<T> {
     }
 }
 
+/// The pairs of items within a range of each other, kept from step to step while the items
+/// move little (a Verlet list). Built from a [`NeighbourGrid`] with a margin, the `skin`, it
+/// holds every pair within `range + skin` at the build, which includes every pair within
+/// `range` for as long as no item has moved more than `skin / 2` since (the triangle
+/// inequality); it is rebuilt once one has. Between builds a step checks each item's
+/// displacement and the listed pairs' distances: no grid, no cells.
+#[derive(Debug, Clone)]
+pub struct PairList {
+    /// range + skin, a hair wider so rounding cannot drop a pair at exactly it (m).
+    reach: f64,
+    /// (skin / 2)² (m²).
+    drift_sq: f64,
+    grid: NeighbourGrid<(usize, Vec2)>,
+    /// Where each item was at the last build.
+    anchors: Vec<Vec2>,
+    /// Every pair (a, b), a < b, of item positions within `reach` at the last build, sorted.
+    pairs: Vec<(usize, usize)>,
+    builds: u64,
+}
+
+impl PairList {
+    /// A list for pairs within `range` (m), built with a margin of `skin` (m); a skin that
+    /// is not positive and finite rebuilds at every update.
+    pub fn new(range: f64, skin: f64) -> Self {
+        let skin = if skin.is_finite() && skin > 0.0 {
+            skin
+        } else {
+            0.0
+        };
+        let reach = (range + skin) * (1.0 + 1e-9);
+        Self {
+            reach,
+            drift_sq: 0.25 * skin * skin,
+            grid: NeighbourGrid::new(reach),
+            anchors: Vec::new(),
+            pairs: Vec::new(),
+            builds: 0,
+        }
+    }
+
+    /// The list with room for `pairs` pairs, so that builds up to that many allocate none.
+    #[must_use]
+    pub fn with_room(mut self, pairs: usize) -> Self {
+        self.pairs.reserve(pairs);
+        self
+    }
+
+    /// Brings the list up to date for items at `positions` (m), the same items in the same
+    /// order at every call: rebuilt when their number changed or one has moved more than
+    /// skin / 2 (or to NaN) since the last build. Whether it was rebuilt.
+    pub fn update<I>(&mut self, positions: I) -> bool
+    where
+        I: ExactSizeIterator<Item = Vec2> + Clone,
+    {
+        let drift_sq = self.drift_sq;
+        // A NaN position is not within and forces a build.
+        let stayed = |(a, p): (&Vec2, Vec2)| (p - a).norm_squared() <= drift_sq;
+        if self.builds > 0
+            && self.anchors.len() == positions.len()
+            && self.anchors.iter().zip(positions.clone()).all(stayed)
+        {
+            return false;
+        }
+        self.anchors.clear();
+        self.anchors.extend(positions.clone());
+        self.grid.rebuild(positions.enumerate(), |&(_, p)| p);
+        self.pairs.clear();
+        let (grid, pairs, reach_sq) = (&self.grid, &mut self.pairs, self.reach * self.reach);
+        for k in 0..grid.len() {
+            let (a, p) = *grid.item(k);
+            grid.for_each_candidate_of(k, |&(b, q)| {
+                if a < b && (q - p).norm_squared() <= reach_sq {
+                    pairs.push((a, b));
+                }
+            });
+        }
+        self.pairs.sort_unstable();
+        self.builds += 1;
+        true
+    }
+
+    /// Every pair (a, b), a < b, of item positions (their places in the order given to
+    /// [`Self::update`]) that may be within the range now, sorted: a superset of those that
+    /// are (the caller checks the distance).
+    pub fn candidates(&self) -> &[(usize, usize)] {
+        &self.pairs
+    }
+
+    /// How many times the list has been built.
+    pub fn builds(&self) -> u64 {
+        self.builds
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -337,5 +431,37 @@ mod tests {
                 assert_eq!(by_rank, by_point, "n = {n}, rank {k}");
             }
         }
+    }
+
+    #[test]
+    fn a_pair_list_holds_every_pair_in_range_while_its_items_wander() {
+        // Points on a random walk, some fast: at every step the listed candidates within
+        // range are exactly the brute force's pairs, and the list is rebuilt now and then,
+        // not at every step.
+        let (range, skin) = (2.0, 0.5);
+        let mut rng = SplitMix64::new(9);
+        let n = 400;
+        let mut pts: Vec<Vec2> = (0..n)
+            .map(|_| Vec2::new(rng.uniform(0.0, 120.0), rng.uniform(0.0, 120.0)))
+            .collect();
+        let mut list = PairList::new(range, skin);
+        let steps = 300;
+        for step in 0..steps {
+            list.update(pts.iter().copied());
+            let found: Vec<(usize, usize)> = (list.candidates().iter().copied())
+                .filter(|&(a, b)| (pts[b] - pts[a]).norm() <= range)
+                .collect();
+            let brute: Vec<(usize, usize)> = (0..n)
+                .flat_map(|a| (a + 1..n).map(move |b| (a, b)))
+                .filter(|&(a, b)| (pts[b] - pts[a]).norm() <= range)
+                .collect();
+            assert_eq!(found, brute, "step {step}");
+            for (k, p) in pts.iter_mut().enumerate() {
+                let speed = if k % 10 == 0 { 0.06 } else { 0.01 };
+                *p += Vec2::new(rng.uniform(-speed, speed), rng.uniform(-speed, speed));
+            }
+        }
+        let builds = list.builds();
+        assert!(builds > 10 && builds < steps / 2, "{builds} builds");
     }
 }

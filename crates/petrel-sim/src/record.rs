@@ -9,9 +9,7 @@ use crate::metrics::{
 };
 use crate::observe::{StepContext, StepObserver};
 use crate::scenario::{AgentConfig, Scenario};
-use petrel_apf::{
-    ImprovedApf, NeighbourGrid, PairReport, Ring, Role, Situation, VesselState, Zone,
-};
+use petrel_apf::{ImprovedApf, PairList, PairReport, Ring, Role, Situation, VesselState, Zone};
 use petrel_colregs::{AssessParams, Assessment, EncounterJudge};
 use petrel_core::footprint::Footprint;
 use petrel_core::obstacle::Obstacle;
@@ -97,8 +95,13 @@ pub struct Event {
 
 /// Up to this many USVs every pair's distance is kept as a time series (CSV columns, the
 /// distance figure), and metrics use every pair; above it only pairs within r₃ are examined,
-/// found through the spatial grid, so recording stays O(agents) per step.
+/// found through a pair list over the spatial grid, so recording stays O(agents) per step.
 pub const ALL_PAIRS_MAX: usize = 16;
+
+/// The pair list's margin, as a fraction of the range it finds pairs within: the list is
+/// rebuilt once a vessel has moved half of it, so a wider skin rebuilds less often and checks
+/// more pairs between builds.
+const PAIR_SKIN: f64 = 0.25;
 
 /// How much a [`Recording`] keeps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -201,8 +204,9 @@ pub struct Recording {
     pub metrics: Accumulator,
     detail: Detail,
     classifier: ImprovedApf,
-    /// USV agent indices and positions, in cells of the larger of r₃ and `hull_range`.
-    grid: NeighbourGrid<(usize, Vec2)>,
+    /// The pairs of vessels (by place in `vessels`) that may be within the larger of r₃ and
+    /// `hull_range`, kept while they move less than [`PAIR_SKIN`] of it.
+    pair_list: PairList,
     /// Each agent's hull (`None` for a UAV).
     hulls: Vec<Option<Hull>>,
     /// The static obstacles, numbered after the agents and the traffic ships, and their names.
@@ -290,6 +294,21 @@ impl Summary {
     }
 }
 
+/// The recorder's pair list for vessels of collision radius `half` (m) within `range` (m) of
+/// each other, with room for as many pairs as fit within its reach with no two closer than
+/// 2·`half` (as `Recording::new` counts them), never more than there are pairs; none for a
+/// small fleet, which has no list.
+fn pair_list(range: f64, half: f64, vessels: usize) -> PairList {
+    let reach = range * (1.0 + PAIR_SKIN);
+    let around = (((reach + half) / half).powi(2) as usize).saturating_sub(1);
+    let room = if vessels <= ALL_PAIRS_MAX {
+        0
+    } else {
+        around.min(vessels).saturating_mul(vessels) / 2
+    };
+    PairList::new(range, PAIR_SKIN * range).with_room(room)
+}
+
 impl Recording {
     /// An empty recording for `scenario`, with room for every step it keeps.
     pub fn new(scenario: &Scenario, detail: Detail) -> Self {
@@ -363,7 +382,7 @@ impl Recording {
             metrics: Accumulator::new(scenario),
             detail,
             classifier: scenario.classifier(),
-            grid: NeighbourGrid::new(params.r3.max(hull_range)),
+            pair_list: pair_list(params.r3.max(hull_range), half, vessels.len()),
             hulls,
             obstacles: scenario.obstacles().into_iter().map(|(_, o)| o).collect(),
             obstacle_names: scenario.obstacles().into_iter().map(|(n, _)| n).collect(),
@@ -664,26 +683,21 @@ impl Recording {
                 }
             }
         } else {
-            let vessels = self.vessels.iter().map(|&i| (i, states[i].position));
-            self.grid.rebuild(vessels, |&(_, p)| p);
-            let (grid, seen, near) = (&self.grid, &mut self.seen, &mut self.near);
-            // In grid order, each pair once, from its lower index: the distance is symmetric
-            // to the bit, and both lists are sorted afterwards.
-            for k in 0..grid.len() {
-                let (i, p) = *grid.item(k);
-                grid.for_each_candidate_of(k, |&(j, q)| {
-                    if i >= j {
-                        return;
-                    }
-                    let d = (q - p).norm();
-                    if d <= r3 {
-                        seen.push((i, j));
-                        seen.push((j, i));
-                    }
-                    if d <= hull_range {
-                        near.push((i, j));
-                    }
-                });
+            let vessels = &self.vessels;
+            self.pair_list
+                .update(vessels.iter().map(|&i| states[i].position));
+            // Each pair once, from its lower index (`vessels` is in index order): the
+            // distance is symmetric to the bit, and both lists are sorted afterwards.
+            for &(a, b) in self.pair_list.candidates() {
+                let (i, j) = (vessels[a], vessels[b]);
+                let d = (states[j].position - states[i].position).norm();
+                if d <= r3 {
+                    self.seen.push((i, j));
+                    self.seen.push((j, i));
+                }
+                if d <= hull_range {
+                    self.near.push((i, j));
+                }
             }
             self.seen.sort_unstable();
             self.near.sort_unstable();
