@@ -9,7 +9,8 @@
 //! three rows is one contiguous run of items — otherwise cells are hashed into 2N buckets
 //! (Teschner et al.) and items of other cells sharing a bucket are skipped by their cell
 //! coordinates. Rebuilding reuses the buffers: once they have grown to the fleet's size a
-//! rebuild and every query allocate nothing.
+//! rebuild and every query allocate nothing. [`PairList`] keeps the pairs a grid finds across
+//! steps, for as long as the items stay near where they were.
 
 use petrel_core::Vec2;
 
@@ -255,7 +256,7 @@ pub struct PairList {
 
 impl PairList {
     /// A list for pairs within `range` (m), built with a margin of `skin` (m); a skin that
-    /// is not positive and finite rebuilds at every update.
+    /// is not positive and finite counts as 0, which rebuilds whenever an item moves.
     pub fn new(range: f64, skin: f64) -> Self {
         let skin = if skin.is_finite() && skin > 0.0 {
             skin
