@@ -205,7 +205,7 @@ pub struct Recording {
     detail: Detail,
     classifier: ImprovedApf,
     /// The pairs of vessels (by place in `vessels`) that may be within the larger of r₃ and
-    /// `hull_range`, kept while they move less than [`PAIR_SKIN`] of it.
+    /// `hull_range`, kept until one has moved half the skin ([`PAIR_SKIN`] of that range).
     pair_list: PairList,
     /// Each agent's hull (`None` for a UAV).
     hulls: Vec<Option<Hull>>,
