@@ -54,6 +54,22 @@ fn allocations_in(mut step: impl FnMut()) -> usize {
     allocations() - before
 }
 
+/// Heap allocations made by 100 steps of `scenario` recorded with metrics only (the path
+/// campaigns take), after `warm_up` steps have let the buffers grow; and the simulation.
+fn recorded_allocations(
+    scenario: &petrel_sim::Scenario,
+    warm_up: usize,
+) -> (petrel_sim::Simulation, usize) {
+    use petrel_sim::record::{Detail, Recording};
+    let mut sim = petrel_sim::Simulation::new(scenario);
+    let mut rec = Recording::new(scenario, Detail::Metrics);
+    for _ in 0..warm_up {
+        sim.step(&mut rec).unwrap();
+    }
+    let during = allocations_in(|| sim.step(&mut rec).unwrap());
+    (sim, during)
+}
+
 #[test]
 fn a_control_step_of_the_paper_study_does_not_allocate() {
     // Start inside the encounter phase, where the avoidance law is busiest.
@@ -92,14 +108,8 @@ fn a_control_step_of_a_100_agent_fleet_does_not_allocate() {
 /// encounter phase on, where pairs come and go from r₃ and the event log grows.
 #[test]
 fn a_recorded_step_keeping_only_metrics_does_not_allocate() {
-    use petrel_sim::record::{Detail, Recording};
     let scenario = petrel_benches::paper();
-    let mut sim = petrel_sim::Simulation::new(&scenario);
-    let mut rec = Recording::new(&scenario, Detail::Metrics);
-    for _ in 0..50 {
-        sim.step(&mut rec).unwrap();
-    }
-    let during = allocations_in(|| sim.step(&mut rec).unwrap());
+    let (_, during) = recorded_allocations(&scenario, 50);
     assert_eq!(during, 0, "{during} heap allocations in 100 recorded steps");
 }
 
@@ -107,14 +117,8 @@ fn a_recorded_step_keeping_only_metrics_does_not_allocate() {
 /// `ALL_PAIRS_MAX` vessels), whose builds in these steps fit the room it was given.
 #[test]
 fn a_recorded_step_of_a_100_usv_fleet_does_not_allocate() {
-    use petrel_sim::record::{Detail, Recording};
     let scenario = petrel_benches::fleet(100, 10.0);
-    let mut sim = petrel_sim::Simulation::new(&scenario);
-    let mut rec = Recording::new(&scenario, Detail::Metrics);
-    for _ in 0..50 {
-        sim.step(&mut rec).unwrap();
-    }
-    let during = allocations_in(|| sim.step(&mut rec).unwrap());
+    let (_, during) = recorded_allocations(&scenario, 50);
     assert_eq!(during, 0, "{during} heap allocations in 100 recorded steps");
 }
 
@@ -123,7 +127,6 @@ fn a_recorded_step_of_a_100_usv_fleet_does_not_allocate() {
 /// to the obstacles every sample). Warm-up lets the guidance's and the grid's buffers grow.
 #[test]
 fn a_guided_step_among_traffic_and_obstacles_does_not_allocate() {
-    use petrel_sim::record::{Detail, Recording};
     let text = "[simulation]\nduration = 20.0\n\
         [leader]\nkind = \"line\"\nstart = [0.0, 0.0]\nvelocity = [0.0, 0.0]\n\
         [graph]\nleader = [1.0, 1.0]\nlinks = []\n\
@@ -137,12 +140,7 @@ fn a_guided_step_among_traffic_and_obstacles_does_not_allocate() {
         [[obstacles]]\nkind = \"circle\"\ncenter = [-6.0, 6.0]\nradius = 2.0\n\
         [[obstacles]]\nkind = \"polygon\"\nvertices = [[-12.0, -3.0], [-8.0, -3.0], [-8.0, -5.0]]\n";
     let scenario = petrel_sim::Scenario::parse(text).unwrap();
-    let mut sim = petrel_sim::Simulation::new(&scenario);
-    let mut rec = Recording::new(&scenario, Detail::Metrics);
-    for _ in 0..50 {
-        sim.step(&mut rec).unwrap();
-    }
-    let during = allocations_in(|| sim.step(&mut rec).unwrap());
+    let (_, during) = recorded_allocations(&scenario, 50);
     assert_eq!(during, 0, "{during} heap allocations in 100 guided steps");
 }
 
@@ -152,7 +150,6 @@ fn a_guided_step_among_traffic_and_obstacles_does_not_allocate() {
 /// runs through the encounters, where every pair of USVs has met.
 #[test]
 fn a_step_over_a_lossy_radio_and_a_switching_graph_does_not_allocate() {
-    use petrel_sim::record::{Detail, Recording};
     let text = petrel_sim::Scenario::PAPER_TOML.replacen(
         "filter = \"none\"",
         "filter = \"cbf\"",
@@ -162,12 +159,7 @@ fn a_step_over_a_lossy_radio_and_a_switching_graph_does_not_allocate() {
            [[graph.switch]]\nt_s = 40.2\nlinks = [[4, 0, 1.0], [0, 1, 1.0], [1, 2, 1.0], [2, 3, 1.0]]\n\
            [[graph.switch]]\nt_s = 40.6\nlinks = [[4, 0, 1.0], [0, 1, 1.0], [0, 2, 1.0], [1, 2, 1.0], [1, 3, 1.0]]\n";
     let scenario = petrel_sim::Scenario::parse(&text).unwrap();
-    let mut sim = petrel_sim::Simulation::new(&scenario);
-    let mut rec = Recording::new(&scenario, Detail::Metrics);
-    for _ in 0..4000 {
-        sim.step(&mut rec).unwrap();
-    }
-    let during = allocations_in(|| sim.step(&mut rec).unwrap());
+    let (sim, during) = recorded_allocations(&scenario, 4000);
     assert_eq!(
         sim.controller().graph_in_use(),
         2,
