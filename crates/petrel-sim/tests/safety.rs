@@ -127,22 +127,22 @@ fn assert_apart_and_twin_collides(with: &Summary, without: &Summary) {
 }
 
 /// `petrel generate --usvs 100 --layout random --seed 1`, 60 s. Measured: the APF alone
-/// 693 collision episodes on 505 pairs (closest 0.006 m); with the filter none (closest
-/// 1.042 m, 11 392 infeasible vessel-steps). Both figures are pinned: a change that moves
+/// 709 collision episodes on 526 pairs (closest 0.006 m); with the filter none (closest
+/// 1.055 m, 13 131 infeasible vessel-steps). Both figures are pinned: a change that moves
 /// them changes what the filter does, and docs/safety.md must say so.
 #[test]
 fn a_crowd_of_100_stays_apart_with_the_filter_and_collides_without() {
     let (with, without) = crowd(100, 60.0);
     assert_apart_and_twin_collides(&with, &without);
     let closest = with.min_distance_m.unwrap();
-    assert!((closest - 1.042_368).abs() < 1e-6, "closest {closest} m");
-    assert_eq!(with.safety.infeasible_steps, 11_392);
+    assert!((closest - 1.055_186).abs() < 1e-6, "closest {closest} m");
+    assert_eq!(with.safety.infeasible_steps, 13_131);
 }
 
 /// `petrel generate --usvs 100 --layout random --seed 1` as written, judged by the hulls'
 /// footprints and with the filter guarding them (each hull reaching 1.1275 m from its hand
 /// point, a 6 m range), 60 s. Measured: with the filter no contact (closest clearance
-/// 0.095 m); without it 486 contact episodes (overlapping by up to the full beam, 0.29 m).
+/// 0.084 m); without it 494 contact episodes (overlapping by up to the full beam, 0.29 m).
 #[test]
 fn a_crowd_of_100_keeps_its_hulls_apart_with_the_filter_and_they_touch_without() {
     let (with, without) = crowd_by(100, 60.0, CollisionCriterion::Hull);
@@ -170,8 +170,8 @@ fn a_crowd_of_1000_stays_apart_with_the_filter_and_collides_without() {
 }
 
 /// 1000 USVs for 60 s (`cargo test --release -- --ignored`, about a minute). Measured: the
-/// APF alone 14 959 episodes on 12 537 pairs (closest 0.001 m); with the filter none
-/// (closest 1.042 m).
+/// APF alone 14 784 episodes on 12 381 pairs (closest 0.0005 m); with the filter none
+/// (closest 1.076 m).
 #[test]
 #[ignore = "a minute in release; the CI runs the first 20 s above"]
 fn a_crowd_of_1000_stays_apart_for_60_s() {

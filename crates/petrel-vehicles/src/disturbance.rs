@@ -27,7 +27,36 @@ impl Heading {
         let (sin, cos) = psi.sin_cos();
         Self { sin, cos }
     }
+
+    /// The heading turned on by `delta` (rad), by the angle-sum formulas: within 4·10⁻¹⁶ of
+    /// `Heading::new(ψ + δ)` (tested; at most 2.2·10⁻¹⁶, an ulp of 1). The sine and cosine
+    /// of a small δ (|δ| ≤ [`TURN_SERIES_MAX`]) come from their Taylor series, whose first
+    /// omitted terms lie below 10⁻¹⁷ of them: a few products rather than a `sin_cos`, for
+    /// an RK4 stage that turns the hull by a yaw rate times half a step.
+    #[inline]
+    #[must_use]
+    pub fn turned(self, delta: f64) -> Self {
+        let by = if delta.abs() <= TURN_SERIES_MAX {
+            let d2 = delta * delta;
+            Self {
+                // Coefficients as constants: a division in the chain costs several products.
+                sin: delta + delta * d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0))),
+                cos: 1.0
+                    + d2 * (-0.5 + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0 + d2 * (1.0 / 40_320.0)))),
+            }
+        } else {
+            Self::new(delta)
+        };
+        Self {
+            sin: self.sin * by.cos + self.cos * by.sin,
+            cos: self.cos * by.cos - self.sin * by.sin,
+        }
+    }
 }
+
+/// The largest turn (rad) [`Heading::turned`] takes by its series: a yaw rate of 6 rad/s
+/// over half the paper's 0.01 s step.
+pub const TURN_SERIES_MAX: f64 = 1.0 / 32.0;
 
 /// An external disturbance acting on one agent.
 pub trait Disturbance {
@@ -288,6 +317,27 @@ impl Disturbance for RandomGust {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    /// A turned heading is the heading of the turned angle, to within 4·10⁻¹⁶, on both sides
+    /// of the series' bound and in every quadrant. The angles are those RK4 hands it: the
+    /// stage's angle as a float, and its difference from the step's (a coefficient of the
+    /// series a hundredth off misses by 10⁻¹²).
+    #[test]
+    fn a_turned_heading_is_the_heading_of_the_turned_angle() {
+        let mut rng = SplitMix64::new(5);
+        let mut worst = 0.0f64;
+        for k in 0..200_000 {
+            let psi = rng.uniform(-50.0, 50.0);
+            let turn = if k % 2 == 0 { TURN_SERIES_MAX } else { 0.2 };
+            let stage = psi + rng.uniform(-turn, turn);
+            let (turned, exact) = (Heading::new(psi).turned(stage - psi), Heading::new(stage));
+            worst = worst
+                .max((turned.sin - exact.sin).abs())
+                .max((turned.cos - exact.cos).abs());
+        }
+        assert!(worst <= 4e-16, "worst {worst:e}");
+        assert_eq!(Heading::new(0.7).turned(0.0), Heading::new(0.7));
+    }
 
     #[test]
     fn hand_point_reading_gives_the_signal_at_the_hand_point() {

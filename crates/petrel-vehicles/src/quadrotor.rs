@@ -4,9 +4,11 @@
 //! Full state layout (`SVector<f64, 12>`): `[p_x, p_y, p_z, ṗ_x, ṗ_y, ṗ_z, φ, θ, ψ, φ̇, θ̇, ψ̇]`
 //! (m, m/s, rad, rad/s; z up). Reduced state layout (`Vector6`): `[p, ṗ]`.
 
+use crate::disturbance::{Heading, LastUav};
 use crate::error::{VehicleError, non_negative, positive};
 use crate::{Disturbance, Plant, UnifiedModel};
 use nalgebra::{SVector, Vector6};
+use petrel_core::integrate::rk4_step;
 use petrel_core::{Mat2, Vec2, Vec3, frames::wrap_pi};
 
 /// Physical parameters of a quadrotor, eqs. (1)–(3). `Default` is the paper's Table 1.
@@ -99,9 +101,14 @@ pub struct AttitudeCommand {
 /// The paper prints the y-component as sin φ cos ψ + cos φ sin θ sin ψ; the ZYX rotation gives
 /// cos φ sin θ sin ψ − sin φ cos ψ, which is what is used (see docs/paper-deviations.md).
 pub fn thrust_direction(roll: f64, pitch: f64, yaw: f64) -> Vec3 {
-    let (sf, cf) = roll.sin_cos();
-    let (st, ct) = pitch.sin_cos();
-    let (sp, cp) = yaw.sin_cos();
+    thrust_direction_of(&[Heading::new(roll), Heading::new(pitch), Heading::new(yaw)])
+}
+
+/// [`thrust_direction`] from the sines and cosines of roll, pitch and yaw.
+fn thrust_direction_of([roll, pitch, yaw]: &[Heading; 3]) -> Vec3 {
+    let (sf, cf) = (roll.sin, roll.cos);
+    let (st, ct) = (pitch.sin, pitch.cos);
+    let (sp, cp) = (yaw.sin, yaw.cos);
     Vec3::new(cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct)
 }
 
@@ -181,6 +188,10 @@ impl AttitudeGains {
 pub struct Quadrotor {
     p: QuadrotorParams,
     gains: AttitudeGains,
+    /// `[1/j_x, 1/j_y, 1/j_z]` and 1/m: the RK4 stages multiply by them rather than divide,
+    /// a division costing several products.
+    inverse_inertia: Vec3,
+    inverse_mass: f64,
 }
 
 impl Quadrotor {
@@ -191,7 +202,12 @@ impl Quadrotor {
     pub fn new(p: QuadrotorParams, gains: AttitudeGains) -> Result<Self, VehicleError> {
         p.validate()?;
         gains.validate()?;
-        Ok(Self { p, gains })
+        Ok(Self {
+            p,
+            gains,
+            inverse_inertia: Vec3::new(1.0 / p.j_x, 1.0 / p.j_y, 1.0 / p.j_z),
+            inverse_mass: 1.0 / p.m,
+        })
     }
 
     /// The parameters.
@@ -214,15 +230,13 @@ impl Quadrotor {
         let p = &self.p;
         let (dphi, dth, dpsi) = (x[9], x[10], x[11]);
         let omega_r = p.rotor_residual_rate;
+        // The torques of (2), then per unit inertia.
         Vec3::new(
-            dth * dpsi * (p.j_y - p.j_z) / p.j_x
-                - p.j_r / p.j_x * dth * omega_r
-                - p.rot_drag * dphi / p.j_x,
-            dphi * dpsi * (p.j_z - p.j_x) / p.j_y
-                - p.j_r / p.j_y * dphi * omega_r
-                - p.rot_drag * dth / p.j_y,
-            dphi * dth * (p.j_x - p.j_y) / p.j_z - p.rot_drag * dpsi / p.j_z,
+            dth * dpsi * (p.j_y - p.j_z) - p.j_r * dth * omega_r - p.rot_drag * dphi,
+            dphi * dpsi * (p.j_z - p.j_x) - p.j_r * dphi * omega_r - p.rot_drag * dth,
+            dphi * dth * (p.j_x - p.j_y) - p.rot_drag * dpsi,
         )
+        .component_mul(&self.inverse_inertia)
     }
 
     /// The inner loop's torques `[τ_φ, τ_θ, τ_ψ]` (N·m) for set-point `cmd` at state `x`.
@@ -262,25 +276,28 @@ impl Quadrotor {
         torques: &Vec3,
         disturbance: &(impl Disturbance + ?Sized),
     ) -> SVector<f64, 12> {
-        self.derivative_given_drift(t, x, thrust, torques, &self.attitude_drift(x), disturbance)
+        let direction = thrust_direction(x[6], x[7], x[8]);
+        let drift = self.attitude_drift(x);
+        self.derivative_given_drift(t, x, (thrust, &direction), torques, &drift, disturbance)
     }
 
+    /// (1)–(2) for `thrust` (N) along `direction` (R·e₃ at x's attitude).
     fn derivative_given_drift(
         &self,
         t: f64,
         x: &SVector<f64, 12>,
-        thrust: f64,
+        (thrust, direction): (f64, &Vec3),
         torques: &Vec3,
         drift: &Vec3,
         disturbance: &(impl Disturbance + ?Sized),
     ) -> SVector<f64, 12> {
         let p = &self.p;
         let vel = Vec3::new(x[3], x[4], x[5]);
-        let acc = thrust_direction(x[6], x[7], x[8]) * (thrust / p.m)
-            - vel * (p.drag / p.m)
+        let acc = direction * (thrust * self.inverse_mass)
+            - vel * (p.drag * self.inverse_mass)
             - Vec3::z() * p.g
             + disturbance.uav(t);
-        let ang = drift + torques.component_div(&Vec3::new(p.j_x, p.j_y, p.j_z));
+        let ang = drift + torques.component_mul(&self.inverse_inertia);
         let mut dx = SVector::<f64, 12>::zeros();
         dx.fixed_rows_mut::<3>(0).copy_from(&vel);
         dx.fixed_rows_mut::<3>(3).copy_from(&acc);
@@ -301,9 +318,60 @@ impl Plant<12> for Quadrotor {
         cmd: &AttitudeCommand,
         disturbance: &D,
     ) -> SVector<f64, 12> {
+        let angles = [Heading::new(x[6]), Heading::new(x[7]), Heading::new(x[8])];
+        self.derivative_at(&angles, t, x, cmd, disturbance)
+    }
+
+    /// RK4 as [`Plant::advance`] says, each stage's roll, pitch and yaw the step's turned by
+    /// the stage's increments ([`Heading::turned`]): three `sin_cos` a step, not twelve.
+    fn advance<D: Disturbance + ?Sized>(
+        &self,
+        t: f64,
+        x: &SVector<f64, 12>,
+        cmd: &AttitudeCommand,
+        disturbance: &D,
+        period: f64,
+        substeps: usize,
+    ) -> SVector<f64, 12> {
+        let disturbance = LastUav::new(disturbance);
+        let n = substeps.max(1);
+        let dt = period / n as f64;
+        let mut state = *x;
+        for k in 0..n {
+            let from = [state[6], state[7], state[8]];
+            let base = from.map(Heading::new);
+            let stage = |t, x: &SVector<f64, 12>| {
+                let angles = [0, 1, 2].map(|a| base[a].turned(x[6 + a] - from[a]));
+                self.derivative_at(&angles, t, x, cmd, &disturbance)
+            };
+            state = rk4_step(stage, t + k as f64 * dt, &state, dt);
+        }
+        state
+    }
+}
+
+impl Quadrotor {
+    /// [`Plant::derivative`] with x's roll, pitch and yaw as `angles`.
+    #[inline]
+    fn derivative_at(
+        &self,
+        angles: &[Heading; 3],
+        t: f64,
+        x: &SVector<f64, 12>,
+        cmd: &AttitudeCommand,
+        disturbance: &(impl Disturbance + ?Sized),
+    ) -> SVector<f64, 12> {
         let drift = self.attitude_drift(x);
         let torques = self.torques_given_drift(x, cmd, &drift);
-        self.derivative_given_drift(t, x, cmd.thrust, &torques, &drift, disturbance)
+        let direction = thrust_direction_of(angles);
+        self.derivative_given_drift(
+            t,
+            x,
+            (cmd.thrust, &direction),
+            &torques,
+            &drift,
+            disturbance,
+        )
     }
 }
 

@@ -116,6 +116,9 @@ impl Default for UsvParams {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Usv {
     p: UsvParams,
+    /// `[1/m_u, 1/m_v, 1/m_r]`: the RK4 stages multiply by them rather than divide, a
+    /// division costing several products.
+    inverse_inertia: Vector3<f64>,
 }
 
 impl Usv {
@@ -125,7 +128,10 @@ impl Usv {
     /// Whatever [`UsvParams::validate`] rejects.
     pub fn new(p: UsvParams) -> Result<Self, VehicleError> {
         p.validate()?;
-        Ok(Self { p })
+        Ok(Self {
+            p,
+            inverse_inertia: Vector3::new(1.0 / p.m_u, 1.0 / p.m_v, 1.0 / p.m_r),
+        })
     }
 
     /// The parameters.
@@ -136,10 +142,18 @@ impl Usv {
     /// The Coriolis and damping accelerations `[f_u, f_v, f_r]` of eq. (6).
     pub fn coriolis_damping(&self, u: f64, v: f64, r: f64) -> Vector3<f64> {
         let p = &self.p;
+        self.coriolis_damping_forces(u, v, r)
+            .component_div(&Vector3::new(p.m_u, p.m_v, p.m_r))
+    }
+
+    /// The Coriolis and damping forces and moment of eq. (6) (N, N, N·m): its accelerations
+    /// times the inertias.
+    fn coriolis_damping_forces(&self, u: f64, v: f64, r: f64) -> Vector3<f64> {
+        let p = &self.p;
         Vector3::new(
-            (p.m_v * v * r - p.d_u * u - p.d_u1 * u.abs() * u) / p.m_u,
-            (-p.m_u * u * r - p.d_v * v - p.d_v1 * v.abs() * v) / p.m_v,
-            ((p.m_u - p.m_v) * u * v - p.d_r * r - p.d_r1 * r.abs() * r) / p.m_r,
+            p.m_v * v * r - p.d_u * u - p.d_u1 * u.abs() * u,
+            -p.m_u * u * r - p.d_v * v - p.d_v1 * v.abs() * v,
+            (p.m_u - p.m_v) * u * v - p.d_r * r - p.d_r1 * r.abs() * r,
         )
     }
 
@@ -286,22 +300,25 @@ impl Usv {
     ) -> Vector6<f64> {
         let (s, c) = (heading.sin, heading.cos);
         let (u, v, r) = (x[U], x[V], x[R]);
-        let f = self.coriolis_damping(u, v, r);
+        let f = self.coriolis_damping_forces(u, v, r);
         let w = disturbance.usv(t, heading, &self.p);
+        let m = &self.inverse_inertia;
         Vector6::new(
             u * c - v * s,
             u * s + v * c,
             r,
-            f[0] + (tau[0] + w[0]) / self.p.m_u,
-            f[1] + w[1] / self.p.m_v,
-            f[2] + (tau[1] + w[2]) / self.p.m_r,
+            (f[0] + tau[0] + w[0]) * m[0],
+            (f[1] + w[1]) * m[1],
+            (f[2] + tau[1] + w[2]) * m[2],
         )
     }
 
     /// [`Plant::advance`] from the sine and cosine of `x`'s heading, returning the new state
     /// with those of its own heading. Each RK4 step's first stage starts where the last one
     /// ended, so a runner that keeps the pair (for the measurement (7)–(10), G·u and the
-    /// footprint) computes it once a step, not in every use. Bit-identical to `advance`.
+    /// footprint) computes it once a step, not in every use. Bit-identical to `advance`,
+    /// and within rounding of RK4 on [`Plant::derivative`] (tested): the stages' headings
+    /// are turned ([`Heading::turned`]) rather than taken anew.
     #[allow(clippy::too_many_arguments)]
     pub fn advance_from<D: Disturbance + ?Sized>(
         &self,
@@ -319,11 +336,15 @@ impl Usv {
         for k in 0..n {
             let t = t + k as f64 * dt;
             let k1 = self.derivative_at(heading, t, &state, tau, disturbance);
+            // A stage's heading is this step's turned by the stage's increment: three
+            // `sin_cos` a step fewer. The step's end takes its own, so that the pair the
+            // runner keeps is exact and no error builds up over the steps.
+            let from = state[PSI];
             // Inlined, the stages' states and results stay in registers; called, each went
             // through memory and was loaded back at another width (a stall per stage).
             state = rk4_step_from(
                 #[inline(always)]
-                |t, x| self.derivative_at(Heading::new(x[PSI]), t, x, tau, disturbance),
+                |t, x| self.derivative_at(heading.turned(x[PSI] - from), t, x, tau, disturbance),
                 t,
                 &state,
                 k1,
@@ -352,6 +373,20 @@ impl Plant<6> for Usv {
         disturbance: &D,
     ) -> Vector6<f64> {
         self.derivative_at(Heading::new(x[PSI]), t, x, tau, disturbance)
+    }
+
+    /// [`Self::advance_from`] the state's own heading.
+    fn advance<D: Disturbance + ?Sized>(
+        &self,
+        t: f64,
+        x: &Vector6<f64>,
+        tau: &Vector2<f64>,
+        disturbance: &D,
+        period: f64,
+        substeps: usize,
+    ) -> Vector6<f64> {
+        let heading = Heading::new(x[PSI]);
+        (self.advance_from(heading, t, x, tau, disturbance, period, substeps)).0
     }
 }
 

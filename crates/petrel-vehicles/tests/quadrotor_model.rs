@@ -114,9 +114,10 @@ fn force_map_inverts_the_thrust_direction() {
 }
 
 /// `advance` evaluates a UAV's disturbance once per distinct stage time; the state it reaches
-/// is the plain RK4 of `derivative`, bit for bit, for both models and any substeps.
+/// is the plain RK4 of `derivative`: bit for bit for the reduced model, and to rounding for
+/// the full one, whose stages turn the step's attitude rather than take its sines anew.
 #[test]
-fn advance_is_plain_rk4_bit_for_bit() {
+fn advance_is_plain_rk4() {
     use petrel_core::integrate::zoh_advance;
     use petrel_vehicles::disturbance::PaperDisturbance;
     let d = PaperDisturbance::default();
@@ -131,7 +132,10 @@ fn advance_is_plain_rk4_bit_for_bit() {
     let u = Vec3::new(0.3, -0.2, 19.7);
     for (t, substeps) in [(0.0, 1), (1.37, 1), (12.5, 4)] {
         let plain = zoh_advance(|t, x| q.derivative(t, x, &cmd, &d), t, &x, 0.01, substeps);
-        assert_eq!(q.advance(t, &x, &cmd, &d, 0.01, substeps), plain);
+        let full = q.advance(t, &x, &cmd, &d, 0.01, substeps);
+        for k in 0..12 {
+            assert!((full[k] - plain[k]).abs() <= 1e-15 * (1.0 + x[k].abs()), "{k}");
+        }
         let plain = zoh_advance(|t, x| r.derivative(t, x, &u, &d), t, &xr, 0.01, substeps);
         assert_eq!(r.advance(t, &xr, &u, &d, 0.01, substeps), plain);
     }

@@ -111,11 +111,12 @@ fn hand_point_inverse_round_trips() {
     assert_relative_eq!(usv.hand_point(&x), p, epsilon = 1e-14);
 }
 
-/// `advance` starts each RK4 step from the heading the last one ended on; the state it
-/// reaches is the plain RK4 of `derivative`, bit for bit, and the heading it hands back is
-/// that of the new state. The `_at` forms equal the plain ones.
+/// `advance` starts each RK4 step from the heading the last one ended on and turns it for
+/// the stages; the state it reaches is the plain RK4 of `derivative` (a `sin_cos` at every
+/// stage) to rounding, and the heading it hands back is that of the new state, bit for bit.
+/// The `_at` forms equal the plain ones.
 #[test]
-fn advance_is_plain_rk4_bit_for_bit() {
+fn advance_is_plain_rk4_to_rounding() {
     use petrel_core::integrate::zoh_advance;
     use petrel_vehicles::disturbance::Heading;
     let (usv, d) = (usv(), PaperDisturbance::default());
@@ -123,10 +124,17 @@ fn advance_is_plain_rk4_bit_for_bit() {
     let tau = Vector2::new(4.0, -1.5);
     for (t, substeps) in [(0.0, 1), (1.37, 1), (12.5, 4)] {
         let plain = zoh_advance(|t, x| usv.derivative(t, x, &tau, &d), t, &x, 0.01, substeps);
-        assert_eq!(usv.advance(t, &x, &tau, &d, 0.01, substeps), plain);
         let (state, heading) =
             usv.advance_from(Heading::new(x[PSI]), t, &x, &tau, &d, 0.01, substeps);
-        assert_eq!((state, heading), (plain, Heading::new(plain[PSI])));
+        assert_eq!(usv.advance(t, &x, &tau, &d, 0.01, substeps), state);
+        assert_eq!(heading, Heading::new(state[PSI]));
+        // The step moves each component by up to 10⁻²; rounding is 10⁻¹⁶ of the state.
+        for k in 0..6 {
+            assert!(
+                (state[k] - plain[k]).abs() <= 1e-15 * (1.0 + x[k].abs()),
+                "{k}"
+            );
+        }
         assert_eq!(
             usv.lumped_at(heading, t, &state, &d),
             usv.lumped(t, &state, &d)
