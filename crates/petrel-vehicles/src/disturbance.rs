@@ -8,10 +8,11 @@
 use crate::usv::UsvParams;
 use petrel_core::{Vec2, Vec3, rng::SplitMix64};
 
-/// A USV's heading ψ as its sine and cosine: the plant's derivative computes them once and
-/// hands them to the disturbance, which turns Earth-frame forces into the hull frame. Two
-/// numbers, so that a call passes them in registers (with ψ as a third, the callee loaded
-/// them back from where the caller had just stored them: a stall in every RK4 stage).
+/// A USV's heading ψ as its sine and cosine (and the full quadrotor's roll, pitch and yaw,
+/// each an angle the same way): the plant's derivative computes them once and hands them to
+/// the disturbance, which turns Earth-frame forces into the hull frame. Two numbers, so
+/// that a call passes them in registers (with ψ as a third, the callee loaded them back from
+/// where the caller had just stored them: a stall in every RK4 stage).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Heading {
     /// sin ψ.
