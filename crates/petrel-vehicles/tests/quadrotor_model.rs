@@ -134,7 +134,10 @@ fn advance_is_plain_rk4() {
         let plain = zoh_advance(|t, x| q.derivative(t, x, &cmd, &d), t, &x, 0.01, substeps);
         let full = q.advance(t, &x, &cmd, &d, 0.01, substeps);
         for k in 0..12 {
-            assert!((full[k] - plain[k]).abs() <= 1e-15 * (1.0 + x[k].abs()), "{k}");
+            assert!(
+                (full[k] - plain[k]).abs() <= 1e-15 * (1.0 + x[k].abs()),
+                "{k}"
+            );
         }
         let plain = zoh_advance(|t, x| r.derivative(t, x, &u, &d), t, &xr, 0.01, substeps);
         assert_eq!(r.advance(t, &xr, &u, &d, 0.01, substeps), plain);
