@@ -398,15 +398,50 @@ impl CommGraph {
         &self,
         i: usize,
         mut relative: impl FnMut(usize) -> Option<(Vec2, Vec2)>,
+        leader: (&Vec2, &Vec2),
+    ) -> (Vec2, Vec2) {
+        let own = relative(i).expect("agent i knows its own state");
+        let range = self.row_start[i]..self.row_start[i + 1];
+        let heard = self.cols[range].iter().map(|&j| relative(j));
+        self.error_from(i, own, heard, leader)
+    }
+
+    /// Agent `i`'s consensus errors of (22)–(23) from its own formation-relative state `own`
+    /// and what it heard of each agent it hears, `heard[k]` for the k-th of all the graph's
+    /// links in [`Self::neighbours`] order, agent 0's first ([`Self::link_count`] of them;
+    /// `None` for a link that is down): [`Self::error_with`] for a caller that collected
+    /// every view of a step in one pass, bit for bit.
+    ///
+    /// # Panics
+    /// If `heard` has fewer entries than the graph has links.
+    #[inline]
+    pub fn error_heard(
+        &self,
+        i: usize,
+        own: (Vec2, Vec2),
+        heard: &[Option<(Vec2, Vec2)>],
+        leader: (&Vec2, &Vec2),
+    ) -> (Vec2, Vec2) {
+        let range = self.row_start[i]..self.row_start[i + 1];
+        self.error_from(i, own, heard[range].iter().copied(), leader)
+    }
+
+    /// The sums of (22)–(23) over agent i's links, in order, with `heard` what it knows of
+    /// each neighbour.
+    #[inline]
+    fn error_from(
+        &self,
+        i: usize,
+        (xi, vi): (Vec2, Vec2),
+        heard: impl Iterator<Item = Option<(Vec2, Vec2)>>,
         (x_l, v_l): (&Vec2, &Vec2),
     ) -> (Vec2, Vec2) {
         // Formation-relative states x̄_i = x_i − δ_i: the common x_l cancels in differences.
-        let (xi, vi) = relative(i).expect("agent i knows its own state");
         let mut a = Vec2::zeros();
         let mut b = Vec2::zeros();
         let range = self.row_start[i]..self.row_start[i + 1];
-        for (&j, &w) in self.cols[range.clone()].iter().zip(&self.weights[range]) {
-            if let Some((xj, vj)) = relative(j) {
+        for (heard, &w) in heard.zip(&self.weights[range]) {
+            if let Some((xj, vj)) = heard {
                 a += (xi - xj) * w;
                 b += (vi - vj) * w;
             }

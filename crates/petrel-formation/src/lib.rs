@@ -248,8 +248,12 @@ pub struct FormationController<O, A, H, C = (), S: SafetyFilter = ()> {
     filter: S,
     input_bounds: Vec<Vec2>,
     // Step buffers, sized once.
-    /// Formation-relative states (x_i − δ_i, v_i − δ̇_i), the inputs of (22)–(23).
+    /// Formation-relative states (x_i − δ_i, v_i − δ̇_i), the inputs of (22)–(23): measured,
+    /// or through a channel that is not ideal, each agent's own as it uses it.
     relative: Vec<(Vec2, Vec2)>,
+    /// Through a channel that is not ideal, what each agent heard of each agent it hears in
+    /// the graph in use, link by link ([`CommGraph::error_heard`]); `None` for a link down.
+    heard: Vec<Option<(Vec2, Vec2)>>,
     /// (agent, state) of every USV, in index order (all-pairs search).
     vessels: Vec<(usize, VesselState)>,
     avoidance_acc: Vec<Vec2>,
@@ -395,6 +399,7 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
             observers,
             altitude,
             relative: vec![(Vec2::zeros(), Vec2::zeros()); n],
+            heard: Vec::new(),
             vessels: Vec::with_capacity(n),
             avoidance_acc: Vec::with_capacity(n),
             lanes: vec![Lane::with_capacity(n)],
@@ -427,13 +432,24 @@ where
         self,
         channel: C2,
     ) -> FormationController<O, A, H, C2, S> {
-        self.map_laws(|l| Laws {
+        let mut c = self.map_laws(|l| Laws {
             observers: l.observers,
             altitude: l.altitude,
             avoidance: l.avoidance,
             channel,
             filter: l.filter,
-        })
+        });
+        c.reserve_heard();
+        c
+    }
+
+    /// Room in `heard` for the links of the largest graph, so that a step through a channel
+    /// that is not ideal does not allocate.
+    fn reserve_heard(&mut self) {
+        if !(C::IDEAL || self.channel.is_ideal()) {
+            let most = self.graphs.iter().map(CommGraph::link_count).max();
+            self.heard.reserve(most.unwrap_or(0));
+        }
     }
 
     /// The same controller with `filter` between the nominal law and G⁻¹ (stage 3).
@@ -525,6 +541,7 @@ where
             filter: laws.filter,
             input_bounds: self.input_bounds,
             relative: self.relative,
+            heard: self.heard,
             vessels: self.vessels,
             avoidance_acc: self.avoidance_acc,
             lanes: self.lanes,
@@ -550,11 +567,13 @@ where
     }
 
     /// The same controller splitting a step over `threads` lanes (at least 1): with more than
-    /// one and an ideal channel, the neighbour search, avoidance, the law and the safety
-    /// filter of a step run on the current rayon pool's threads, and the observers update
-    /// there too. Every agent's command is computed from the same inputs in the same order
-    /// whatever the split, so the results are bit-identical to one thread. A radio channel
-    /// ([`NeighbourChannel::IDEAL`] false) keeps its per-link state on one thread.
+    /// one, the law and the safety filter of a step run on the current rayon pool's threads,
+    /// the observers update there too, and with an ideal channel the neighbour search and
+    /// avoidance as well. Every agent's command is computed from the same inputs in the same
+    /// order whatever the split, so the results are bit-identical to one thread. A channel
+    /// that is not ideal keeps its per-link state on one thread: the views of a step are
+    /// read there (avoidance's during its search, the consensus errors' in one pass before
+    /// the law).
     #[must_use]
     pub fn with_threads(mut self, threads: usize) -> Self {
         let n = self.len();
@@ -613,6 +632,7 @@ where
             }
             self.graphs.push(graph);
         }
+        self.reserve_heard();
         Ok(self)
     }
 
@@ -736,14 +756,7 @@ where
         self.uav_views(measurements, ideal);
         let leader = (&leader.position, &leader.velocity);
         let mut scratch = std::mem::take(&mut self.scratch);
-        let result = self.commands(
-            measurements,
-            leader,
-            dt,
-            (ideal, parallel),
-            &mut scratch,
-            out,
-        );
+        let result = self.commands(measurements, leader, dt, ideal, &mut scratch, out);
         self.scratch = scratch;
         result?;
         for (i, law) in &mut self.altitude {
@@ -755,64 +768,83 @@ where
         Ok(())
     }
 
-    /// Every agent's x-y command into `out`: its consensus errors (22)–(23), read through
-    /// the channel unless it is `ideal`, then [`Law::command`]; on the lanes' threads when
-    /// `parallel` (an ideal channel), each lane with its own filter scratch and a contiguous
-    /// run of agents.
+    /// Every agent's x-y command into `out`: its consensus errors (22)–(23), from the states
+    /// measured, or through the channel unless it is `ideal` (read in one pass first, so the
+    /// law runs the same way either way), then [`Law::command`]; on the lanes' threads when
+    /// there are several, each lane with its own filter scratch and a contiguous run of
+    /// agents.
     fn commands(
         &mut self,
         measurements: &[AgentMeasurement],
         leader: (&Vec2, &Vec2),
         dt: f64,
-        (ideal, parallel): (bool, bool),
+        ideal: bool,
         scratch: &mut [Padded<S::Scratch>],
         out: &mut [AgentCommand],
     ) -> Result<(), FormationError> {
-        if ideal {
-            let law = self.law(measurements, leader, dt);
-            let (graph, relative) = (&self.graphs[self.graph_in_use], &self.relative);
-            // Agents `first..` into `run`, with the errors (22)–(23) of the true states.
-            let run = |first: usize, run: &mut [AgentCommand], scratch: &mut S::Scratch| {
-                run.iter_mut().enumerate().try_for_each(|(k, o)| {
-                    let i = first + k;
-                    *o = law.command(i, graph.error(i, relative, leader), scratch)?;
-                    Ok(())
-                })
-            };
-            if !parallel {
-                return run(0, out, &mut scratch[0].0);
+        if !ideal {
+            self.hear(measurements);
+        }
+        let law = self.law(measurements, leader, dt);
+        let graph = &self.graphs[self.graph_in_use];
+        let (relative, heard) = (&self.relative, &self.heard);
+        let errors = |i| {
+            if ideal {
+                graph.error(i, relative, leader)
+            } else {
+                graph.error_heard(i, relative[i], heard, leader)
             }
-            let chunk = self.len().div_ceil(scratch.len());
-            // The first failing run holds the first failing agent, as on one thread.
-            return out
-                .par_chunks_mut(chunk)
-                .zip(scratch.par_iter_mut())
-                .enumerate()
-                .filter_map(|(c, (agents, scratch))| {
-                    let failed = run(c * chunk, agents, &mut scratch.0);
-                    failed.err().map(|e| (c, e))
-                })
-                .min_by_key(|(c, _)| *c)
-                .map_or(Ok(()), |(_, e)| Err(e));
+        };
+        // Agents `first..` into `run`.
+        let run = |first: usize, run: &mut [AgentCommand], scratch: &mut S::Scratch| {
+            run.iter_mut().enumerate().try_for_each(|(k, o)| {
+                let i = first + k;
+                *o = law.command(i, errors(i), scratch)?;
+                Ok(())
+            })
+        };
+        if scratch.len() == 1 {
+            return run(0, out, &mut scratch[0].0);
         }
-        for (i, command) in out.iter_mut().enumerate() {
-            let (channel, offsets, rates) = (&mut self.channel, &self.offsets, &self.offset_rates);
-            let errors = self.graphs[self.graph_in_use].error_with(
-                i,
-                |j| {
-                    if j != i && !channel.linked(i, j) {
-                        return None;
-                    }
-                    let v = channel.view(i, j, &measurements[j]);
-                    Some((v.position - offsets[j], v.velocity - rates[j]))
-                },
-                leader,
-            );
-            *command = self
-                .law(measurements, leader, dt)
-                .command(i, errors, &mut scratch[0].0)?;
+        let chunk = self.len().div_ceil(scratch.len());
+        // The first failing run holds the first failing agent, as on one thread.
+        out.par_chunks_mut(chunk)
+            .zip(scratch.par_iter_mut())
+            .enumerate()
+            .filter_map(|(c, (agents, scratch))| {
+                let failed = run(c * chunk, agents, &mut scratch.0);
+                failed.err().map(|e| (c, e))
+            })
+            .min_by_key(|(c, _)| *c)
+            .map_or(Ok(()), |(_, e)| Err(e))
+    }
+
+    /// Through a channel that is not ideal: each agent's own state as its law uses it into
+    /// `relative`, and what it heard of each agent it hears in the graph in use into `heard`.
+    /// The channel's per-link state stays on this thread, read agent by agent and link by
+    /// link in the graph's order.
+    fn hear(&mut self, measurements: &[AgentMeasurement]) {
+        let Self {
+            graphs,
+            graph_in_use,
+            channel,
+            offsets,
+            offset_rates,
+            relative,
+            heard,
+            ..
+        } = self;
+        let graph = &graphs[*graph_in_use];
+        let formation_relative =
+            |j: usize, v: NeighbourView| (v.position - offsets[j], v.velocity - offset_rates[j]);
+        heard.clear();
+        for (i, own) in relative.iter_mut().enumerate() {
+            *own = formation_relative(i, channel.view(i, i, &measurements[i]));
+            for (j, _) in graph.neighbours(i) {
+                let up = channel.linked(i, j);
+                heard.push(up.then(|| formation_relative(j, channel.view(i, j, &measurements[j]))));
+            }
         }
-        Ok(())
     }
 
     /// What the law of every agent reads this step.
