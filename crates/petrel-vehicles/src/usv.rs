@@ -386,7 +386,8 @@ impl Plant<6> for Usv {
         substeps: usize,
     ) -> Vector6<f64> {
         let heading = Heading::new(x[PSI]);
-        (self.advance_from(heading, t, x, tau, disturbance, period, substeps)).0
+        let (state, _) = self.advance_from(heading, t, x, tau, disturbance, period, substeps);
+        state
     }
 }
 
