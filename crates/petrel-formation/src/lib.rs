@@ -57,7 +57,6 @@ use petrel_core::obstacle::Obstacle;
 use petrel_core::{Mat2, Vec2};
 use petrel_observer::DisturbanceObserver;
 use rayon::prelude::*;
-use std::ops::Range;
 
 pub mod channel;
 pub mod stages;
@@ -286,6 +285,12 @@ pub struct FormationController<O, A, H, C = (), S: SafetyFilter = ()> {
 struct Lane {
     /// (agent, state) of one vessel's neighbours as found, before sorting by agent.
     found: Vec<(usize, VesselState)>,
+    /// Through a channel that is not ideal: the sorted candidates of every vessel the lane
+    /// serves, one run per vessel, as (vessel, own state, start, end) in `runs`, and the
+    /// channel's view of each candidate beside it in `seen`.
+    candidates: Vec<(usize, VesselState)>,
+    runs: Vec<(usize, VesselState, usize, usize)>,
+    seen: Vec<NeighbourView>,
     neighbours: Vec<VesselState>,
     /// The safety filter's neighbours of the vessels served, one run per vessel.
     views: Vec<NeighbourView>,
@@ -297,6 +302,9 @@ impl Lane {
     fn with_capacity(n: usize) -> Self {
         Self {
             found: Vec::with_capacity(n),
+            candidates: Vec::new(),
+            runs: Vec::new(),
+            seen: Vec::new(),
             neighbours: Vec::with_capacity(n),
             views: Vec::new(),
             served: Vec::with_capacity(n),
@@ -567,13 +575,13 @@ where
     }
 
     /// The same controller splitting a step over `threads` lanes (at least 1): with more than
-    /// one, the law and the safety filter of a step run on the current rayon pool's threads,
-    /// the observers update there too, and with an ideal channel the neighbour search and
-    /// avoidance as well. Every agent's command is computed from the same inputs in the same
-    /// order whatever the split, so the results are bit-identical to one thread. A channel
-    /// that is not ideal keeps its per-link state on one thread: the views of a step are
-    /// read there (avoidance's during its search, the consensus errors' in one pass before
-    /// the law).
+    /// one, the neighbour search, avoidance, the law and the safety filter of a step run on
+    /// the current rayon pool's threads, and the observers update there too. Every agent's
+    /// command is computed from the same inputs in the same order whatever the split, so the
+    /// results are bit-identical to one thread. A channel that is not ideal keeps its
+    /// per-link state on the stepping thread: the views of a step are read there, in one
+    /// pass for avoidance (between the lanes' search and their serving) and one for the
+    /// consensus errors (before the law).
     #[must_use]
     pub fn with_threads(mut self, threads: usize) -> Self {
         let n = self.len();
@@ -745,14 +753,13 @@ where
         );
         self.channel.broadcast(t, measurements);
         let ideal = C::IDEAL || self.channel.is_ideal();
-        let parallel = ideal && self.lanes.len() > 1;
         for (i, m) in measurements.iter().enumerate() {
             self.relative[i] = (
                 m.position - self.offsets[i],
                 m.velocity - self.offset_rates[i],
             );
         }
-        self.avoid(measurements, ideal, parallel);
+        self.avoid(measurements, ideal);
         self.uav_views(measurements, ideal);
         let leader = (&leader.position, &leader.velocity);
         let mut scratch = std::mem::take(&mut self.scratch);
@@ -876,9 +883,11 @@ where
     /// Every USV's avoidance acceleration into `avoidance_acc`, and its neighbours for the
     /// safety filter into the lanes' views. Each vessel's neighbours are the other USVs within
     /// range, seen through the channel, in index order whatever the search, so the grid and
-    /// all pairs give bit-identical forces. With the grid and `parallel`, each lane serves a
-    /// contiguous run of the vessels in grid order on its thread.
-    fn avoid(&mut self, measurements: &[AgentMeasurement], ideal: bool, parallel: bool) {
+    /// all pairs give bit-identical forces. With the grid, each lane serves a contiguous run
+    /// of the vessels in grid order, on its thread when there are several; through a channel that is
+    /// not ideal, the views are read on this thread between the lanes' search and their
+    /// serving, in the same order whatever the split.
+    fn avoid(&mut self, measurements: &[AgentMeasurement], ideal: bool) {
         let n = measurements.len();
         let Self {
             kinds,
@@ -932,41 +941,10 @@ where
         if n <= SMALL_TEAM || *search == NeighbourSearch::AllPairs {
             vessels.clear();
             vessels.extend(usvs);
-            let (lane, mut channel) = (&mut lanes[0], channel);
-            for &(i, own) in vessels.iter() {
-                lane.found.clear();
-                let others = vessels
-                    .iter()
-                    .filter(|(j, v)| *j != i && within(range, &own, v));
-                lane.found.extend(others);
-                near.serve(lane, channel.as_deref_mut(), i, &own);
-            }
+            near.serve_all_pairs(vessels, &mut lanes[0], channel);
         } else {
             grid.rebuild(usvs, |(_, v)| v.position);
-            let grid = &*grid;
-            // Vessels in grid order: consecutive queries touch neighbouring cells, and the
-            // grid's own copies of the states, which keeps large fleets in cache.
-            let serve_run = |lane: &mut Lane, mut channel: Option<&mut C>, run: Range<usize>| {
-                for k in run {
-                    let (i, own) = *grid.item(k);
-                    lane.found.clear();
-                    grid.for_each_candidate_of(k, |&(j, v)| {
-                        if j != i && within(range, &own, &v) {
-                            lane.found.push((j, v));
-                        }
-                    });
-                    lane.found.sort_unstable_by_key(|&(j, _)| j);
-                    near.serve(lane, channel.as_deref_mut(), i, &own);
-                }
-            };
-            if parallel {
-                let per = grid.len().div_ceil(lanes.len());
-                lanes.par_iter_mut().enumerate().for_each(|(l, lane)| {
-                    serve_run(lane, None, l * per..((l + 1) * per).min(grid.len()));
-                });
-            } else {
-                serve_run(&mut lanes[0], channel, 0..grid.len());
-            }
+            near.serve_grid(grid, lanes, channel);
         }
         for (l, lane) in lanes.iter().enumerate() {
             for &(i, acc, start, end) in &lane.served {
@@ -1081,30 +1059,122 @@ struct Near<'a, A> {
 }
 
 impl<A: CollisionAvoidance> Near<'_, A> {
-    /// Vessel i at `own`, with its candidates (j, true state) in agent order in `lane.found`:
-    /// its avoidance acceleration and the run of its filter's neighbours, into the lane. Each
-    /// pair is seen once through `channel` (the truth when there is none), and the view is
-    /// shared by avoidance and the filter.
-    fn serve<C: NeighbourChannel>(
+    /// Every vessel of a small team, each tested against all others, served into `lane`.
+    fn serve_all_pairs<C: NeighbourChannel>(
         &self,
+        vessels: &[(usize, VesselState)],
         lane: &mut Lane,
         mut channel: Option<&mut C>,
-        i: usize,
-        own: &VesselState,
     ) {
+        for &(i, own) in vessels {
+            lane.found.clear();
+            let others = vessels
+                .iter()
+                .filter(|(j, v)| *j != i && within(self.range, &own, v));
+            lane.found.extend(others);
+            let seen = channel.as_deref_mut().map(|channel| {
+                lane.seen.clear();
+                let views =
+                    (lane.found.iter()).map(|&(j, _)| channel.view(i, j, &self.measurements[j]));
+                lane.seen.extend(views);
+                std::mem::take(&mut lane.seen)
+            });
+            self.serve(lane, seen.as_deref(), i, &own);
+            if let Some(seen) = seen {
+                lane.seen = seen;
+            }
+        }
+    }
+
+    /// Every vessel of `grid`, in grid order, a contiguous run per lane (on the lanes' threads
+    /// when there are several): consecutive queries touch neighbouring cells, and the grid's
+    /// own copies of the states, which keeps large fleets in cache. Through a channel, its
+    /// per-link state stays on this thread: the lanes search, this thread reads every
+    /// candidate's view in grid order, and the lanes serve.
+    fn serve_grid<C: NeighbourChannel>(
+        &self,
+        grid: &NeighbourGrid<(usize, VesselState)>,
+        lanes: &mut [Lane],
+        channel: Option<&mut C>,
+    ) {
+        let range = self.range;
+        // Vessel k's candidates within range, in agent order, into `found`.
+        let search = |k: usize, found: &mut Vec<(usize, VesselState)>| {
+            let (i, own) = *grid.item(k);
+            found.clear();
+            grid.for_each_candidate_of(k, |&(j, v)| {
+                if j != i && within(range, &own, &v) {
+                    found.push((j, v));
+                }
+            });
+            found.sort_unstable_by_key(|&(j, _)| j);
+            (i, own)
+        };
+        let per = grid.len().div_ceil(lanes.len());
+        let run_of = |l: usize| l * per..((l + 1) * per).min(grid.len());
+        let each = |lanes: &mut [Lane], f: &(dyn Fn((usize, &mut Lane)) + Sync)| {
+            if lanes.len() > 1 {
+                lanes.par_iter_mut().enumerate().for_each(f);
+            } else {
+                lanes.iter_mut().enumerate().for_each(f);
+            }
+        };
+        let Some(channel) = channel else {
+            each(lanes, &|(l, lane)| {
+                for k in run_of(l) {
+                    let (i, own) = search(k, &mut lane.found);
+                    self.serve(lane, None, i, &own);
+                }
+            });
+            return;
+        };
+        each(lanes, &|(l, lane)| {
+            lane.candidates.clear();
+            lane.runs.clear();
+            for k in run_of(l) {
+                let (i, own) = search(k, &mut lane.found);
+                let start = lane.candidates.len();
+                lane.candidates.extend_from_slice(&lane.found);
+                lane.runs.push((i, own, start, lane.candidates.len()));
+            }
+        });
+        for lane in lanes.iter_mut() {
+            lane.seen.clear();
+            for &(i, _, start, end) in &lane.runs {
+                let views = (lane.candidates[start..end].iter())
+                    .map(|&(j, _)| channel.view(i, j, &self.measurements[j]));
+                lane.seen.extend(views);
+            }
+        }
+        each(lanes, &|(_, lane)| {
+            let seen = std::mem::take(&mut lane.seen);
+            for r in 0..lane.runs.len() {
+                let (i, own, start, end) = lane.runs[r];
+                lane.found.clear();
+                lane.found.extend_from_slice(&lane.candidates[start..end]);
+                self.serve(lane, Some(&seen[start..end]), i, &own);
+            }
+            lane.seen = seen;
+        });
+    }
+
+    /// Vessel i at `own`, with its candidates (j, true state) in agent order in `lane.found`:
+    /// its avoidance acceleration and the run of its filter's neighbours, into the lane. Each
+    /// candidate is seen as the channel's view of it in `seen`, beside it (the truth when
+    /// there is none), and the view is shared by avoidance and the filter.
+    fn serve(&self, lane: &mut Lane, seen: Option<&[NeighbourView]>, i: usize, own: &VesselState) {
         let Lane {
             found,
             neighbours,
             views,
             served,
+            ..
         } = lane;
         let (avoid_range, filter_range) = (self.avoid_range, self.filter_range);
         neighbours.clear();
         let start = views.len();
-        for &(j, truth) in found.iter() {
-            let view = channel
-                .as_deref_mut()
-                .map(|c| c.view(i, j, &self.measurements[j]));
+        for (k, &(j, truth)) in found.iter().enumerate() {
+            let view = seen.map(|seen| seen[k]);
             let seen = view.map_or(truth, |v| v.vessel());
             // Candidates are within the larger range already.
             if avoid_range >= self.range || within(avoid_range, own, &truth) {
