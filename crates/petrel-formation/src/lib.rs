@@ -884,9 +884,9 @@ where
     /// safety filter into the lanes' views. Each vessel's neighbours are the other USVs within
     /// range, seen through the channel, in index order whatever the search, so the grid and
     /// all pairs give bit-identical forces. With the grid, each lane serves a contiguous run
-    /// of the vessels in grid order, on its thread when there are several; through a channel that is
-    /// not ideal, the views are read on this thread between the lanes' search and their
-    /// serving, in the same order whatever the split.
+    /// of the vessels in grid order, on its thread when there are several; through a channel
+    /// that is not ideal, the views are read on this thread between the lanes' search and
+    /// their serving, in the same order whatever the split.
     fn avoid(&mut self, measurements: &[AgentMeasurement], ideal: bool) {
         let n = measurements.len();
         let Self {
