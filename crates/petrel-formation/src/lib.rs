@@ -753,12 +753,6 @@ where
         );
         self.channel.broadcast(t, measurements);
         let ideal = C::IDEAL || self.channel.is_ideal();
-        for (i, m) in measurements.iter().enumerate() {
-            self.relative[i] = (
-                m.position - self.offsets[i],
-                m.velocity - self.offset_rates[i],
-            );
-        }
         self.avoid(measurements, ideal);
         self.uav_views(measurements, ideal);
         let leader = (&leader.position, &leader.velocity);
@@ -789,7 +783,14 @@ where
         scratch: &mut [Padded<S::Scratch>],
         out: &mut [AgentCommand],
     ) -> Result<(), FormationError> {
-        if !ideal {
+        if ideal {
+            for (i, m) in measurements.iter().enumerate() {
+                self.relative[i] = (
+                    m.position - self.offsets[i],
+                    m.velocity - self.offset_rates[i],
+                );
+            }
+        } else {
             self.hear(measurements);
         }
         let law = self.law(measurements, leader, dt);
