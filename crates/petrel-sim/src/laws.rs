@@ -209,7 +209,10 @@ pub enum DisturbanceModel {
 }
 
 impl Disturbance for DisturbanceModel {
-    #[inline]
+    // Inlined into the RK4 stages: called, the stages spilled every live register around
+    // each of the four calls a hull-step (66 instructions a call, a third of them the call).
+    #[allow(clippy::inline_always)]
+    #[inline(always)]
     fn usv(&self, t: f64, heading: Heading, params: &UsvParams) -> Vec3 {
         match self {
             Self::None => Vec3::zeros(),

@@ -245,6 +245,9 @@ pub struct Recording {
     /// vector rather than a map, so that pairs coming and going reuse its room and a
     /// recorded step allocates nothing once the crowd has formed.
     last: Vec<((usize, usize), (Ring, Situation))>,
+    /// The same at this sample, merged from `last` and `seen` in one pass (inserting into
+    /// `last` moved its tail at every pair that came into r₃).
+    next_last: Vec<((usize, usize), (Ring, Situation))>,
     seen: Vec<(usize, usize)>,
     /// Pairs that left r₃ this sample.
     gone: Vec<(usize, usize)>,
@@ -406,6 +409,7 @@ impl Recording {
             assessed: Vec::new(),
             colregs: *scenario.colregs_params(),
             last: Vec::with_capacity(tracked),
+            next_last: Vec::with_capacity(tracked),
             seen: Vec::with_capacity(tracked),
             gone: Vec::with_capacity(tracked),
             states: Vec::with_capacity(n + ships.len()),
@@ -699,8 +703,14 @@ impl Recording {
                     self.near.push((i, j));
                 }
             }
-            self.seen.sort_unstable();
-            self.near.sort_unstable();
+            // No two pairs are equal, so the sorts' order is the one order, on any thread.
+            if self.ahead.parallel {
+                self.seen.par_sort_unstable();
+                self.near.par_sort_unstable();
+            } else {
+                self.seen.sort_unstable();
+                self.near.sort_unstable();
+            }
         }
         small
     }
@@ -757,8 +767,24 @@ impl Recording {
                 .map(|&(i, j)| classifier.pair(&states[i], &states[j]));
             ahead.reports.par_extend(each);
         }
+        // `last` and `seen` are both sorted by pair: walked together, the pairs of `last`
+        // passed over are those out of `seen`.
+        let mut old = 0;
+        self.next_last.clear();
+        self.gone.clear();
         for k in 0..self.seen.len() {
             let (i, j) = self.seen[k];
+            while self.last.get(old).is_some_and(|e| e.0 < (i, j)) {
+                self.pass_over(small, old);
+                old += 1;
+            }
+            let before = match self.last.get(old) {
+                Some(&(pair, was)) if pair == (i, j) => {
+                    old += 1;
+                    Some(was)
+                }
+                _ => None,
+            };
             let (own, other) = (&self.states[i], &self.states[j]);
             if i < j {
                 let d = (own.position - other.position).norm();
@@ -769,32 +795,20 @@ impl Recording {
                 None => self.classifier.pair(own, other),
             };
             let now = (r.ring, r.situation);
-            let at = self.last.binary_search_by_key(&(i, j), |e| e.0);
-            let before = at.ok().map(|k| self.last[k].1);
             // Pairs that come into view already safe are not news.
             if before != Some(now) && !(before.is_none() && r.ring == Ring::Safe) {
                 self.encounter_event(t, (i, j), &r);
             }
-            match (at, r.ring == Ring::Safe) {
-                (Ok(k), true) => {
-                    self.last.remove(k);
-                }
-                (Ok(k), false) => self.last[k].1 = now,
-                (Err(k), false) => self.last.insert(k, ((i, j), now)),
-                (Err(_), true) => {}
+            if r.ring != Ring::Safe {
+                self.next_last.push(((i, j), now));
             }
         }
+        for k in old..self.last.len() {
+            self.pass_over(small, k);
+        }
+        std::mem::swap(&mut self.last, &mut self.next_last);
         // Pairs tracked before but out of range now have left the detection radius.
         if !small {
-            let (seen, gone) = (&self.seen, &mut self.gone);
-            gone.clear();
-            self.last.retain(|e| {
-                let kept = seen.binary_search(&e.0).is_ok();
-                if !kept {
-                    gone.push(e.0);
-                }
-                kept
-            });
             for k in 0..self.gone.len() {
                 let (i, j) = self.gone[k];
                 let r = self.classifier.pair(&self.states[i], &self.states[j]);
@@ -802,6 +816,16 @@ impl Recording {
             }
         }
         self.metrics.end_sample();
+    }
+
+    /// The pair `last[k]`, which this sample did not see: with every pair examined (`small`)
+    /// it stays as it was; otherwise it has left r₃.
+    fn pass_over(&mut self, small: bool, k: usize) {
+        if small {
+            self.next_last.push(self.last[k]);
+        } else {
+            self.gone.push(self.last[k].0);
+        }
     }
 
     /// Counts an encounter event of the ordered pair at time `t` with its report `r`, and
@@ -1191,5 +1215,7 @@ fn clearance_between(footprints: &[Option<Footprint>], i: usize, j: usize) -> f6
     }
 }
 
-/// The fewest pairs one thread takes at a time.
-const PAIRS_PER_TASK: usize = 256;
+/// The fewest pairs one thread takes at a time: a COLREGs report costs a few hundred
+/// nanoseconds, so 32 of them outweigh handing them to another thread. (At 256 a crowd of a
+/// thousand, with a few hundred pairs in r₃, was classified on the stepping thread alone.)
+const PAIRS_PER_TASK: usize = 32;
