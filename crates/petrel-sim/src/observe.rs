@@ -53,6 +53,12 @@ pub trait StepObserver {
     /// Called once per control step, after the commands are computed and limited and before
     /// the plants advance.
     fn observe(&mut self, step: &StepContext<'_>);
+
+    /// The rest of the last sample's work, which needs nothing more of the step (what it
+    /// needs, [`Self::observe`] kept): called once after each `observe`, before the next
+    /// step, while the plants advance, and for a run's recording on another of the step's
+    /// threads. Default: nothing.
+    fn settle(&mut self) {}
 }
 
 /// Observes nothing.
@@ -64,6 +70,10 @@ impl<T: StepObserver + ?Sized> StepObserver for &mut T {
     fn observe(&mut self, step: &StepContext<'_>) {
         (**self).observe(step);
     }
+
+    fn settle(&mut self) {
+        (**self).settle();
+    }
 }
 
 /// An observer that may be absent (an exporter the user did not ask for).
@@ -73,6 +83,12 @@ impl<T: StepObserver> StepObserver for Option<T> {
             o.observe(step);
         }
     }
+
+    fn settle(&mut self) {
+        if let Some(o) = self {
+            o.settle();
+        }
+    }
 }
 
 /// Both, in order.
@@ -80,5 +96,10 @@ impl<A: StepObserver, B: StepObserver> StepObserver for (A, B) {
     fn observe(&mut self, step: &StepContext<'_>) {
         self.0.observe(step);
         self.1.observe(step);
+    }
+
+    fn settle(&mut self) {
+        self.0.settle();
+        self.1.settle();
     }
 }

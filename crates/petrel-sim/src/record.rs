@@ -14,7 +14,7 @@ use petrel_colregs::{AssessParams, Assessment, EncounterJudge};
 use petrel_core::footprint::Footprint;
 use petrel_core::obstacle::Obstacle;
 use petrel_core::{Vec2, Vec3};
-use petrel_formation::{AgentMeasurement, ChannelStats};
+use petrel_formation::ChannelStats;
 use petrel_vehicles::hull::Hull;
 use rayon::prelude::*;
 use std::io::{self, Write};
@@ -222,6 +222,9 @@ pub struct Recording {
     channel: Option<ChannelStats>,
     /// Every agent's position at the current sample (for the links).
     positions: Vec<Vec2>,
+    /// The time (s) of the sample observed and not yet settled, and the first obstacle's
+    /// vessel number.
+    settling: Option<(f64, usize)>,
     /// Each vessel's footprint at the current sample (agents, then traffic; `None` for a UAV).
     footprints: Vec<Option<Footprint>>,
     /// Vessels farther apart than this (m) cannot touch: twice the largest reach of a
@@ -394,6 +397,7 @@ impl Recording {
             graphs: GraphLog::new(scenario),
             channel: None,
             positions: Vec::with_capacity(n),
+            settling: None,
             footprints: Vec::with_capacity(scenario.agents().len()),
             hull_range,
             near: Vec::with_capacity(tracked),
@@ -532,9 +536,23 @@ impl StepObserver for Recording {
         }
         self.channel = step.channel;
         self.examine_graph(t, step.scenario, step.graph);
-        self.examine_links(t, measurements);
+        if self.links.is_some() {
+            self.positions.clear();
+            self.positions
+                .extend(measurements.iter().map(|m| m.position));
+        }
+        self.settling = Some((t, self.names.len() + traffic.len()));
+    }
+
+    /// The links, the obstacles, the pairs and the encounters' judges at the sample
+    /// [`Self::observe`] took: its own copies only, so the plants may advance meanwhile.
+    fn settle(&mut self) {
+        let Some((t, first_obstacle)) = self.settling.take() else {
+            return;
+        };
+        self.examine_links(t);
         // Before the pairs, which end the metrics' sample.
-        self.examine_obstacles(t, self.names.len() + traffic.len());
+        self.examine_obstacles(t, first_obstacle);
         self.examine_pairs(t);
         for k in 0..self.judges.len() {
             let (i, j) = self.judges[k].0;
@@ -588,14 +606,12 @@ impl Recording {
         })
     }
 
-    /// The graph's links under the radio's range: link and leader-reach events.
-    fn examine_links(&mut self, t: f64, measurements: &[AgentMeasurement]) {
+    /// The graph's links under the radio's range at `t`, from the positions that
+    /// [`StepObserver::observe`] kept: link and leader-reach events.
+    fn examine_links(&mut self, t: f64) {
         let Some(watch) = &mut self.links else {
             return;
         };
-        self.positions.clear();
-        self.positions
-            .extend(measurements.iter().map(|m| m.position));
         let (states, classifier, events) = (&self.states, &self.classifier, &mut self.events);
         let full = self.detail == Detail::Full;
         watch.update(&self.positions, |change| {

@@ -504,6 +504,35 @@ where
     /// # Errors
     /// Divergence or a controller failure, with the time and agent.
     pub fn step(&mut self, observer: &mut impl StepObserver) -> Result<(), SimError> {
+        let t = self.control(observer)?;
+        observer.settle();
+        let faulty = self.advance_plants(t);
+        self.end_step(faulty)
+    }
+
+    /// [`Self::step`] seen by `rec` and then `also`, the recording settling
+    /// ([`StepObserver::settle`]) beside the plants' advance when the step has several
+    /// threads: its pair and encounter bookkeeping is serial, and the plants need none of it.
+    fn step_recorded(
+        &mut self,
+        rec: &mut Recording,
+        also: &mut impl StepObserver,
+    ) -> Result<(), SimError> {
+        let t = self.control(&mut (&mut *rec, &mut *also))?;
+        also.settle();
+        let faulty = if self.controller.threads() > 1 {
+            let plants = self.plants(t);
+            rayon::join(|| plants.advance(), || rec.settle()).0
+        } else {
+            rec.settle();
+            self.advance_plants(t)
+        };
+        self.end_step(faulty)
+    }
+
+    /// A step up to `observer`'s sample: the world, the controller, the limits and the
+    /// observers. The time of the step (s).
+    fn control(&mut self, observer: &mut impl StepObserver) -> Result<f64, SimError> {
         let t = self.time();
         let leader = self.scenario.leader().at(t);
         let leader_state = LeaderState {
@@ -577,7 +606,12 @@ where
             graph,
             threads: self.controller.threads(),
         });
-        let faulty = self.advance_plants(t);
+        Ok(t)
+    }
+
+    /// The step's end, after the plants' advance: whether one of them, `faulty`, has
+    /// diverged.
+    fn end_step(&mut self, faulty: bool) -> Result<(), SimError> {
         self.step += 1;
         let t_next = self.time();
         if faulty {
@@ -624,31 +658,25 @@ where
     }
 
     /// Advances every plant from `t` over one control period with its input held, and
-    /// measures it for the next step: on the step's threads when there are several, a run
-    /// of plants per lane (each hand-over to a thread costs). Whether some state has become
+    /// measures it for the next step: on the step's threads when there are several, in runs
+    /// of plants (each hand-over to a thread costs). Whether some state has become
     /// non-finite or runaway ([`Body::fault`]): checked here, on the thread that has it in
     /// cache.
     fn advance_plants(&mut self, t: f64) -> bool {
-        let (dt, substeps) = (self.scenario.dt(), self.scenario.substeps());
-        let advance = |(((b, m), input), d): (((&mut Body, &mut AgentMeasurement), _), _)| {
-            b.advance(t, input, d, dt, substeps);
-            *m = measure(b);
-            b.fault().is_some()
-        };
-        if self.controller.threads() > 1 {
-            let run = self.bodies.len().div_ceil(self.controller.threads());
-            // Not `any`, which would leave the plants after a faulty one unstepped.
-            (self.bodies.par_iter_mut().zip(&mut self.measurements))
-                .zip(&self.inputs)
-                .zip(&self.disturbances)
-                .with_min_len(run)
-                .map(advance)
-                .reduce(|| false, |a, b| a | b)
-        } else {
-            (self.bodies.iter_mut().zip(&mut self.measurements))
-                .zip(&self.inputs)
-                .zip(&self.disturbances)
-                .fold(false, |faulty, plant| advance(plant) | faulty)
+        self.plants(t).advance()
+    }
+
+    /// The plants' part of the simulation, for their advance from `t`.
+    fn plants(&mut self, t: f64) -> Plants<'_> {
+        Plants {
+            bodies: &mut self.bodies,
+            measurements: &mut self.measurements,
+            inputs: &self.inputs,
+            disturbances: &self.disturbances,
+            t,
+            dt: self.scenario.dt(),
+            substeps: self.scenario.substeps(),
+            threads: self.controller.threads(),
         }
     }
 
@@ -729,7 +757,7 @@ where
         let helpers = self.helpers();
         awake(helpers, || {
             while !self.finished() {
-                self.step(&mut (&mut rec, &mut *also))?;
+                self.step_recorded(&mut rec, also)?;
                 if self.step % every == 0 {
                     progress(self.step as f64 / self.scenario.steps() as f64);
                     if stop.load(Ordering::Relaxed) {
@@ -740,6 +768,52 @@ where
             Ok(())
         })?;
         Ok(rec)
+    }
+}
+
+/// What the plants' advance over a control period touches: borrowed apart from the rest of
+/// the simulation, so that an observer may settle beside it.
+struct Plants<'a> {
+    bodies: &'a mut [Body],
+    measurements: &'a mut [AgentMeasurement],
+    inputs: &'a [BodyInput],
+    disturbances: &'a [DisturbanceModel],
+    /// The period's start, the control period (s) and the RK4 steps within it.
+    t: f64,
+    dt: f64,
+    substeps: usize,
+    /// The step's threads.
+    threads: usize,
+}
+
+impl Plants<'_> {
+    /// [`Simulation::advance_plants`].
+    fn advance(self) -> bool {
+        let Self {
+            t, dt, substeps, ..
+        } = self;
+        let advance = |(((b, m), input), d): (((&mut Body, &mut AgentMeasurement), _), _)| {
+            b.advance(t, input, d, dt, substeps);
+            *m = measure(b);
+            b.fault().is_some()
+        };
+        if self.threads > 1 {
+            // Eight runs a thread rather than one: an observer settling beside the advance
+            // may hold one of the threads for a while, and the other takes up its runs.
+            let run = self.bodies.len().div_ceil(8 * self.threads);
+            // Not `any`, which would leave the plants after a faulty one unstepped.
+            (self.bodies.par_iter_mut().zip(self.measurements))
+                .zip(self.inputs)
+                .zip(self.disturbances)
+                .with_min_len(run)
+                .map(advance)
+                .reduce(|| false, |a, b| a | b)
+        } else {
+            (self.bodies.iter_mut().zip(self.measurements))
+                .zip(self.inputs)
+                .zip(self.disturbances)
+                .fold(false, |faulty, plant| advance(plant) | faulty)
+        }
     }
 }
 
