@@ -56,12 +56,13 @@ fn a_recorded_step_on_two_threads_does_not_allocate() {
         assert!(sim.controller().threads() > 1, "the step is split");
         let mut rec = Recording::new(&scenario, Detail::Metrics);
         // Warm-up: the lanes' buffers grow to their largest size in the first encounters.
+        // As `run_recorded` steps: the recording settles beside the plants.
         for _ in 0..100 {
-            sim.step(&mut rec).unwrap();
+            sim.step_recorded(&mut rec, &mut ()).unwrap();
         }
         let before = ALLOCATIONS.load(Ordering::Relaxed);
         for _ in 0..100 {
-            sim.step(&mut rec).unwrap();
+            sim.step_recorded(&mut rec, &mut ()).unwrap();
         }
         ALLOCATIONS.load(Ordering::Relaxed) - before
     });

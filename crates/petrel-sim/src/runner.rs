@@ -513,7 +513,11 @@ where
     /// [`Self::step`] seen by `rec` and then `also`, the recording settling
     /// ([`StepObserver::settle`]) beside the plants' advance when the step has several
     /// threads: its pair and encounter bookkeeping is serial, and the plants need none of it.
-    fn step_recorded(
+    /// The step of [`Self::run_recorded_with`]; the same result as `step(&mut (rec, also))`.
+    ///
+    /// # Errors
+    /// As [`Self::step`].
+    pub fn step_recorded(
         &mut self,
         rec: &mut Recording,
         also: &mut impl StepObserver,
