@@ -5,6 +5,7 @@ use petrel_core::Vec2;
 use petrel_formation::petrel_apf::{CollisionAvoidance, NoAvoidance, VesselState};
 use petrel_formation::petrel_observer::DisturbanceObserver;
 use petrel_formation::{SafetyFilter, SafetyInput, SafetyReport};
+use petrel_sim::generate::{GenerateSpec, GraphShape, Layout, generate};
 use petrel_sim::scenario::AvoidanceLaw;
 use petrel_sim::{Scenario, Simulation, StepContext, StepObserver};
 
@@ -180,4 +181,61 @@ fn a_user_safety_filter_sees_the_actuators_set() {
     );
     // The filter's set is exactly the plant's: what it commands is never clipped.
     assert_eq!(filtered.limited, 0);
+}
+
+/// Counts its calls, and checks that each settle follows a sample of its own.
+#[derive(Default)]
+struct Calls {
+    observed: usize,
+    settled: usize,
+}
+
+impl StepObserver for Calls {
+    fn observe(&mut self, _s: &StepContext<'_>) {
+        assert_eq!(
+            self.observed, self.settled,
+            "a sample before the last settled"
+        );
+        self.observed += 1;
+    }
+
+    fn settle(&mut self) {
+        assert_eq!(self.settled + 1, self.observed, "a settle without a sample");
+        self.settled += 1;
+    }
+}
+
+#[test]
+fn an_observer_settles_once_after_each_sample() {
+    let s = paper(1.0);
+    let mut sim = Simulation::new(&s);
+    let mut calls = Calls::default();
+    while !sim.finished() {
+        sim.step(&mut (&mut calls, Some(()))).unwrap();
+    }
+    assert_eq!((calls.observed, calls.settled), (s.steps(), s.steps()));
+    // Beside a recording on two threads, which settles beside the plants.
+    let text = generate(&GenerateSpec {
+        duration: 0.5,
+        ..GenerateSpec::new(100, 0, Layout::Random, GraphShape::Knn(4), 2)
+    })
+    .unwrap();
+    let fleet = Scenario::parse(&text).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let mut calls = Calls::default();
+    pool.install(|| {
+        let mut sim = Simulation::new(&fleet).with_threads(2);
+        assert!(sim.controller().threads() > 1, "the step is split");
+        let stop = std::sync::atomic::AtomicBool::new(false);
+        let detail = petrel_sim::record::Detail::Metrics;
+        sim.run_recorded_with(detail, &mut calls, |_| {}, &stop)
+            .unwrap();
+    });
+    assert_eq!(
+        (calls.observed, calls.settled),
+        (fleet.steps(), fleet.steps())
+    );
 }
