@@ -55,8 +55,8 @@ pub trait StepObserver {
     fn observe(&mut self, step: &StepContext<'_>);
 
     /// The rest of the last sample's work, which needs nothing more of the step (what it
-    /// needs, [`Self::observe`] kept): called once after each `observe`, before the next
-    /// step, while the plants advance, and for a run's recording on another of the step's
+    /// needs, [`Self::observe`] kept): called once after each `observe`, before the plants
+    /// advance, or for a run's recording beside their advance, on another of the step's
     /// threads. Default: nothing.
     fn settle(&mut self) {}
 }
