@@ -291,6 +291,14 @@ struct Lane {
     candidates: Vec<(usize, VesselState)>,
     runs: Vec<(usize, VesselState, usize, usize)>,
     seen: Vec<NeighbourView>,
+    /// What the lane's vessels were served.
+    out: LaneOutput,
+}
+
+/// What [`Near::serve`] writes: apart from a lane's candidates and views, which it reads.
+#[derive(Debug, Clone, Default)]
+struct LaneOutput {
+    /// The avoidance law's neighbours of the vessel being served.
     neighbours: Vec<VesselState>,
     /// The safety filter's neighbours of the vessels served, one run per vessel.
     views: Vec<NeighbourView>,
@@ -305,9 +313,11 @@ impl Lane {
             candidates: Vec::new(),
             runs: Vec::new(),
             seen: Vec::new(),
-            neighbours: Vec::with_capacity(n),
-            views: Vec::new(),
-            served: Vec::with_capacity(n),
+            out: LaneOutput {
+                neighbours: Vec::with_capacity(n),
+                views: Vec::new(),
+                served: Vec::with_capacity(n),
+            },
         }
     }
 }
@@ -909,8 +919,8 @@ where
         avoidance_acc.clear();
         avoidance_acc.resize(n, Vec2::zeros());
         for lane in lanes.iter_mut() {
-            lane.views.clear();
-            lane.served.clear();
+            lane.out.views.clear();
+            lane.out.served.clear();
         }
         if !S::PASS_THROUGH {
             view_ranges.fill((0, 0, 0));
@@ -948,7 +958,7 @@ where
             near.serve_grid(grid, lanes, channel);
         }
         for (l, lane) in lanes.iter().enumerate() {
-            for &(i, acc, start, end) in &lane.served {
+            for &(i, acc, start, end) in &lane.out.served {
                 avoidance_acc[i] = acc;
                 if !S::PASS_THROUGH {
                     view_ranges[i] = (l, start, end);
@@ -973,7 +983,7 @@ where
             view_ranges,
             ..
         } = self;
-        let views = &mut lanes[0].views;
+        let views = &mut lanes[0].out.views;
         let uavs = || (0..kinds.len()).filter(|&i| kinds[i] == AgentKind::Uav);
         for i in uavs() {
             let start = views.len();
@@ -1078,12 +1088,9 @@ impl<A: CollisionAvoidance> Near<'_, A> {
                 let views =
                     (lane.found.iter()).map(|&(j, _)| channel.view(i, j, &self.measurements[j]));
                 lane.seen.extend(views);
-                std::mem::take(&mut lane.seen)
+                &lane.seen[..]
             });
-            self.serve(lane, seen.as_deref(), i, &own);
-            if let Some(seen) = seen {
-                lane.seen = seen;
-            }
+            self.serve(&mut lane.out, &lane.found, seen, i, &own);
         }
     }
 
@@ -1124,7 +1131,7 @@ impl<A: CollisionAvoidance> Near<'_, A> {
             each(lanes, &|(l, lane)| {
                 for k in run_of(l) {
                     let (i, own) = search(k, &mut lane.found);
-                    self.serve(lane, None, i, &own);
+                    self.serve(&mut lane.out, &lane.found, None, i, &own);
                 }
             });
             return;
@@ -1148,29 +1155,30 @@ impl<A: CollisionAvoidance> Near<'_, A> {
             }
         }
         each(lanes, &|(_, lane)| {
-            let seen = std::mem::take(&mut lane.seen);
-            for r in 0..lane.runs.len() {
-                let (i, own, start, end) = lane.runs[r];
-                lane.found.clear();
-                lane.found.extend_from_slice(&lane.candidates[start..end]);
-                self.serve(lane, Some(&seen[start..end]), i, &own);
+            for &(i, own, start, end) in &lane.runs {
+                let (found, seen) = (&lane.candidates[start..end], &lane.seen[start..end]);
+                self.serve(&mut lane.out, found, Some(seen), i, &own);
             }
-            lane.seen = seen;
         });
     }
 
-    /// Vessel i at `own`, with its candidates (j, true state) in agent order in `lane.found`:
-    /// its avoidance acceleration and the run of its filter's neighbours, into the lane. Each
+    /// Vessel i at `own`, with its candidates (j, true state) in agent order in `found`: its
+    /// avoidance acceleration and the run of its filter's neighbours, into `out`. Each
     /// candidate is seen as the channel's view of it in `seen`, beside it (the truth when
     /// there is none), and the view is shared by avoidance and the filter.
-    fn serve(&self, lane: &mut Lane, seen: Option<&[NeighbourView]>, i: usize, own: &VesselState) {
-        let Lane {
-            found,
+    fn serve(
+        &self,
+        out: &mut LaneOutput,
+        found: &[(usize, VesselState)],
+        seen: Option<&[NeighbourView]>,
+        i: usize,
+        own: &VesselState,
+    ) {
+        let LaneOutput {
             neighbours,
             views,
             served,
-            ..
-        } = lane;
+        } = out;
         let (avoid_range, filter_range) = (self.avoid_range, self.filter_range);
         neighbours.clear();
         let start = views.len();
@@ -1258,7 +1266,7 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, S: SafetyFilter> Law<'_, O, 
                         input_matrix: m.input_matrix,
                         bound: self.input_bounds[i],
                     },
-                    neighbours: &self.lanes[lane].views[start..end],
+                    neighbours: &self.lanes[lane].out.views[start..end],
                     dt: self.dt,
                 },
                 scratch,

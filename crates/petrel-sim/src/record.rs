@@ -823,13 +823,12 @@ impl Recording {
             self.pass_over(small, k);
         }
         std::mem::swap(&mut self.last, &mut self.next_last);
-        // Pairs tracked before but out of range now have left the detection radius.
-        if !small {
-            for k in 0..self.gone.len() {
-                let (i, j) = self.gone[k];
-                let r = self.classifier.pair(&self.states[i], &self.states[j]);
-                self.encounter_event(t, (i, j), &r);
-            }
+        // Pairs tracked before but out of range now have left the detection radius (none
+        // when every pair is examined).
+        for k in 0..self.gone.len() {
+            let (i, j) = self.gone[k];
+            let r = self.classifier.pair(&self.states[i], &self.states[j]);
+            self.encounter_event(t, (i, j), &r);
         }
         self.metrics.end_sample();
     }
