@@ -14,7 +14,7 @@
 //! itself in no zone; Petrel puts it in B. The paper does not split A from B; Petrel takes
 //! A as the ±5° head-on sector (Rule 14's "ahead or nearly ahead").
 
-use crate::geometry::PairGeometry;
+use crate::geometry::{PairGeometry, Sighting};
 use petrel_core::Vec2;
 use petrel_core::frames::{deg, relative_bearing, wrap_pi};
 
@@ -171,23 +171,46 @@ pub const HEAD_ON_TOLERANCE_DEG: f64 = 15.0;
 /// more than 22.5° abaft its beam), being overtaken (own sees the other there), head-on
 /// (other in zone A on a nearly reciprocal course), crossing by side.
 pub fn classify(own_heading: f64, other_heading: f64, g: &PairGeometry) -> Situation {
-    if g.closing_speed <= 0.0 {
+    classify_by(own_heading, other_heading, g.closing_speed, &g.away, || {
+        g.bearing
+    })
+}
+
+/// [`classify`] from a [`Sighting`]: the same situation, with the bearing taken only when the
+/// pair closes.
+pub fn classify_sighting(own_heading: f64, other_heading: f64, s: &Sighting) -> Situation {
+    classify_by(own_heading, other_heading, s.closing_speed, &s.away, || {
+        s.bearing(own_heading)
+    })
+}
+
+/// [`classify`] from the geometry's closing speed (m/s), unit vector away from the other and
+/// own bearing of the other (rad).
+fn classify_by(
+    own_heading: f64,
+    other_heading: f64,
+    closing_speed: f64,
+    away: &Vec2,
+    bearing: impl FnOnce() -> f64,
+) -> Situation {
+    if closing_speed <= 0.0 {
         return Situation::None;
     }
     let astern = |t_r: f64| t_r > ZONE_C_END && t_r < std::f64::consts::TAU - ZONE_C_END;
     // Bearing of own as seen from the other's bow: the line of sight reversed.
-    let own_from_other = relative_bearing(other_heading, &g.away);
+    let own_from_other = relative_bearing(other_heading, away);
     if astern(own_from_other) {
         return Situation::Overtaking;
     }
-    if astern(g.bearing) {
+    let bearing = bearing();
+    if astern(bearing) {
         return Situation::BeingOvertaken;
     }
     let reciprocal = wrap_pi(other_heading - own_heading - std::f64::consts::PI).abs();
-    if Zone::of(g.bearing) == Zone::A && reciprocal <= deg(HEAD_ON_TOLERANCE_DEG) {
+    if Zone::of(bearing) == Zone::A && reciprocal <= deg(HEAD_ON_TOLERANCE_DEG) {
         return Situation::HeadOn;
     }
-    if g.bearing < std::f64::consts::PI {
+    if bearing < std::f64::consts::PI {
         Situation::CrossingGiveWay
     } else {
         Situation::CrossingStandOn

@@ -28,10 +28,26 @@ pub struct PairGeometry {
     pub dcpa: f64,
 }
 
-impl PairGeometry {
-    /// The geometry, with `cone_radius` (m) the radius of the collision cone (r₂ for the
-    /// improved APF).
-    pub fn new(own: &VesselState, other: &VesselState, cone_radius: f64) -> Self {
+/// What a pair's range, ring and COLREGs situation need of its geometry: the part of
+/// [`PairGeometry`] without an inverse trigonometric function (the bearing is taken apart,
+/// [`Sighting::bearing`], only where it is needed).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sighting {
+    /// The line of sight p_j − p_i (m).
+    pub line_of_sight: Vec2,
+    /// Range ‖p_j − p_i‖ (m).
+    pub range: f64,
+    /// [`PairGeometry::away`].
+    pub away: Vec2,
+    /// Relative velocity v_i − v_j (m/s).
+    pub relative_velocity: Vec2,
+    /// [`PairGeometry::closing_speed`] (m/s).
+    pub closing_speed: f64,
+}
+
+impl Sighting {
+    /// `other` as seen from `own`: the same values as [`PairGeometry::new`]'s, bit for bit.
+    pub fn new(own: &VesselState, other: &VesselState) -> Self {
         let los = other.position - own.position;
         let range = los.norm();
         let away = if range > 0.0 {
@@ -40,8 +56,33 @@ impl PairGeometry {
             -Vec2::new(own.heading.cos(), own.heading.sin())
         };
         let rel = own.velocity - other.velocity;
+        Self {
+            line_of_sight: los,
+            range,
+            away,
+            relative_velocity: rel,
+            closing_speed: -rel.dot(&away),
+        }
+    }
+
+    /// [`PairGeometry::bearing`] for own heading `own_heading` (rad).
+    pub fn bearing(&self, own_heading: f64) -> f64 {
+        relative_bearing(own_heading, &self.line_of_sight)
+    }
+}
+
+impl PairGeometry {
+    /// The geometry, with `cone_radius` (m) the radius of the collision cone (r₂ for the
+    /// improved APF).
+    pub fn new(own: &VesselState, other: &VesselState, cone_radius: f64) -> Self {
+        let Sighting {
+            line_of_sight: los,
+            range,
+            away,
+            relative_velocity: rel,
+            closing_speed,
+        } = Sighting::new(own, other);
         let speed = rel.norm();
-        let closing_speed = -rel.dot(&away);
         let theta = if speed > 0.0 && range > 0.0 {
             (closing_speed / speed).clamp(-1.0, 1.0).acos()
         } else {

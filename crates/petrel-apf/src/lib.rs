@@ -34,7 +34,7 @@ mod params;
 mod potential;
 
 pub use encounter::{Ring, Role, Situation, Zone, role_toward};
-pub use geometry::PairGeometry;
+pub use geometry::{PairGeometry, Sighting};
 pub use neighbours::{NeighbourGrid, PairList};
 pub use params::{ApfError, ApfParams, GiveWayTurn};
 pub use potential::{ClassicApf, ImprovedApf, barrier, barrier_gradient, closing_potential};

@@ -1,7 +1,7 @@
 //! The potential fields and the two APF laws.
 
-use crate::encounter::{Ring, Role, Zone, classify};
-use crate::geometry::PairGeometry;
+use crate::encounter::{Ring, Role, Situation, Zone, classify, classify_sighting};
+use crate::geometry::{PairGeometry, Sighting};
 use crate::params::{ApfError, ApfParams, GiveWayTurn};
 use crate::{CollisionAvoidance, PairReport, VesselState};
 use nalgebra::Rotation2;
@@ -181,6 +181,20 @@ impl ImprovedApf {
             closing,
             violation: ring == Ring::Prohibited,
         }
+    }
+}
+
+impl ImprovedApf {
+    /// The ring and COLREGs situation of [`Self::pair`]'s report, bit for bit the same, from
+    /// a [`Sighting`]: no cone angles, closest approach or forces, and the bearing only for
+    /// a pair that closes. For a watcher of every pair in range, which needs no more.
+    pub fn ring_and_situation(&self, own: &VesselState, other: &VesselState) -> (Ring, Situation) {
+        let p = &self.p;
+        let s = Sighting::new(own, other);
+        (
+            Ring::of(s.range, p.collision_distance(), p.r2, p.r3),
+            classify_sighting(own.heading, other.heading, &s),
+        )
     }
 }
 

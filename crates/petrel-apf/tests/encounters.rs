@@ -225,6 +225,43 @@ proptest::proptest! {
     }
 }
 
+/// A heading (rad): any, or a multiple of 2.5°, which puts bearings on the sectors' edges.
+fn any_heading() -> impl proptest::strategy::Strategy<Value = f64> {
+    use proptest::strategy::Strategy;
+    proptest::prop_oneof![
+        -7.0..7.0f64,
+        (0i32..144).prop_map(|k| deg(f64::from(k) * 2.5)),
+    ]
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::test_runner::Config::with_cases(4096))]
+    /// The recorder's cheap classification is the report's, exactly: every ring (positions
+    /// on a half-metre lattice over ±6 m span them all, with coincident vessels), closing
+    /// and opening pairs, still vessels (zero closing speed), any headings and headings on
+    /// the sectors' edges.
+    #[test]
+    fn ring_and_situation_are_the_reports(
+        own_at in (-12i32..12, -12i32..12), other_at in (-12i32..12, -12i32..12),
+        own_v in (-4i32..4, -4i32..4), other_v in (-4i32..4, -4i32..4),
+        own_heading in any_heading(), other_heading in any_heading(),
+    ) {
+        let state = |(x, y): (i32, i32), (vx, vy): (i32, i32), heading| VesselState::new(
+            Vec2::new(f64::from(x) * 0.5, f64::from(y) * 0.5),
+            Vec2::new(f64::from(vx) * 0.25, f64::from(vy) * 0.25),
+            heading,
+        );
+        let own = state(own_at, own_v, own_heading);
+        let other = state(other_at, other_v, other_heading);
+        let apf = ImprovedApf::new(ApfParams::default()).unwrap();
+        let report = apf.pair(&own, &other);
+        proptest::prop_assert_eq!(
+            apf.ring_and_situation(&own, &other),
+            (report.ring, report.situation)
+        );
+    }
+}
+
 #[test]
 fn role_toward_at_the_sector_edges() {
     let bow = Vec2::new(1.0, 0.0);

@@ -263,15 +263,15 @@ pub struct Recording {
 }
 
 /// What a sample computes before its serial bookkeeping: every agent's sample, and on
-/// several threads the hull clearance of each pair in `near` and the report of each pair in
-/// `seen` (on one, these are computed as used).
+/// several threads the hull clearance of each pair in `near` and the ring and situation of
+/// each pair in `seen` (on one, these are computed as used).
 #[derive(Debug, Clone, Default)]
 struct Ahead {
     /// Whether the step ran on several threads ([`StepContext::threads`]).
     parallel: bool,
     samples: Vec<AgentSample>,
     near_clearances: Vec<f64>,
-    reports: Vec<PairReport>,
+    encounters: Vec<(Ring, Situation)>,
 }
 
 impl Ahead {
@@ -281,7 +281,7 @@ impl Ahead {
             parallel: false,
             samples: vec![AgentSample::default(); agents],
             near_clearances: Vec::with_capacity(pairs),
-            reports: Vec::with_capacity(pairs),
+            encounters: Vec::with_capacity(pairs),
         }
     }
 }
@@ -776,12 +776,12 @@ impl Recording {
         let small = self.find_pairs();
         self.examine_hulls(t);
         let ahead = &mut self.ahead;
-        ahead.reports.clear();
+        ahead.encounters.clear();
         if ahead.parallel {
             let (seen, states, classifier) = (&self.seen, &self.states, &self.classifier);
             let each = (seen.par_iter().with_min_len(PAIRS_PER_TASK))
-                .map(|&(i, j)| classifier.pair(&states[i], &states[j]));
-            ahead.reports.par_extend(each);
+                .map(|&(i, j)| classifier.ring_and_situation(&states[i], &states[j]));
+            ahead.encounters.par_extend(each);
         }
         // `last` and `seen` are both sorted by pair: walked together, the pairs of `last`
         // passed over are those out of `seen`.
@@ -806,16 +806,16 @@ impl Recording {
                 let d = (own.position - other.position).norm();
                 self.metrics.pair(t, i, j, d, self.radii[i] + self.radii[j]);
             }
-            let r = match self.ahead.reports.get(k) {
-                Some(&r) => r,
-                None => self.classifier.pair(own, other),
+            let now = match self.ahead.encounters.get(k) {
+                Some(&now) => now,
+                None => self.classifier.ring_and_situation(own, other),
             };
-            let now = (r.ring, r.situation);
+            let ring = now.0;
             // Pairs that come into view already safe are not news.
-            if before != Some(now) && !(before.is_none() && r.ring == Ring::Safe) {
-                self.encounter_event(t, (i, j), &r);
+            if before != Some(now) && !(before.is_none() && ring == Ring::Safe) {
+                self.encounter_event(t, (i, j));
             }
-            if r.ring != Ring::Safe {
+            if ring != Ring::Safe {
                 self.next_last.push(((i, j), now));
             }
         }
@@ -826,9 +826,7 @@ impl Recording {
         // Pairs tracked before but out of range now have left the detection radius (none
         // when every pair is examined).
         for k in 0..self.gone.len() {
-            let (i, j) = self.gone[k];
-            let r = self.classifier.pair(&self.states[i], &self.states[j]);
-            self.encounter_event(t, (i, j), &r);
+            self.encounter_event(t, self.gone[k]);
         }
         self.metrics.end_sample();
     }
@@ -843,14 +841,15 @@ impl Recording {
         }
     }
 
-    /// Counts an encounter event of the ordered pair at time `t` with its report `r`, and
-    /// keeps it with [`Detail::Full`].
-    fn encounter_event(&mut self, t: f64, pair: (usize, usize), r: &PairReport) {
+    /// Counts an encounter event of the ordered pair at time `t`, and keeps it with
+    /// [`Detail::Full`], with the pair's whole report (only then is it needed).
+    fn encounter_event(&mut self, t: f64, (i, j): (usize, usize)) {
         self.event_count += 1;
         if self.detail == Detail::Full {
-            let clearance = self.clearance(pair.0, pair.1);
+            let r = self.classifier.pair(&self.states[i], &self.states[j]);
+            let clearance = self.clearance(i, j);
             self.events
-                .push(Event::new(EventKind::Encounter, t, pair, r, clearance));
+                .push(Event::new(EventKind::Encounter, t, (i, j), &r, clearance));
         }
     }
 
