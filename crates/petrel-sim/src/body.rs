@@ -39,6 +39,10 @@ pub enum Body {
     },
 }
 
+/// The magnitude beyond which a state component has run away: a run has diverged long
+/// before any float overflows.
+const RUNAWAY: f64 = 1e6;
+
 /// The plant input held over one control period.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum BodyInput {
@@ -233,6 +237,18 @@ impl Body {
         }
     }
 
+    /// Whether every state component is finite and within the runaway bound of
+    /// [`Self::fault`]: `fault().is_none()`, without the search for the name (every plant
+    /// is checked at every step, and almost always passes).
+    pub fn is_sound(&self) -> bool {
+        // One pass with no early exit, which the compiler vectorises; NaN fails `<=`.
+        let sound = |values: &[f64]| values.iter().fold(true, |ok, v| ok & (v.abs() <= RUNAWAY));
+        match self {
+            Self::Usv { state, .. } | Self::UavReduced { state, .. } => sound(state.as_slice()),
+            Self::UavFull { state, .. } => sound(state.as_slice()),
+        }
+    }
+
     /// The first non-finite or runaway state component, as (name, value).
     pub fn fault(&self) -> Option<(&'static str, f64)> {
         const USV: [&str; 6] = ["x", "y", "psi", "u", "v", "r"];
@@ -250,8 +266,7 @@ impl Body {
             "pitch_rate",
             "yaw_rate",
         ];
-        // Beyond these magnitudes a run has diverged long before any float overflows.
-        let bad = |v: f64| !v.is_finite() || v.abs() > 1e6;
+        let bad = |v: f64| !v.is_finite() || v.abs() > RUNAWAY;
         let scan = |names: &[&'static str], values: &[f64]| {
             names
                 .iter()
@@ -264,5 +279,54 @@ impl Body {
             Self::UavReduced { state, .. } => scan(&UAV[..6], state.as_slice()),
             Self::UavFull { state, .. } => scan(&UAV, state.as_slice()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use petrel_vehicles::quadrotor::{AttitudeGains, QuadrotorParams};
+    use petrel_vehicles::usv::UsvParams;
+
+    /// `is_sound` is `fault().is_none()` on every kind of body, for every component and each
+    /// kind of value: ordinary, on the runaway bound, past it, infinite and NaN.
+    #[test]
+    fn soundness_is_the_absence_of_a_fault() {
+        let usv = Body::usv(Usv::new(UsvParams::default()).unwrap(), Vector6::zeros());
+        let reduced = Body::UavReduced {
+            model: ReducedQuadrotor::new(QuadrotorParams::default()).unwrap(),
+            state: Vector6::zeros(),
+        };
+        let full = Body::UavFull {
+            model: Quadrotor::new(QuadrotorParams::default(), AttitudeGains::default()).unwrap(),
+            state: SVector::zeros(),
+        };
+        let values = [
+            0.5,
+            -RUNAWAY,
+            RUNAWAY,
+            RUNAWAY * (1.0 + f64::EPSILON),
+            f64::NEG_INFINITY,
+        ];
+        let mut checked = 0;
+        for body in [usv, reduced, full] {
+            let len = match &body {
+                Body::Usv { .. } | Body::UavReduced { .. } => 6,
+                Body::UavFull { .. } => 12,
+            };
+            for k in 0..len {
+                for v in values.into_iter().chain([f64::NAN]) {
+                    let mut b = body.clone();
+                    match &mut b {
+                        Body::Usv { state, .. } | Body::UavReduced { state, .. } => state[k] = v,
+                        Body::UavFull { state, .. } => state[k] = v,
+                    }
+                    assert_eq!(b.is_sound(), b.fault().is_none(), "component {k} = {v}");
+                    assert_eq!(b.is_sound(), v.abs() <= RUNAWAY, "component {k} = {v}");
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 24 * 6);
     }
 }

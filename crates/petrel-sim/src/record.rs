@@ -14,7 +14,7 @@ use petrel_colregs::{AssessParams, Assessment, EncounterJudge};
 use petrel_core::footprint::Footprint;
 use petrel_core::obstacle::Obstacle;
 use petrel_core::{Vec2, Vec3};
-use petrel_formation::ChannelStats;
+use petrel_formation::{AgentMeasurement, ChannelStats};
 use petrel_vehicles::hull::Hull;
 use rayon::prelude::*;
 use std::io::{self, Write};
@@ -505,16 +505,13 @@ impl StepObserver for Recording {
             self.traffic.extend_from_slice(traffic);
         }
         self.metrics.begin_sample(t);
-        self.states.clear();
-        self.states.extend(
-            measurements
-                .iter()
-                .map(|m| VesselState::new(m.position, m.velocity, m.heading)),
-        );
-        // Traffic ships are vessels `names.len()` on.
-        self.states.extend_from_slice(traffic);
+        // The agents' states are written as they are sampled (on the step's threads, each
+        // where its measurement is read anyway); traffic ships are vessels `names.len()` on.
+        let still = VesselState::new(Vec2::zeros(), Vec2::zeros(), 0.0);
+        self.states.resize(measurements.len(), still);
         self.ahead.parallel = step.threads > 1;
         self.sample_agents(step);
+        self.states.extend_from_slice(traffic);
         for (i, c) in step.commands.iter().enumerate() {
             self.metrics.safety(t, i, &c.safety);
         }
@@ -926,15 +923,19 @@ impl Recording {
     /// metrics (on the step's threads when there are several: read back on another thread,
     /// the samples cost more than the metrics).
     fn sample_agents(&mut self, step: &StepContext<'_>) {
-        /// An agent's index, sample, metrics, footprint and hull, and body.
+        /// An agent's index, sample, metrics, footprint and hull, body, and state with the
+        /// measurement it is taken from.
         type Agent<'a> = (
             usize,
             (
                 (
-                    (&'a mut AgentSample, &'a mut AgentAcc),
-                    (&'a mut Option<Footprint>, &'a Option<Hull>),
+                    (
+                        (&'a mut AgentSample, &'a mut AgentAcc),
+                        (&'a mut Option<Footprint>, &'a Option<Hull>),
+                    ),
+                    &'a Body,
                 ),
-                &'a Body,
+                (&'a mut VesselState, &'a AgentMeasurement),
             ),
         );
         let StepContext {
@@ -942,22 +943,25 @@ impl Recording {
             leader,
             altitude_reference: altitude,
             bodies,
+            measurements,
             disturbances,
             commands,
             offsets,
             applied,
             ..
         } = *step;
-        let (states, is_uav) = (&self.states, &self.is_uav);
+        let is_uav = &self.is_uav;
         let keep = self.detail == Detail::Full;
         let (rules, metrics) = self.metrics.agents_mut();
-        let sample = |(i, (((s, m), (f, hull)), b)): Agent<'_>| {
+        let sample = |(i, ((((s, m), (f, hull)), b), (state, measured))): Agent<'_>| {
             let (z, vz) = b.altitude().map_or((0.0, 0.0), |a| (a.z, a.vz));
-            let VesselState {
+            let AgentMeasurement {
                 position,
                 velocity,
                 heading,
-            } = states[i];
+                ..
+            } = *measured;
+            *state = VesselState::new(position, velocity, heading);
             // The calls first: with one among the fields, the sample was built aside and
             // copied over (a fifth of the recorder's time). Built on the stack, it is stored
             // only when the run keeps its samples: written out at every step, a metrics-only
@@ -990,23 +994,24 @@ impl Recording {
             *f = hull.map(|h| h.footprint_at(centre, b.heading_sin_cos()));
         };
         self.footprints.resize(bodies.len(), None);
-        let (samples, footprints, hulls) = (
+        let (samples, footprints, hulls, states) = (
             &mut self.ahead.samples,
             &mut self.footprints[..bodies.len()],
             &self.hulls,
+            &mut self.states,
         );
         if self.ahead.parallel {
             let run = bodies.len().div_ceil(step.threads);
             let outlines = footprints.par_iter_mut().zip(hulls);
-            let agents = samples
-                .par_iter_mut()
-                .zip(metrics)
-                .zip(outlines)
-                .zip(bodies);
+            let agents = (samples.par_iter_mut().zip(metrics).zip(outlines))
+                .zip(bodies)
+                .zip(states.par_iter_mut().zip(measurements));
             agents.enumerate().with_min_len(run).for_each(sample);
         } else {
             let outlines = footprints.iter_mut().zip(hulls);
-            let agents = samples.iter_mut().zip(metrics).zip(outlines).zip(bodies);
+            let agents = (samples.iter_mut().zip(metrics).zip(outlines))
+                .zip(bodies)
+                .zip(states.iter_mut().zip(measurements));
             agents.enumerate().for_each(sample);
         }
     }

@@ -664,7 +664,7 @@ where
     /// Advances every plant from `t` over one control period with its input held, and
     /// measures it for the next step: on the step's threads when there are several, in runs
     /// of plants (each hand-over to a thread costs). Whether some state has become
-    /// non-finite or runaway ([`Body::fault`]): checked here, on the thread that has it in
+    /// non-finite or runaway ([`Body::is_sound`]): checked here, on the thread that has it in
     /// cache.
     fn advance_plants(&mut self, t: f64) -> bool {
         self.plants(t).advance()
@@ -799,7 +799,7 @@ impl Plants<'_> {
         let advance = |(((b, m), input), d): (((&mut Body, &mut AgentMeasurement), _), _)| {
             b.advance(t, input, d, dt, substeps);
             *m = measure(b);
-            b.fault().is_some()
+            !b.is_sound()
         };
         if self.threads > 1 {
             // Eight runs a thread rather than one: an observer settling beside the advance
