@@ -7,6 +7,7 @@
 
 use crate::usv::UsvParams;
 use petrel_core::{Vec2, Vec3, rng::SplitMix64};
+use std::cell::Cell;
 
 /// A USV's heading ψ as its sine and cosine (and the full quadrotor's roll, pitch and yaw,
 /// each an angle the same way): the plant's derivative computes them once and hands them to
@@ -171,14 +172,14 @@ impl Disturbance for PaperDisturbance {
     #[inline]
     fn usv(&self, t: f64, heading: Heading, params: &UsvParams) -> Vec3 {
         let [cos_half, sin_double] =
-            USV_WAVES.with_borrow_mut(|m| m.at(t, |t| [(0.5 * t).cos(), (2.0 * t).sin()]));
+            USV_WAVES.with(|m| m.at(t, |t| [(0.5 * t).cos(), (2.0 * t).sin()]));
         let e = Vec2::new(1.1 * cos_half, -0.2 * sin_double);
         usv_body_forces(&e, heading, params, self.usv_reading)
     }
 
     fn uav(&self, t: f64) -> Vec3 {
         let [cos_half, cos_t, cos_fifth] =
-            UAV_WAVES.with_borrow_mut(|m| m.at(t, |t| [(0.5 * t).cos(), t.cos(), (0.2 * t).cos()]));
+            UAV_WAVES.with(|m| m.at(t, |t| [(0.5 * t).cos(), t.cos(), (0.2 * t).cos()]));
         Vec3::new(0.2 * cos_half, 0.8 * cos_t, 0.3 * cos_fifth)
     }
 }
@@ -188,42 +189,46 @@ impl Disturbance for PaperDisturbance {
 // computed once per time rather than once per vessel (a thousand hulls called cos and sin
 // 8,000 times a step for three distinct times).
 thread_local! {
-    static USV_WAVES: std::cell::RefCell<Recent<2>> = const { std::cell::RefCell::new(Recent::new()) };
-    static UAV_WAVES: std::cell::RefCell<Recent<3>> = const { std::cell::RefCell::new(Recent::new()) };
+    static USV_WAVES: Recent<2> = const { Recent::new() };
+    static UAV_WAVES: Recent<3> = const { Recent::new() };
 }
 
 /// Times a [`Recent`] remembers: an RK4 step has three distinct stage times.
 const KEPT: usize = 4;
 
-/// The values of a function of time at the last [`KEPT`] times asked for.
+/// The values of a function of time at the last [`KEPT`] times asked for. In cells rather
+/// than behind a `RefCell`: a look-up is then loads and compares, with no borrow flag to
+/// check and set around it (a third of its cost in every RK4 stage).
 struct Recent<const N: usize> {
-    times: [u64; KEPT],
-    values: [[f64; N]; KEPT],
-    next: usize,
+    times: [Cell<u64>; KEPT],
+    values: [Cell<[f64; N]>; KEPT],
+    next: Cell<usize>,
 }
 
 impl<const N: usize> Recent<N> {
     const fn new() -> Self {
         // NaN times: no finite time matches them.
         Self {
-            times: [0x7FF8_0000_0000_0000; KEPT],
-            values: [[0.0; N]; KEPT],
-            next: 0,
+            times: [const { Cell::new(0x7FF8_0000_0000_0000) }; KEPT],
+            values: [const { Cell::new([0.0; N]) }; KEPT],
+            next: Cell::new(0),
         }
     }
 
     /// `f(t)`, remembered: the same value as computing it (f depends on t alone).
-    fn at(&mut self, t: f64, f: impl Fn(f64) -> [f64; N]) -> [f64; N] {
+    fn at(&self, t: f64, f: impl Fn(f64) -> [f64; N]) -> [f64; N] {
         if !t.is_finite() {
             return f(t);
         }
         let key = t.to_bits();
-        if let Some(k) = self.times.iter().position(|&s| s == key) {
-            return self.values[k];
+        if let Some(k) = self.times.iter().position(|s| s.get() == key) {
+            return self.values[k].get();
         }
         let value = f(t);
-        let k = self.next;
-        (self.times[k], self.values[k], self.next) = (key, value, (k + 1) % KEPT);
+        let k = self.next.get();
+        self.times[k].set(key);
+        self.values[k].set(value);
+        self.next.set((k + 1) % KEPT);
         value
     }
 }
