@@ -745,10 +745,18 @@ fn print_table(s: &Summary, rec: &Recording, out: &Path) {
     // A large team lists its worst trackers; summary.json has every agent.
     let mut names: Vec<&String> = rec.names.iter().collect();
     if names.len() > LISTED_AGENTS {
-        names.sort_by(|a, b| {
-            s.tracking_error_last10s_m[*b].total_cmp(&s.tracking_error_last10s_m[*a])
-        });
-        names.truncate(LISTED_AGENTS);
+        // Each agent's error looked up once, not at every comparison (by name, in a map: a
+        // 10 000-agent run spent a second of instructions sorting). Stable: ties stay in
+        // agent order.
+        let mut worst: Vec<(f64, &String)> = (names.iter())
+            .map(|&n| (s.tracking_error_last10s_m[n], n))
+            .collect();
+        worst.sort_by(|a, b| b.0.total_cmp(&a.0));
+        names = worst
+            .into_iter()
+            .take(LISTED_AGENTS)
+            .map(|(_, n)| n)
+            .collect();
     }
     for name in &names {
         say!(
