@@ -483,6 +483,12 @@ pub(crate) struct AgentRules {
 }
 
 impl AgentRules {
+    /// Whether [`Self::add`] reads a sample's true lumped term at `t`: only after the
+    /// observer's transient.
+    pub(crate) fn reads_lumped(self, t: f64) -> bool {
+        t >= self.transient
+    }
+
     /// Adds the agent's sample `a` at `t` to its metrics `m`.
     pub(crate) fn add(self, m: &mut AgentAcc, t: f64, is_uav: bool, a: &AgentSample) {
         let c = &a.command;
@@ -503,7 +509,7 @@ impl AgentRules {
                 m.altitude_max = m.altitude_max.max((a.z - a.z_ref).abs());
             }
         }
-        if t >= self.transient {
+        if self.reads_lumped(t) {
             m.eso_max = m.eso_max.max((a.lumped - c.lumped_estimate).norm());
             m.lumped_max = m.lumped_max.max(a.lumped.norm());
         }

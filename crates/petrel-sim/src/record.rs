@@ -967,8 +967,15 @@ impl Recording {
             // only when the run keeps its samples: written out at every step, a metrics-only
             // run's 300-byte samples cost 1.5 ms of a 1000-agent, 2 s run. The footprint is
             // made here too, while the body is in cache (a pass of its own cost 0.8 ms on two
-            // threads).
-            let (lumped, centre) = (b.lumped(t, &disturbances[i]), b.centre());
+            // threads). The true lumped term is taken only where it is read: by a kept sample,
+            // or by the metrics after the observer's transient (before, a 1000-USV, 2 s run
+            // spent 5 % of its instructions on values nobody read).
+            let lumped = if keep || rules.reads_lumped(t) {
+                b.lumped(t, &disturbances[i])
+            } else {
+                Vec2::zeros()
+            };
+            let centre = b.centre();
             let body_velocity = b.body_velocity().unwrap_or_else(Vec3::zeros);
             let built = AgentSample {
                 position,
