@@ -742,22 +742,7 @@ fn print_table(s: &Summary, rec: &Recording, out: &Path) {
         "track err 10 s (m)",
         "ESO err >10 s (m/s²)"
     );
-    // A large team lists its worst trackers; summary.json has every agent.
-    let mut names: Vec<&String> = rec.names.iter().collect();
-    if names.len() > LISTED_AGENTS {
-        // Each agent's error looked up once, not at every comparison (by name, in a map: a
-        // 10 000-agent run spent a second of instructions sorting). Stable: ties stay in
-        // agent order.
-        let mut worst: Vec<(f64, &String)> = (names.iter())
-            .map(|&n| (s.tracking_error_last10s_m[n], n))
-            .collect();
-        worst.sort_by(|a, b| b.0.total_cmp(&a.0));
-        names = worst
-            .into_iter()
-            .take(LISTED_AGENTS)
-            .map(|(_, n)| n)
-            .collect();
-    }
+    let names = listed_agents(s, rec);
     for name in &names {
         say!(
             "  {:<8} {:>18.4} {:>20.4}",
@@ -778,6 +763,22 @@ fn print_table(s: &Summary, rec: &Recording, out: &Path) {
 
 /// Agents listed by `run`; larger teams list their worst trackers.
 const LISTED_AGENTS: usize = 20;
+
+/// The agents `run` lists: all of a team of up to [`LISTED_AGENTS`], else its worst trackers
+/// (summary.json has every agent), ties in agent order.
+fn listed_agents<'a>(s: &Summary, rec: &'a Recording) -> Vec<&'a String> {
+    if rec.names.len() <= LISTED_AGENTS {
+        return rec.names.iter().collect();
+    }
+    // Each agent's error looked up once, not by name at every comparison of the sort (a
+    // 10 000-agent run spent 280 M instructions there).
+    let mut worst: Vec<(f64, &String)> = (rec.names.iter())
+        .map(|n| (s.tracking_error_last10s_m[n], n))
+        .collect();
+    worst.sort_by(|a, b| b.0.total_cmp(&a.0));
+    worst.truncate(LISTED_AGENTS);
+    worst.into_iter().map(|(_, n)| n).collect()
+}
 
 /// Eigenvalues `check` lists one by one when it has them all; otherwise it gives the count
 /// and the extremes.
