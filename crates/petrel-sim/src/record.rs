@@ -969,7 +969,7 @@ impl Recording {
             // made here too, while the body is in cache (a pass of its own cost 0.8 ms on two
             // threads). The true lumped term is taken only where it is read: by a kept sample,
             // or by the metrics after the observer's transient (before, a 1000-USV, 2 s run
-            // spent 5 % of its instructions on values nobody read).
+            // spent 2 % of its instructions on values nobody read).
             let lumped = if keep || rules.reads_lumped(t) {
                 b.lumped(t, &disturbances[i])
             } else {
