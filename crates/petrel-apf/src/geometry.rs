@@ -75,13 +75,14 @@ impl PairGeometry {
     /// The geometry, with `cone_radius` (m) the radius of the collision cone (r₂ for the
     /// improved APF).
     pub fn new(own: &VesselState, other: &VesselState, cone_radius: f64) -> Self {
+        let sighting = Sighting::new(own, other);
         let Sighting {
             line_of_sight: los,
             range,
             away,
             relative_velocity: rel,
             closing_speed,
-        } = Sighting::new(own, other);
+        } = sighting;
         let speed = rel.norm();
         let theta = if speed > 0.0 && range > 0.0 {
             (closing_speed / speed).clamp(-1.0, 1.0).acos()
@@ -103,7 +104,7 @@ impl PairGeometry {
         Self {
             range,
             away,
-            bearing: relative_bearing(own.heading, &los),
+            bearing: sighting.bearing(own.heading),
             relative_velocity: rel,
             theta,
             theta_m,

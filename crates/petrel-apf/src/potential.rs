@@ -74,13 +74,17 @@ fn clamped_offset(g: &PairGeometry, d_c: f64, min_gap: f64) -> Vec2 {
 /// The geometry and classification of a pair, as a report with no force yet.
 fn survey(p: &ApfParams, own: &VesselState, other: &VesselState) -> PairReport {
     let g = PairGeometry::new(own, other, p.r2);
-    let ring = Ring::of(g.range, p.collision_distance(), p.r2, p.r3);
     PairReport::inactive(
         g,
         Zone::of(g.bearing),
-        ring,
+        ring_at(p, g.range),
         classify(own.heading, other.heading, &g),
     )
+}
+
+/// The ring of a pair at `range` (m) under `p`'s radii.
+fn ring_at(p: &ApfParams, range: f64) -> Ring {
+    Ring::of(range, p.collision_distance(), p.r2, p.r3)
 }
 
 /// `force` turned, where it points further to port than relative bearing π − β (clockwise
@@ -182,17 +186,14 @@ impl ImprovedApf {
             violation: ring == Ring::Prohibited,
         }
     }
-}
 
-impl ImprovedApf {
     /// The ring and COLREGs situation of [`Self::pair`]'s report, bit for bit the same, from
     /// a [`Sighting`]: no cone angles, closest approach or forces, and the bearing only for
     /// a pair that closes. For a watcher of every pair in range, which needs no more.
     pub fn ring_and_situation(&self, own: &VesselState, other: &VesselState) -> (Ring, Situation) {
-        let p = &self.p;
         let s = Sighting::new(own, other);
         (
-            Ring::of(s.range, p.collision_distance(), p.r2, p.r3),
+            ring_at(&self.p, s.range),
             classify_sighting(own.heading, other.heading, &s),
         )
     }
