@@ -57,7 +57,7 @@ fn four_ships(c: &mut Criterion) {
     c.bench_function("scenario/four_ships_guided_40s", |b| {
         b.iter(|| {
             let mut sim = Simulation::new(&scenario);
-            sim.run().unwrap();
+            sim.run(petrel_sim::runner::Run::new()).unwrap();
             black_box(sim.time())
         });
     });

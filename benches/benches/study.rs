@@ -27,7 +27,7 @@ fn whole_run(c: &mut Criterion) {
     group.bench_function("paper_80s", |b| {
         b.iter(|| {
             let mut sim = Simulation::new(black_box(&s));
-            sim.run().unwrap();
+            sim.run(petrel_sim::runner::Run::new()).unwrap();
             black_box(sim.time())
         });
     });
@@ -37,7 +37,7 @@ fn whole_run(c: &mut Criterion) {
     group.bench_function("usvs_1000_2s_metrics", |b| {
         b.iter(|| {
             let mut sim = Simulation::new(black_box(&fleet));
-            let rec = sim.run_recorded(Detail::Metrics, |_| {}).unwrap();
+            let rec = sim.record(Detail::Metrics).unwrap();
             black_box(rec.event_count())
         });
     });
@@ -50,7 +50,7 @@ fn whole_run(c: &mut Criterion) {
         b.iter(|| {
             pool.install(|| {
                 let mut sim = Simulation::new(black_box(&fleet)).with_threads(2);
-                let rec = sim.run_recorded(Detail::Metrics, |_| {}).unwrap();
+                let rec = sim.record(Detail::Metrics).unwrap();
                 black_box(rec.event_count())
             })
         });

@@ -7,7 +7,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{SVector, Vector2, Vector6};
 use petrel_core::Vec3;
 use petrel_vehicles::Plant;
-use petrel_vehicles::disturbance::{Heading, PaperDisturbance};
+use petrel_vehicles::disturbance::{PaperDisturbance, SinCos};
 use petrel_vehicles::quadrotor::{AttitudeGains, Quadrotor, QuadrotorParams, ReducedQuadrotor};
 use petrel_vehicles::usv::{PSI, Usv, UsvParams};
 use std::hint::black_box;
@@ -19,7 +19,7 @@ fn rk4_steps(c: &mut Criterion) {
     let tau = Vector2::new(3.0, 0.2);
     // As the runner steps a hull: from the heading's sine and cosine the last step ended on,
     // computing the new ones (`Usv::advance_from`; `advance` is the same RK4 without them).
-    let heading = Heading::new(x[PSI]);
+    let heading = SinCos::new(x[PSI]);
     c.bench_function("rk4_step/usv", |b| {
         let mut t = 0.0;
         b.iter(|| {
@@ -35,7 +35,7 @@ fn rk4_steps(c: &mut Criterion) {
         .map(|k| {
             let k = f64::from(k);
             let x = Vector6::new(k, -k, 0.01 * k, 0.5 + 0.001 * k, 0.05, 0.1);
-            (x, Heading::new(x[PSI]))
+            (x, SinCos::new(x[PSI]))
         })
         .collect();
     let mut group = c.benchmark_group("rk4_step");

@@ -1,5 +1,6 @@
 //! Shared set-ups of Petrel's criterion benchmarks (see `benches/`) and of the allocation test.
 
+use petrel_sim::body::Vehicle;
 use petrel_sim::{Scenario, Simulation};
 
 /// The paper's scenario (`scenarios/paper.toml`).
@@ -27,17 +28,7 @@ pub fn paper_after(steps: usize) -> Simulation {
 
 /// What the controller measures of every body of `sim`.
 pub fn measurements(sim: &Simulation) -> Vec<petrel_formation::AgentMeasurement> {
-    sim.bodies()
-        .iter()
-        .map(|b| petrel_formation::AgentMeasurement {
-            position: b.position(),
-            velocity: b.velocity(),
-            heading: b.heading(),
-            yaw_rate: b.body_velocity().map_or(0.0, |v| v.z),
-            input_matrix: b.input_matrix(),
-            altitude: b.altitude(),
-        })
-        .collect()
+    sim.bodies().iter().map(Vehicle::measure).collect()
 }
 
 /// A generated fleet of `usvs` USVs (random crossing starts, kNN graph with K = 4), without

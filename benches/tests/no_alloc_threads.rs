@@ -53,16 +53,16 @@ fn a_recorded_step_on_two_threads_does_not_allocate() {
         .unwrap();
     let during = pool.install(|| {
         let mut sim = petrel_sim::Simulation::new(&scenario).with_threads(2);
-        assert!(sim.controller().threads() > 1, "the step is split");
+        assert!(sim.controller().lanes() > 1, "the step is split");
         let mut rec = Recording::new(&scenario, Detail::Metrics);
         // Warm-up: the lanes' buffers grow to their largest size in the first encounters.
-        // As `run_recorded` steps: the recording settles beside the plants.
+        // As `run` steps: the recording settles beside the plants.
         for _ in 0..100 {
-            sim.step_recorded(&mut rec, &mut ()).unwrap();
+            sim.step(&mut rec).unwrap();
         }
         let before = ALLOCATIONS.load(Ordering::Relaxed);
         for _ in 0..100 {
-            sim.step_recorded(&mut rec, &mut ()).unwrap();
+            sim.step(&mut rec).unwrap();
         }
         ALLOCATIONS.load(Ordering::Relaxed) - before
     });

@@ -1,9 +1,10 @@
 //! Project automation, run as `cargo xtask <task>`.
 //!
-//! * `ci`: everything CI checks, in order: formatting, clippy with warnings denied, the test
-//!   suite (which compiles every example), the paper's study as an example program, each
-//!   library crate's package (metadata and `cargo package --list`), the benchmarks in
-//!   criterion's test mode, and the docs with warnings denied.
+//! * `ci [--full]`: everything CI checks, in order: formatting, clippy with warnings denied,
+//!   the test suite (which compiles every example), the paper's study as an example program,
+//!   each library crate's package (metadata and `cargo package --list`), the benchmarks in
+//!   criterion's test mode, the docs with warnings denied, the gold set and the fast mutants
+//!   (`--full`: every mutant).
 //! * `figures`: the paper's study (`scenarios/paper.toml`) with and without collision
 //!   avoidance: full outputs into `out/paper/{with,without}_avoidance/`, and the figures copied
 //!   into `docs/figures/` for the README, with the MCAP file of the first
@@ -14,22 +15,32 @@
 //!   `petrel` subcommand; no file points outside the repository; the benches' lint table is
 //!   the workspace's; the study figures the README quotes are those of the pinned
 //!   `docs/figures/*/summary.json`.
-//! * `mutants`: breaks the code on purpose, one known way at a time, and checks that the test
-//!   meant to catch each break fails (not run by `ci`: every mutant rebuilds a crate).
+//! * `gold`: runs the gold set, the outputs every refactor keeps byte-identical, and compares
+//!   their fingerprints with `xtask/gold.txt` (`--record` writes it; `--quick` leaves out the
+//!   1000-USV crowds).
+//! * `mutants [--fast]`: breaks the code on purpose, one known way at a time, and checks that
+//!   the test meant to catch each break fails (`--fast`: those whose test builds one crate).
 
+mod gold;
 mod mutants;
 mod tidy;
 
 use std::process::{Command, ExitCode};
 
 fn main() -> ExitCode {
+    let flags: Vec<String> = std::env::args().skip(2).collect();
+    let flag = |f: &str| flags.iter().any(|a| a == f);
     let result = match std::env::args().nth(1).as_deref() {
-        Some("ci") => ci(),
+        Some("ci") => ci(flag("--full")),
         Some("figures") => figures(),
         Some("tidy") => tidy::run(&root()),
-        Some("mutants") => mutants::run(&root()),
+        Some("mutants") => mutants::run(&root(), flag("--fast")),
+        Some("gold") => gold::run(&root(), flag("--record"), flag("--quick")),
         _ => {
-            eprintln!("usage: cargo xtask <ci|figures|tidy|mutants>");
+            eprintln!(
+                "usage: cargo xtask <ci [--full] | figures | tidy | mutants [--fast] \
+                 | gold [--record] [--quick]>"
+            );
             return ExitCode::from(2);
         }
     };
@@ -73,7 +84,7 @@ fn root() -> std::path::PathBuf {
         .unwrap_or_else(|_| std::path::PathBuf::from(".."))
 }
 
-fn ci() -> Result<(), String> {
+fn ci(full: bool) -> Result<(), String> {
     eprintln!("xtask: tidy");
     tidy::run(&root())?;
     cargo(&["fmt", "--all", "--check"], &[])?;
@@ -107,7 +118,11 @@ fn ci() -> Result<(), String> {
     cargo(
         &["doc", "--workspace", "--no-deps"],
         &[("RUSTDOCFLAGS", "-D warnings")],
-    )
+    )?;
+    // The outputs are those pinned (the whole gold set: about 20 s once built), and the
+    // tests still catch the known breaks.
+    gold::run(&root(), false, false)?;
+    mutants::run(&root(), !full)
 }
 
 /// Every library crate is ready to publish: it names its repository, README, keywords and

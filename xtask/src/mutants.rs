@@ -1,6 +1,7 @@
-//! `cargo xtask mutants`: each mutant is one deliberate break of the code (a text edit of one
-//! file) and the test that must fail on it. The edit is applied to the work tree, the test
-//! run, and the file restored whatever happens.
+//! `cargo xtask mutants [--fast]`: each mutant is one deliberate break of the code (a text
+//! edit of one file) and the test that must fail on it. The edit is applied to the work tree,
+//! the test run, and the file restored whatever happens. `--fast` runs the subset whose tests
+//! build a single crate (`cargo xtask ci` runs it; `ci --full` runs them all).
 
 use std::path::Path;
 use std::process::Command;
@@ -17,15 +18,18 @@ struct Mutant {
     to: &'static str,
     /// `cargo test` arguments that run the catching test.
     test: &'static [&'static str],
+    /// In the fast subset that `cargo xtask ci` always runs: its test builds one crate.
+    fast: bool,
 }
 
 const MUTANTS: &[Mutant] = &[
     Mutant {
         name: "the grid drops one neighbour of every vessel",
-        file: "crates/petrel-formation/src/lib.rs",
+        file: "crates/petrel-formation/src/controller/search.rs",
         from: "            found.sort_unstable_by_key(|&(j, _)| j);\n",
         to: "            found.sort_unstable_by_key(|&(j, _)| j);\n            found.pop();\n",
         test: &["-p", "petrel-formation", "--test", "neighbour_search"],
+        fast: true,
     },
     Mutant {
         name: "a type error inside [[agents]] is placed in the first agent",
@@ -33,20 +37,23 @@ const MUTANTS: &[Mutant] = &[
         from: ".position(|e| probe(top, e).is_some_and(|m| m == message))?;",
         to: ".position(|e| probe(top, e).is_some_and(|m| m == message)).map(|_| 0)?;",
         test: &["-p", "petrel-sim", "--test", "error_locations"],
+        fast: true,
     },
     Mutant {
         name: "the gain bound takes the largest rho for its lower end",
-        file: "crates/petrel-consensus/src/spectral.rs",
+        file: "crates/petrel-consensus/src/spectral/mod.rs",
         from: "        g_rho(rho_min, mu.lower)\n",
         to: "        g_rho(rho_max, mu.lower)\n",
         test: &["-p", "petrel-consensus", "--test", "spectral"],
+        fast: true,
     },
     Mutant {
         name: "a channel's view of agent j is offset by agent i's formation offset",
-        file: "crates/petrel-formation/src/lib.rs",
-        from: "(v.position - offsets[j], v.velocity - rates[j])",
-        to: "(v.position - offsets[i], v.velocity - rates[j])",
+        file: "crates/petrel-formation/src/controller/step.rs",
+        from: "up.then(|| formation_relative(j, channel.view(i, j,",
+        to: "up.then(|| formation_relative(i, channel.view(i, j,",
         test: &["-p", "petrel-formation", "--test", "stages"],
+        fast: true,
     },
     Mutant {
         name: "validation reports the line below the field",
@@ -54,6 +61,7 @@ const MUTANTS: &[Mutant] = &[
         from: "self.line = Some(l);",
         to: "self.line = Some(l + 1);",
         test: &["-p", "petrel-sim", "--test", "bad_inputs"],
+        fast: false,
     },
     Mutant {
         name: "the APF's emergency barrier pulls instead of pushing",
@@ -61,6 +69,7 @@ const MUTANTS: &[Mutant] = &[
         from: "let emergency = -barrier_gradient(",
         to: "let emergency = barrier_gradient(",
         test: &["-p", "petrel-apf", "--test", "encounters"],
+        fast: true,
     },
     Mutant {
         name: "the ESO's bandwidth gains are (3, 3, 0.5), not (3, 3, 1)",
@@ -75,6 +84,7 @@ const MUTANTS: &[Mutant] = &[
             "--",
             "eso_error",
         ],
+        fast: false,
     },
     Mutant {
         name: "the safety filter leaves out the observer's error",
@@ -82,6 +92,7 @@ const MUTANTS: &[Mutant] = &[
         from: "let robust = std::f64::consts::SQRT_2 * p.estimate_error;",
         to: "let robust = 0.0 * p.estimate_error;",
         test: &["-p", "petrel-safety", "--test", "filter"],
+        fast: true,
     },
     Mutant {
         name: "the safety filter ignores the COLREGs roles",
@@ -89,6 +100,7 @@ const MUTANTS: &[Mutant] = &[
         from: "|| (self.colregs[input.agent]",
         to: "|| (false && self.colregs[input.agent]",
         test: &["-p", "petrel-sim", "--test", "encounters"],
+        fast: false,
     },
     Mutant {
         name: "the safety filter's side preference is port",
@@ -96,20 +108,23 @@ const MUTANTS: &[Mutant] = &[
         from: "Vec2::new(forward.y, -forward.x)",
         to: "Vec2::new(-forward.y, forward.x)",
         test: &["-p", "petrel-sim", "--test", "encounters"],
+        fast: false,
     },
     Mutant {
         name: "an output file is written in place, not through a temporary renamed when done",
-        file: "crates/petrel-cli/src/main.rs",
+        file: "crates/petrel-cli/src/output/mod.rs",
         from: "let tmp = path.with_extension(\"partial\");",
         to: "let tmp = path.to_path_buf();",
         test: &["-p", "petrel-cli", "--test", "cli", "--", "killed"],
+        fast: false,
     },
     Mutant {
         name: "an interrupt is not noticed between output files",
-        file: "crates/petrel-cli/src/main.rs",
+        file: "crates/petrel-cli/src/failure.rs",
         from: "    if flag.load(Ordering::Relaxed) {\n        Err(Failure {",
         to: "    if false && flag.load(Ordering::Relaxed) {\n        Err(Failure {",
         test: &["-p", "petrel-cli", "--test", "cli", "--", "interrupted"],
+        fast: false,
     },
     Mutant {
         name: "the safety filter leaves out barriers that the input set does not satisfy",
@@ -117,6 +132,7 @@ const MUTANTS: &[Mutant] = &[
         from: "<= offset + 1e-9 * offset.abs().max(1.0)",
         to: "<= offset - 0.3",
         test: &["-p", "petrel-safety", "--test", "filter"],
+        fast: false,
     },
     Mutant {
         name: "two overlapping boxes report a positive clearance",
@@ -124,6 +140,7 @@ const MUTANTS: &[Mutant] = &[
         from: "    -depth\n}",
         to: "    depth\n}",
         test: &["-p", "petrel-core", "--test", "footprint"],
+        fast: true,
     },
     Mutant {
         name: "the safety filter guards hand points whatever the criterion",
@@ -131,17 +148,19 @@ const MUTANTS: &[Mutant] = &[
         from: "reach_own + self.reach[view.agent] + p.margin",
         to: "p.collision_distance + p.margin",
         test: &["-p", "petrel-sim", "--test", "safety", "--", "hulls_apart"],
+        fast: false,
     },
     Mutant {
         name: "the formation law is not told how fast the offsets move",
-        file: "crates/petrel-sim/src/runner.rs",
+        file: "crates/petrel-sim/src/runner/world.rs",
         from: ".set_offsets(&self.offsets, &self.offset_rates);",
         to: ".set_offsets(&self.offsets, &vec![Vec2::zeros(); self.offsets.len()]);",
         test: &["-p", "petrel-sim", "--test", "formations"],
+        fast: false,
     },
     Mutant {
         name: "a UAV sees no other UAV in the safety filter",
-        file: "crates/petrel-formation/src/lib.rs",
+        file: "crates/petrel-formation/src/controller/search.rs",
         from: "if gap.norm_squared() <= range * range {",
         to: "if gap.norm_squared() <= 0.0 * range {",
         test: &[
@@ -152,6 +171,7 @@ const MUTANTS: &[Mutant] = &[
             "--",
             "the_filter_keeps_uavs",
         ],
+        fast: false,
     },
     Mutant {
         name: "the COLREGs guidance turns the route velocity to port",
@@ -165,6 +185,7 @@ const MUTANTS: &[Mutant] = &[
             "colregs_encounters",
             "against_traffic",
         ],
+        fast: false,
     },
     Mutant {
         name: "the guidance drops an alteration as soon as the route is free",
@@ -178,29 +199,41 @@ const MUTANTS: &[Mutant] = &[
             "colregs_encounters",
             "cooperatively",
         ],
+        fast: false,
     },
     Mutant {
         name: "a vessel pushed into an obstacle slides away from its slot",
-        file: "crates/petrel-formation/src/lib.rs",
+        file: "crates/petrel-formation/src/controller/obstacles.rs",
         from: ".map_or(1.0, f64::signum);",
         to: ".map_or(1.0, |c: f64| -c.signum());",
         test: &["-p", "petrel-sim", "--test", "obstacles", "channel"],
+        fast: false,
     },
 ];
 
-/// Runs every mutant; fails naming each one that no test caught.
-pub fn run(root: &Path) -> Result<(), String> {
+/// The mutants whose text is no longer in their file (`tidy` fails on any).
+pub fn stale(root: &Path) -> Vec<String> {
+    MUTANTS
+        .iter()
+        .filter(|m| {
+            std::fs::read_to_string(root.join(m.file)).map_or(true, |text| !text.contains(m.from))
+        })
+        .map(|m| format!("mutant \"{}\": its text is no longer in {}", m.name, m.file))
+        .collect()
+}
+
+/// Runs every mutant, or with `fast` only the fast subset; fails naming each one that no test
+/// caught.
+pub fn run(root: &Path, fast: bool) -> Result<(), String> {
+    let stale = stale(root);
+    if !stale.is_empty() {
+        return Err(stale.join("\n"));
+    }
     let mut survivors = Vec::new();
-    for m in MUTANTS {
+    for m in MUTANTS.iter().filter(|m| m.fast || !fast) {
         let path = root.join(m.file);
         let original =
             std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", m.file))?;
-        if !original.contains(m.from) {
-            return Err(format!(
-                "mutant \"{}\": its text is no longer in {}",
-                m.name, m.file
-            ));
-        }
         let restore = Restore {
             path: &path,
             text: &original,

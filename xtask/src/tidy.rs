@@ -1,4 +1,5 @@
-//! `cargo xtask tidy`: checks that keep the documentation true to the code.
+//! `cargo xtask tidy`: checks that keep the documentation true to the code, and every
+//! mutant's target text present.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -31,6 +32,7 @@ pub fn run(root: &Path) -> Result<(), String> {
     problems.extend(paths_outside(root)?);
     problems.extend(bench_lints(root)?);
     problems.extend(quoted_figures(root, &readme)?);
+    problems.extend(crate::mutants::stale(root));
     if problems.is_empty() {
         Ok(())
     } else {

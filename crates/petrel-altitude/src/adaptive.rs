@@ -1,8 +1,7 @@
 //! The adaptive fuzzy altitude law (28)–(33) and the PD baseline.
 
-use crate::{
-    AltitudeController, AltitudeError, AltitudeReference, AltitudeState, non_negative, positive,
-};
+use crate::{AltitudeController, AltitudeError, AltitudeReference, AltitudeState};
+use petrel_core::param::{finite, non_negative, positive};
 
 /// Normalised Gaussian fuzzy basis ω₁ over (e_zp, e_zv): one membership per pair of centres,
 /// μ_k = exp(−½((e_zp − c_p)² + (e_zv − c_v)²)/w²), ω_k = μ_k / Σμ.
@@ -190,13 +189,9 @@ impl AdaptiveAltitudeParams {
         if self.basis.is_empty() {
             return Err(AltitudeError::EmptyBasis);
         }
-        for &c in self.basis.centres_p.iter().chain(&self.basis.centres_v) {
-            if !c.is_finite() {
-                return Err(AltitudeError::NotPositive {
-                    field: "basis centre",
-                    value: c,
-                });
-            }
+        let centres = self.basis.centres_p.iter().chain(&self.basis.centres_v);
+        for &value in centres {
+            finite(&[("basis centre", value)])?;
         }
         Ok(())
     }

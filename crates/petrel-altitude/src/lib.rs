@@ -18,6 +18,8 @@
 //!
 //! More: `cargo run -p petrel-altitude --example adaptive_altitude`.
 
+use petrel_core::param::ParamError;
+
 mod adaptive;
 mod reference;
 
@@ -44,22 +46,9 @@ pub trait AltitudeController {
 /// Invalid altitude-law parameters.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AltitudeError {
-    /// A parameter that must be positive and finite is not.
-    #[error("{field} must be positive and finite, got {value}")]
-    NotPositive {
-        /// The parameter.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-    },
-    /// A parameter that must be non-negative and finite is not.
-    #[error("{field} must be non-negative and finite, got {value}")]
-    Negative {
-        /// The parameter.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-    },
+    /// A parameter outside its domain (not finite, not positive, or negative).
+    #[error(transparent)]
+    Param(#[from] ParamError),
     /// The projection bounds are out of order or the initial estimate is outside them.
     #[error(
         "need 0 < h_min < h_max and h_min <= h0 <= h_max, got h_min = {h_min}, h_max = {h_max}, h0 = {h0}"
@@ -84,24 +73,10 @@ impl AltitudeError {
     /// The name of the parameter at fault.
     pub fn field(&self) -> &'static str {
         match self {
-            Self::NotPositive { field, .. } | Self::Negative { field, .. } => field,
+            Self::Param(e) => e.field(),
             Self::Bounds { .. } => "h_min",
             Self::EmptyBasis => "basis",
             Self::Reference(_) => "reference",
         }
-    }
-}
-
-pub(crate) fn positive(fields: &[(&'static str, f64)]) -> Result<(), AltitudeError> {
-    match fields.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
-        Some(&(field, value)) => Err(AltitudeError::NotPositive { field, value }),
-        None => Ok(()),
-    }
-}
-
-pub(crate) fn non_negative(fields: &[(&'static str, f64)]) -> Result<(), AltitudeError> {
-    match fields.iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {
-        Some(&(field, value)) => Err(AltitudeError::Negative { field, value }),
-        None => Ok(()),
     }
 }

@@ -3,6 +3,7 @@
 use petrel_altitude::{
     AdaptiveAltitudeParams, AdaptiveFuzzyAltitude, AltitudeError, FuzzyBasis, Reference,
 };
+use petrel_core::param::ParamError;
 
 fn err(f: impl FnOnce(&mut AdaptiveAltitudeParams)) -> AltitudeError {
     let mut p = AdaptiveAltitudeParams::default();
@@ -14,28 +15,28 @@ fn err(f: impl FnOnce(&mut AdaptiveAltitudeParams)) -> AltitudeError {
 fn every_rule_has_its_error() {
     assert_eq!(
         err(|p| p.sigma = -3.0),
-        AltitudeError::NotPositive {
+        AltitudeError::Param(ParamError::NotPositive {
             field: "sigma",
             value: -3.0
-        }
+        })
     );
     assert_eq!(
         err(|p| p.k_zeta = 0.0),
-        AltitudeError::NotPositive {
+        AltitudeError::Param(ParamError::NotPositive {
             field: "k_zeta",
             value: 0.0
-        }
+        })
     );
     assert!(matches!(
         err(|p| p.l13 = f64::NAN),
-        AltitudeError::NotPositive { field: "l13", .. }
+        AltitudeError::Param(ParamError::NotPositive { field: "l13", .. })
     ));
     assert_eq!(
         err(|p| p.kappa12_0 = -1.0),
-        AltitudeError::Negative {
+        AltitudeError::Param(ParamError::Negative {
             field: "kappa12_0",
             value: -1.0
-        }
+        })
     );
     assert_eq!(
         err(|p| p.h_min = 1.2),

@@ -1,8 +1,7 @@
 //! COLREGs-aware collision avoidance for surface vessels (Section 2.3 of the paper).
 //!
-//! * [`geometry`]: range, relative bearing, relative velocity, the angle θ between line of
-//!   sight and relative velocity, the collision-cone half-angle θ_m, closing speed, DCPA, TCPA.
-//! * [`encounter`]: the zones A–D by relative bearing (give-way or stand-on), the rings
+//! * [`geometry`] and [`encounter`], re-exported from `petrel-encounter`: the pair's range,
+//!   bearing and CPA; the zones A–D by relative bearing (give-way or stand-on), the rings
 //!   (safe, negotiation, emergency, prohibited) and the named COLREGs situation (Rules 13–17).
 //! * [`CollisionAvoidance`]: own vessel + neighbours → avoidance acceleration; the APFs here
 //!   also give a per-pair [`PairReport`] for diagnostics (`pair`). Implementations: [`ImprovedApf`] (eqs. 14–17 as resolved
@@ -27,42 +26,19 @@
 //!
 //! More: `cargo run -p petrel-apf --example head_on`.
 
-pub mod encounter;
-pub mod geometry;
 pub mod neighbours;
 mod params;
 mod potential;
 
-pub use encounter::{Ring, Role, Situation, Zone, role_toward};
-pub use geometry::{PairGeometry, Sighting};
 pub use neighbours::{NeighbourGrid, PairList};
 pub use params::{ApfError, ApfParams, GiveWayTurn};
+pub use petrel_encounter::{
+    PairGeometry, Ring, Role, Sighting, Situation, VesselState, Zone, encounter, geometry,
+    role_toward,
+};
 pub use potential::{ClassicApf, ImprovedApf, barrier, barrier_gradient, closing_potential};
 
 use petrel_core::Vec2;
-
-/// What a vessel shares with its neighbours: hand-point position (m), velocity (m/s) and
-/// heading ψ (rad, CCW from +x).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct VesselState {
-    /// Position of the controlled (hand) point (m).
-    pub position: Vec2,
-    /// Velocity of that point (m/s).
-    pub velocity: Vec2,
-    /// Heading ψ (rad).
-    pub heading: f64,
-}
-
-impl VesselState {
-    /// A vessel state.
-    pub fn new(position: Vec2, velocity: Vec2, heading: f64) -> Self {
-        Self {
-            position,
-            velocity,
-            heading,
-        }
-    }
-}
 
 /// The contribution of one neighbour to own vessel's avoidance, with its classification.
 #[derive(Debug, Clone, Copy, PartialEq)]

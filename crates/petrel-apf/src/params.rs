@@ -1,5 +1,7 @@
 //! Parameters of the potential fields, validated.
 
+use petrel_core::param::{self, ParamError};
+
 /// Parameters of [`crate::ImprovedApf`] (and, where they apply, [`crate::ClassicApf`]).
 /// `Default` gives the paper's Section 4 values completed as recorded in `docs/paper-deviations.md`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -87,30 +89,9 @@ pub enum GiveWayTurn {
 /// Invalid potential-field parameters.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ApfError {
-    /// A parameter is NaN or infinite.
-    #[error("{field} must be finite, got {value}")]
-    NotFinite {
-        /// The parameter.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-    },
-    /// A radius, cap or gap that must be positive is not.
-    #[error("{field} must be positive, got {value}")]
-    NotPositive {
-        /// The parameter.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-    },
-    /// A gain is negative.
-    #[error("{field} must be non-negative, got {value}")]
-    Negative {
-        /// The parameter.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-    },
+    /// A parameter outside its domain (not finite, not positive, or negative).
+    #[error(transparent)]
+    Param(#[from] ParamError),
     /// The radii are out of order.
     #[error("radii must satisfy 2*r1 < r2 < r3, got 2*r1 = {d_c}, r2 = {r2}, r3 = {r3}")]
     RadiiOrder {
@@ -135,9 +116,7 @@ impl ApfError {
     /// The name of the parameter at fault (r2 for radii out of order).
     pub fn field(&self) -> &'static str {
         match self {
-            Self::NotFinite { field, .. }
-            | Self::NotPositive { field, .. }
-            | Self::Negative { field, .. } => field,
+            Self::Param(e) => e.field(),
             Self::RadiiOrder { .. } => "r2",
             Self::GapTooLarge { .. } => "min_gap",
         }
@@ -168,28 +147,18 @@ impl ApfParams {
             ("min_gap", self.min_gap),
             ("max_accel", self.max_accel),
         ];
-        if let Some(&(field, value)) = all.iter().find(|(_, v)| !v.is_finite()) {
-            return Err(ApfError::NotFinite { field, value });
-        }
-        for (field, value) in [
+        param::finite(&all)?;
+        param::positive(&[
             ("r1", self.r1),
             ("min_gap", self.min_gap),
             ("max_accel", self.max_accel),
-        ] {
-            if value <= 0.0 {
-                return Err(ApfError::NotPositive { field, value });
-            }
-        }
-        for (field, value) in [
+        ])?;
+        param::non_negative(&[
             ("omega", self.omega),
             ("emergency_gain", self.emergency_gain),
             ("negotiation_gain", self.negotiation_gain),
             ("closing_gain", self.closing_gain),
-        ] {
-            if value < 0.0 {
-                return Err(ApfError::Negative { field, value });
-            }
-        }
+        ])?;
         let d_c = self.collision_distance();
         if !(d_c < self.r2 && self.r2 < self.r3) {
             return Err(ApfError::RadiiOrder {

@@ -6,6 +6,7 @@ use petrel_apf::{
     Zone, barrier, barrier_gradient, closing_potential,
 };
 use petrel_core::Vec2;
+use petrel_core::param::ParamError;
 use proptest::prelude::*;
 use std::f64::consts::PI;
 
@@ -181,17 +182,17 @@ fn every_parameter_rule_has_its_error() {
     let check = |p: ApfParams| ImprovedApf::new(p).unwrap_err();
     assert_eq!(
         check(ApfParams { r1: -0.5, ..base }),
-        ApfError::NotPositive {
+        ApfError::Param(ParamError::NotPositive {
             field: "r1",
             value: -0.5
-        }
+        })
     );
     assert!(matches!(
         check(ApfParams {
             r2: f64::NAN,
             ..base
         }),
-        ApfError::NotFinite { field: "r2", .. }
+        ApfError::Param(ParamError::NotFinite { field: "r2", .. })
     ));
     assert_eq!(
         check(ApfParams { r2: 0.9, ..base }),
@@ -214,20 +215,20 @@ fn every_parameter_rule_has_its_error() {
             negotiation_gain: -1.0,
             ..base
         }),
-        ApfError::Negative {
+        ApfError::Param(ParamError::Negative {
             field: "negotiation_gain",
             value: -1.0
-        }
+        })
     );
     assert_eq!(
         check(ApfParams {
             max_accel: 0.0,
             ..base
         }),
-        ApfError::NotPositive {
+        ApfError::Param(ParamError::NotPositive {
             field: "max_accel",
             value: 0.0
-        }
+        })
     );
     assert_eq!(
         check(ApfParams {

@@ -6,9 +6,9 @@
 //!
 //! `cargo run -p petrel-colregs --example crossing`
 
-use petrel_apf::VesselState;
 use petrel_colregs::{AssessParams, Course, EncounterJudge, Guidance, GuidanceParams};
 use petrel_core::Vec2;
+use petrel_encounter::VesselState;
 
 #[derive(Clone, Copy)]
 enum Conduct {

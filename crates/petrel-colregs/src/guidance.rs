@@ -24,9 +24,10 @@
 //! The situation is classified with the route's course as own heading, so it does not change
 //! as own vessel turns away. Defaults and units: `docs/colregs.md`.
 
-use petrel_apf::encounter::classify;
-use petrel_apf::{PairGeometry, Situation, VesselState};
 use petrel_core::Vec2;
+use petrel_core::param::{self, ParamError};
+use petrel_encounter::encounter::classify;
+use petrel_encounter::{PairGeometry, Situation, VesselState};
 
 /// The guidance's ranges and thresholds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -79,14 +80,9 @@ impl Default for GuidanceParams {
 /// A guidance parameter out of its range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GuidanceError {
-    /// Not positive and finite.
-    #[error("{field} must be positive and finite, got {value}")]
-    NotPositive {
-        /// The parameter.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-    },
+    /// A parameter outside its domain (not finite, not positive, or negative).
+    #[error(transparent)]
+    Param(#[from] ParamError),
     /// The alterations are not ordered 0 < min_turn_deg ≤ max_turn_deg ≤ 180.
     #[error("turns must satisfy min_turn_deg <= max_turn_deg <= 180, got {min} and {max}")]
     TurnsOutOfOrder {
@@ -117,7 +113,7 @@ impl GuidanceError {
     /// The parameter at fault.
     pub fn field(&self) -> &'static str {
         match self {
-            Self::NotPositive { field, .. } => field,
+            Self::Param(e) => e.field(),
             Self::TurnsOutOfOrder { .. } => "max_turn_deg",
             Self::StandOnBeyondHorizon { .. } => "stand_on_tcpa_s",
             Self::StandOnBeyondSafe { .. } => "stand_on_cpa",
@@ -131,7 +127,7 @@ impl GuidanceParams {
     /// # Errors
     /// The first one out of range, by name.
     pub fn validate(&self) -> Result<(), GuidanceError> {
-        for (field, value) in [
+        param::positive(&[
             ("range", self.range),
             ("horizon_s", self.horizon_s),
             ("safe_cpa", self.safe_cpa),
@@ -141,11 +137,7 @@ impl GuidanceParams {
             ("stand_on_tcpa_s", self.stand_on_tcpa_s),
             ("stand_on_cpa", self.stand_on_cpa),
             ("return_speed", self.return_speed),
-        ] {
-            if !(value > 0.0 && value.is_finite()) {
-                return Err(GuidanceError::NotPositive { field, value });
-            }
-        }
+        ])?;
         if !(self.min_turn_deg <= self.max_turn_deg && self.max_turn_deg <= 180.0) {
             return Err(GuidanceError::TurnsOutOfOrder {
                 min: self.min_turn_deg,

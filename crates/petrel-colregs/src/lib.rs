@@ -3,7 +3,7 @@
 //! [`EncounterJudge`] follows one ordered pair (own vessel, other vessel) sample by sample.
 //! An encounter begins when the pair, closing, comes within [`AssessParams::range`]; its
 //! situation is classified then, from own vessel's point of view, by the bearings and
-//! aspects of `petrel_apf::encounter::classify` (head-on, Rule 14; crossing give-way or
+//! aspects of `petrel_encounter::encounter::classify` (head-on, Rule 14; crossing give-way or
 //! stand-on, 15–17; overtaking or being overtaken, 13). It ends when the pair is out of range
 //! again, or when the record ends ([`EncounterJudge::finish`]). The [`Assessment`] holds the
 //! CPA, own vessel's first manoeuvre (when, which way, how much), a [`Verdict`] with its
@@ -15,7 +15,7 @@
 //! gives way early and substantially. Definitions and defaults: `docs/colregs.md`.
 //!
 //! ```
-//! use petrel_apf::VesselState;
+//! use petrel_encounter::VesselState;
 //! use petrel_colregs::{Course, Guidance, GuidanceParams};
 //! use petrel_core::Vec2;
 //! // Own vessel heads north; another comes from starboard on a collision course.
@@ -33,9 +33,10 @@ pub mod guidance;
 
 pub use guidance::{Course, Guidance, GuidanceError, GuidanceParams};
 
-use petrel_apf::encounter::classify;
-use petrel_apf::{PairGeometry, Situation, VesselState};
 use petrel_core::frames::wrap_pi;
+use petrel_core::param::{self, ParamError};
+use petrel_encounter::encounter::classify;
+use petrel_encounter::{PairGeometry, Situation, VesselState};
 
 /// Ranges and thresholds of the assessment. Defaults: `docs/colregs.md`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -95,14 +96,9 @@ impl Default for AssessParams {
 /// A parameter out of its range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AssessError {
-    /// Not positive and finite.
-    #[error("{field} must be positive and finite, got {value}")]
-    NotPositive {
-        /// The parameter.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-    },
+    /// A parameter outside its domain (not finite, not positive, or negative).
+    #[error(transparent)]
+    Param(#[from] ParamError),
     /// The CPA ranges are not ordered collision < near_miss < minimum_cpa < range.
     #[error(
         "ranges must satisfy collision < near_miss < minimum_cpa < range, got {collision}, {near_miss}, {minimum_cpa}, {range}"
@@ -123,7 +119,7 @@ impl AssessError {
     /// The parameter at fault.
     pub fn field(&self) -> &'static str {
         match self {
-            Self::NotPositive { field, .. } => field,
+            Self::Param(e) => e.field(),
             Self::RangesOutOfOrder { .. } => "near_miss",
         }
     }
@@ -135,7 +131,7 @@ impl AssessParams {
     /// # Errors
     /// The first one out of range, by name.
     pub fn validate(&self) -> Result<(), AssessError> {
-        for (field, value) in [
+        param::positive(&[
             ("range", self.range),
             ("minimum_cpa", self.minimum_cpa),
             ("near_miss", self.near_miss),
@@ -147,11 +143,7 @@ impl AssessParams {
             ("late_tcpa_s", self.late_tcpa_s),
             ("stand_on_range", self.stand_on_range),
             ("reaction_s", self.reaction_s),
-        ] {
-            if !(value > 0.0 && value.is_finite()) {
-                return Err(AssessError::NotPositive { field, value });
-            }
-        }
+        ])?;
         if !(self.collision < self.near_miss
             && self.near_miss < self.minimum_cpa
             && self.minimum_cpa < self.range)
@@ -339,11 +331,6 @@ impl EncounterJudge {
     /// [`AssessParams::validate`]).
     pub fn new(params: AssessParams) -> Self {
         Self { params, open: None }
-    }
-
-    /// Whether an encounter is under way.
-    pub fn in_encounter(&self) -> bool {
-        self.open.is_some()
     }
 
     /// One sample at time `t` (s) of own vessel and the other, with the clearance between

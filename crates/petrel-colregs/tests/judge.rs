@@ -5,9 +5,9 @@
 // The scores at and beyond the breakpoints are exact by construction.
 #![allow(clippy::float_cmp)]
 
-use petrel_apf::{Situation, VesselState};
 use petrel_colregs::{AssessParams, Assessment, Direction, EncounterJudge};
 use petrel_core::Vec2;
+use petrel_encounter::{Situation, VesselState};
 
 const DT: f64 = 0.1;
 

@@ -70,11 +70,6 @@ impl GainCheck {
         let decay = (-self.decay_rate * t).exp();
         v1_0 * decay + self.delta / self.decay_rate * (1.0 - decay)
     }
-
-    /// The ultimate bound Δ/𝔖 on V₁.
-    pub fn v1_ultimate(&self) -> f64 {
-        self.v1_envelope(0.0, f64::INFINITY)
-    }
 }
 
 /// Checks gains `k` (1/s², one per agent) with Young constants `zeta` (ζ_i > 0, one per

@@ -143,3 +143,28 @@ fn a_directed_chain_has_its_diagonal_as_spectrum() {
     assert_eq!(s.extremes.min, Interval::exact(1.0));
     assert!(s.extremes.max.lower <= 2.0 && 2.0 <= s.extremes.max.upper);
 }
+
+/// Gains that differ between agents, high enough that ρ_min·λ_min(L + B) ≥ 1 on the paper's
+/// graph: the sparse path's certified λ_min of the gain condition holds the dense value. Its
+/// lower end comes from the smallest ρ; taken from the largest, it lies above the value.
+#[test]
+fn spread_gains_bound_the_gain_condition_from_the_smallest_rho() {
+    let g = CommGraph::paper_section4();
+    let k = [16.0, 20.0, 24.0, 28.0, 32.0];
+    let zeta: Vec<f64> = k.iter().map(|k| k / 4.0).collect();
+    let d = g.analyse(Path::Exact, Some((&k, &zeta))).unwrap();
+    let s = g.analyse(Path::Sparse, Some((&k, &zeta))).unwrap();
+    let rho_min = 0.75 * k[0];
+    assert!(
+        rho_min * d.extremes.min.lower >= 1.0,
+        "the branch of ρ_min λ_min ≥ 1"
+    );
+    let (dg, sg) = (d.gains.unwrap(), s.gains.unwrap());
+    let value = dg.lambda_min.lower;
+    let scale = value.abs().max(dg.p_max.lower);
+    assert!(
+        contains(sg.lambda_min, value, scale),
+        "gain λ_min {value} outside {:?}",
+        sg.lambda_min
+    );
+}

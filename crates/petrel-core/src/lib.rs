@@ -29,6 +29,7 @@ pub mod footprint;
 pub mod frames;
 pub mod integrate;
 pub mod obstacle;
+pub mod param;
 pub mod rng;
 
 /// A 2-vector of `f64` (positions and velocities in the x-y plane).

@@ -165,7 +165,7 @@ fn a_filter_that_passes_its_nominal_command_changes_nothing_and_sees_its_range()
         .count();
     assert_eq!(filtered.safety_filter().0.load(Ordering::Relaxed), within);
     // Split over three lanes on rayon's threads: the same commands, every pair seen once.
-    let mut threaded = filtered.with_threads(3);
+    let mut threaded = filtered.with_lanes(3);
     threaded.safety_filter().0.store(0, Ordering::Relaxed);
     let mut again = vec![AgentCommand::default(); N];
     threaded
@@ -173,4 +173,58 @@ fn a_filter_that_passes_its_nominal_command_changes_nothing_and_sees_its_range()
         .unwrap();
     assert_eq!(out, again);
     assert_eq!(threaded.safety_filter().0.load(Ordering::Relaxed), within);
+}
+
+/// `with_altitude` replaces each UAV's altitude law, and only the vertical command follows it:
+/// a PD law twice as stiff doubles the proportional part of u_az and leaves the x-y input.
+#[test]
+fn a_swapped_altitude_law_sets_the_vertical_command() {
+    use petrel_altitude::{AltitudeState, PdAltitude, PdParams};
+    let links = [(0, 1, 1.0)];
+    let graph = CommGraph::from_edges(2, &links, &[1.0, 0.0], GraphKind::Undirected).unwrap();
+    let pd = |kp: f64| {
+        PdAltitude::new(PdParams {
+            kp,
+            ..PdParams::default()
+        })
+        .unwrap()
+    };
+    let specs = (0..2)
+        .map(|i| AgentSpec {
+            kind: AgentKind::Uav,
+            gain: 2.0,
+            offset: Vec2::new(0.0, 2.0 * f64::from(i)),
+            observer: NoObserver::new(0.01),
+            altitude: Some(pd(4.0)),
+            input_bound: Vec2::repeat(f64::INFINITY),
+        })
+        .collect();
+    let soft = FormationController::new(graph, specs, petrel_apf::NoAvoidance).unwrap();
+    let stiff = soft.clone().with_altitude(|_| pd(8.0));
+    let meas: Vec<AgentMeasurement> = (0..2)
+        .map(|i| AgentMeasurement {
+            position: Vec2::new(1.0, 2.0 * f64::from(i)),
+            velocity: Vec2::zeros(),
+            heading: 0.0,
+            yaw_rate: 0.0,
+            input_matrix: Mat2::identity() * 0.5,
+            // 1 m below the constant reference of 0 m, at rest.
+            altitude: Some(AltitudeState { z: -1.0, vz: 0.0 }),
+        })
+        .collect();
+    let (soft, stiff) = (commands(soft, &meas), commands(stiff, &meas));
+    let gravity = 2.0 * 9.8;
+    for (s, t) in soft.iter().zip(&stiff) {
+        assert!(
+            (s.vertical - (gravity + 2.0 * 4.0)).abs() < 1e-12,
+            "{}",
+            s.vertical
+        );
+        assert!(
+            (t.vertical - (gravity + 2.0 * 8.0)).abs() < 1e-12,
+            "{}",
+            t.vertical
+        );
+        assert_eq!(s.input, t.input);
+    }
 }

@@ -3,6 +3,7 @@
 use crate::{DisturbanceObserver, ObserverError};
 use nalgebra::{Matrix3, SVector};
 use petrel_core::Vec2;
+use petrel_core::param::{self, ParamError};
 
 /// Gains of the ESO (19): α₁, α₂, α₃ and ε, so that the observer gains are α₁/ε, α₂/ε², α₃/ε³.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -77,16 +78,12 @@ impl EsoParams {
     /// # Errors
     /// The first violated rule.
     pub fn validate(&self) -> Result<(), ObserverError> {
-        for (field, value) in [
+        param::positive(&[
             ("alpha1", self.alpha1),
             ("alpha2", self.alpha2),
             ("alpha3", self.alpha3),
             ("epsilon", self.epsilon),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(ObserverError::NotPositive { field, value });
-            }
-        }
+        ])?;
         if self.alpha1 * self.alpha2 <= self.alpha3 {
             return Err(ObserverError::NotHurwitz {
                 alpha1: self.alpha1,
@@ -138,10 +135,10 @@ impl<const D: usize> Eso<D> {
     pub fn new(params: EsoParams, dt: f64) -> Result<Self, ObserverError> {
         params.validate()?;
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(ObserverError::NotPositive {
+            return Err(ObserverError::Param(ParamError::NotPositive {
                 field: "dt",
                 value: dt,
-            });
+            }));
         }
         let m = params.discrete_error_matrix(dt);
         // An overflowing matrix (extreme gains or period) is unstable; eigenvalue iterations

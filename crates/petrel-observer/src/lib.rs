@@ -32,18 +32,14 @@ pub use bound::{EsoBound, solve_lyapunov};
 pub use eso::{Eso, EsoParams, NoObserver};
 
 use petrel_core::Vec2;
+use petrel_core::param::ParamError;
 
 /// Errors of observer construction and of the bound computation.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ObserverError {
-    /// A gain is NaN, infinite, zero or negative.
-    #[error("{field} must be positive and finite, got {value}")]
-    NotPositive {
-        /// The parameter's name.
-        field: &'static str,
-        /// The offending value.
-        value: f64,
-    },
+    /// A parameter outside its domain (not finite, not positive, or negative).
+    #[error(transparent)]
+    Param(#[from] ParamError),
     /// The gains do not make s³ + α₁s² + α₂s + α₃ Hurwitz (Routh: α₁α₂ > α₃).
     #[error(
         "ESO gains are not Hurwitz: need alpha1*alpha2 > alpha3, got {alpha1}*{alpha2} <= {alpha3}"
@@ -80,7 +76,7 @@ impl ObserverError {
     /// The name of the parameter at fault.
     pub fn field(&self) -> &'static str {
         match self {
-            Self::NotPositive { field, .. } => field,
+            Self::Param(e) => e.field(),
             Self::NotHurwitz { .. } => "alpha3",
             Self::UnstableDiscretisation { .. } => "omega_o",
             Self::Lyapunov { .. } => "q",

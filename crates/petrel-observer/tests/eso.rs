@@ -3,6 +3,7 @@
 use approx::assert_relative_eq;
 use nalgebra::{Matrix3, Vector1};
 use petrel_core::Vec2;
+use petrel_core::param::ParamError;
 use petrel_observer::{DisturbanceObserver, Eso, EsoBound, EsoParams, NoObserver, ObserverError};
 use proptest::prelude::*;
 
@@ -146,14 +147,17 @@ fn invalid_gains_are_refused() {
     };
     assert_eq!(
         neg.validate(),
-        Err(ObserverError::NotPositive {
+        Err(ObserverError::Param(ParamError::NotPositive {
             field: "epsilon",
             value: -0.1
-        })
+        }))
     );
     assert!(matches!(
         Eso::<2>::new(EsoParams::default(), f64::NAN),
-        Err(ObserverError::NotPositive { field: "dt", .. })
+        Err(ObserverError::Param(ParamError::NotPositive {
+            field: "dt",
+            ..
+        }))
     ));
     let not_spd = Matrix3::from_diagonal(&nalgebra::Vector3::new(1.0, -1.0, 1.0));
     assert!(matches!(

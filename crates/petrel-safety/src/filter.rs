@@ -3,8 +3,9 @@
 
 use crate::barrier::PairBarrier;
 use crate::qp::{HalfPlane, closest_point, least_violation};
-use petrel_apf::{Role, role_toward};
 use petrel_core::Vec2;
+use petrel_core::param::{self, ParamError};
+use petrel_encounter::{Role, role_toward};
 use petrel_formation::{InputSet, NeighbourView, SafetyFilter, SafetyInput, SafetyReport};
 
 /// The filter's parameters. Defaults: `docs/safety.md`.
@@ -84,22 +85,9 @@ impl Default for CbfParams {
 /// A parameter out of its range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SafetyError {
-    /// A parameter that must be positive and finite is not.
-    #[error("{field} must be positive and finite, got {value}")]
-    NotPositive {
-        /// The parameter.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-    },
-    /// A parameter that must be non-negative and finite is not.
-    #[error("{field} must be non-negative and finite, got {value}")]
-    Negative {
-        /// The parameter.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-    },
+    /// A parameter outside its domain (not finite, not positive, or negative).
+    #[error(transparent)]
+    Param(#[from] ParamError),
     /// The braking fraction is outside (0, 1].
     #[error("braking_fraction must be in (0, 1], got {value}")]
     BrakingFraction {
@@ -132,9 +120,8 @@ impl SafetyError {
     /// The parameter at fault.
     pub fn field(&self) -> &'static str {
         match self {
-            Self::NotPositive { field, .. }
-            | Self::Negative { field, .. }
-            | Self::AgentCount { field, .. } => field,
+            Self::Param(e) => e.field(),
+            Self::AgentCount { field, .. } => field,
             Self::BrakingFraction { .. } => "braking_fraction",
             Self::RangeTooShort { .. } => "range",
         }
@@ -147,28 +134,20 @@ impl CbfParams {
     /// # Errors
     /// The first one out of range, by name.
     pub fn validate(&self) -> Result<(), SafetyError> {
-        for (field, value) in [
+        param::positive(&[
             ("collision_distance", self.collision_distance),
             ("gamma", self.gamma),
             ("unlimited_braking", self.unlimited_braking),
             ("range", self.range),
             ("max_yaw_rate", self.max_yaw_rate),
             ("max_speed", self.max_speed),
-        ] {
-            if !(value > 0.0 && value.is_finite()) {
-                return Err(SafetyError::NotPositive { field, value });
-            }
-        }
-        for (field, value) in [
+        ])?;
+        param::non_negative(&[
             ("margin", self.margin),
             ("estimate_error", self.estimate_error),
             ("starboard_bias", self.starboard_bias),
             ("max_acceleration", self.max_acceleration),
-        ] {
-            if !(value >= 0.0 && value.is_finite()) {
-                return Err(SafetyError::Negative { field, value });
-            }
-        }
+        ])?;
         let f = self.braking_fraction;
         if !(f > 0.0 && f <= 1.0) {
             return Err(SafetyError::BrakingFraction { value: f });
@@ -316,10 +295,10 @@ impl CbfFilter {
     pub fn new(params: CbfParams, braking: Vec<f64>) -> Result<Self, SafetyError> {
         params.validate()?;
         if let Some(&value) = braking.iter().find(|a| !(**a >= 0.0 && a.is_finite())) {
-            return Err(SafetyError::Negative {
+            return Err(SafetyError::Param(ParamError::Negative {
                 field: "braking",
                 value,
-            });
+            }));
         }
         Ok(Self {
             params,
@@ -365,10 +344,10 @@ impl CbfFilter {
             });
         }
         if let Some(&value) = reach.iter().find(|r| !(**r >= 0.0 && r.is_finite())) {
-            return Err(SafetyError::Negative {
+            return Err(SafetyError::Param(ParamError::Negative {
                 field: "reach",
                 value,
-            });
+            }));
         }
         let distance = 2.0 * reach.iter().fold(0.0, |m: f64, r| m.max(*r)) + self.params.margin;
         if self.params.range <= distance {
@@ -390,10 +369,10 @@ impl CbfFilter {
     /// the largest agent's reach and the margin exceed the range.
     pub fn with_traffic(mut self, radii: &[f64]) -> Result<Self, SafetyError> {
         if let Some(&value) = radii.iter().find(|r| !(**r >= 0.0 && r.is_finite())) {
-            return Err(SafetyError::Negative {
+            return Err(SafetyError::Param(ParamError::Negative {
                 field: "traffic.radius",
                 value,
-            });
+            }));
         }
         let reach = self.reach.iter().fold(0.0, |m: f64, r| m.max(*r));
         let distance = reach + radii.iter().fold(0.0, |m: f64, r| m.max(*r)) + self.params.margin;

@@ -1,9 +1,9 @@
 //! The filter's command on random states: always deliverable and finite, and where the
 //! constraints can be met, meeting every one of them.
 
-use petrel_apf::{Role, Zone};
 use petrel_core::frames::relative_bearing;
 use petrel_core::{Mat2, Vec2};
+use petrel_encounter::{Role, Zone};
 use petrel_formation::{AgentMeasurement, InputSet, NeighbourView, SafetyFilter, SafetyInput};
 use petrel_safety::{CbfFilter, CbfParams, PairBarrier};
 use proptest::prelude::*;

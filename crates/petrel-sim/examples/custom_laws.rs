@@ -106,22 +106,22 @@ fn main() {
     };
     let neither = Simulation::new(&paper)
         .map_controller(|c| c.with_avoidance(NoAvoidance))
-        .run_recorded(Detail::Metrics, |_| {})
+        .record(Detail::Metrics)
         .expect("no divergence");
     let neither = report("neither", &neither, &paper);
     let with_spring = Simulation::new(&paper)
         .map_controller(|c| c.with_avoidance(spring()))
-        .run_recorded(Detail::Metrics, |_| {})
+        .record(Detail::Metrics)
         .expect("no divergence");
     let with_spring = report("the spring", &with_spring, &paper);
     let with_filter = Simulation::new(&paper)
         .map_controller(|c| c.with_avoidance(NoAvoidance).with_safety_filter(filter()))
-        .run_recorded(Detail::Metrics, |_| {})
+        .record(Detail::Metrics)
         .expect("no divergence");
     let with_filter = report("the filter", &with_filter, &paper);
     let both = Simulation::new(&paper)
         .map_controller(|c| c.with_avoidance(spring()).with_safety_filter(filter()))
-        .run_recorded(Detail::Metrics, |_| {})
+        .record(Detail::Metrics)
         .expect("no divergence");
     let both = report("the spring and the filter", &both, &paper);
     assert!(neither.collision_pairs > 0);

@@ -12,7 +12,7 @@ use petrel_sim::{Scenario, Simulation, Summary};
 
 fn study(scenario: &Scenario, label: &str) -> Summary {
     let recording = Simulation::new(scenario)
-        .run_recorded(Detail::Metrics, |_| {})
+        .record(Detail::Metrics)
         .expect("the paper's study does not diverge");
     let summary = Summary::of(&recording, scenario.name(), label, scenario.duration());
     println!("{label}:");

@@ -17,6 +17,7 @@
 use crate::scenario::CollisionCriterion;
 use petrel_apf::NeighbourGrid;
 use petrel_core::Vec2;
+use petrel_core::param::{self, ParamError};
 use petrel_core::rng::SplitMix64;
 use std::fmt::Write as _;
 use std::str::FromStr;
@@ -296,20 +297,15 @@ fn root(p: &mut [usize], mut i: usize) -> usize {
 /// A [`GenerateSpec`] that cannot make a valid team.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GenerateError {
+    /// A parameter outside its domain (not finite, not positive, or negative).
+    #[error(transparent)]
+    Param(#[from] ParamError),
     /// No USV asked for.
     #[error("usvs must be at least 1")]
     NoVessels,
     /// A formation spacing the avoidance law would act on.
     #[error("spacing must exceed r3 = 2 m, got {0}")]
     Spacing(f64),
-    /// A quantity that must be positive and finite.
-    #[error("{field} must be positive and finite, got {value}")]
-    NotPositive {
-        /// The [`GenerateSpec`] field.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-    },
 }
 
 /// The scenario file text for `spec`.
@@ -324,15 +320,11 @@ pub fn generate(spec: &GenerateSpec) -> Result<String, GenerateError> {
     if !(spec.spacing.is_finite() && spec.spacing > 2.0) {
         return Err(GenerateError::Spacing(spec.spacing));
     }
-    for (field, value) in [
+    param::positive(&[
         ("duration", spec.duration),
         ("usv_limits.0 (tau_u)", spec.usv_limits.0),
         ("usv_limits.1 (tau_r)", spec.usv_limits.1),
-    ] {
-        if !(value.is_finite() && value > 0.0) {
-            return Err(GenerateError::NotPositive { field, value });
-        }
-    }
+    ])?;
     let leader = Vec2::zeros();
     let usv_offsets = lattice(spec.usvs, spec.spacing);
     let usv_starts = starts(spec, &usv_offsets, leader);
@@ -453,9 +445,8 @@ mod tests {
             ..GenerateSpec::new(300, 2, Layout::Ring, GraphShape::Knn(4), 3)
         };
         let text = generate(&spec).unwrap();
-        let run = |text: &str| {
-            Simulation::new(&Scenario::parse(text).unwrap()).run_recorded(Detail::Metrics, |_| {})
-        };
+        let run =
+            |text: &str| Simulation::new(&Scenario::parse(text).unwrap()).record(Detail::Metrics);
         assert!(run(&text).is_ok(), "the generated scenario runs");
         // The same team without limits (and without the filter, whose speed cap would hold
         // the hulls back): the first commands blow the hulls up.

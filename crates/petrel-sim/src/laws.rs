@@ -1,10 +1,11 @@
 //! The laws a scenario can choose, as enums so one runner serves every combination without
-//! dynamic dispatch.
+//! dynamic dispatch. Each enum holds one law a variant and hands every call of the law's
+//! trait to it (`forward!`): a new law is a variant and its line in the list.
 
 use petrel_altitude::{
     AdaptiveFuzzyAltitude, AltitudeController, AltitudeReference, AltitudeState, PdAltitude,
 };
-use petrel_apf::{ClassicApf, CollisionAvoidance, ImprovedApf, VesselState};
+use petrel_apf::{ClassicApf, CollisionAvoidance, ImprovedApf, NoAvoidance, VesselState};
 use petrel_core::{Vec2, Vec3};
 use petrel_formation::{
     AgentMeasurement, ChannelStats, NeighbourChannel, NeighbourView, RadioChannel, SafetyFilter,
@@ -13,8 +14,43 @@ use petrel_formation::{
 use petrel_observer::{DisturbanceObserver, Eso, NoObserver};
 use petrel_safety::{CbfFilter, CbfScratch};
 use petrel_vehicles::Disturbance;
-use petrel_vehicles::disturbance::{ConstantDisturbance, Heading, PaperDisturbance, RandomGust};
+use petrel_vehicles::disturbance::{
+    ConstantDisturbance, NoDisturbance, PaperDisturbance, RandomGust, SinCos,
+};
 use petrel_vehicles::usv::UsvParams;
+
+/// Writes each listed method of a trait so that it calls the method of the law the enum's
+/// variant holds: `forward! { A, B; fn f(&self, x: T) -> R; … }` inside the `impl`.
+macro_rules! forward {
+    ($($variant:ident),+;) => {};
+    (
+        $($variant:ident),+;
+        $(#[$attr:meta])* fn $f:ident(&mut self $(, $a:ident: $t:ty)*) $(-> $r:ty)?;
+        $($rest:tt)*
+    ) => {
+        $(#[$attr])*
+        fn $f(&mut self $(, $a: $t)*) $(-> $r)? {
+            forward!(@call self, $f, ($($a),*), $($variant),+)
+        }
+        forward! { $($variant),+; $($rest)* }
+    };
+    (
+        $($variant:ident),+;
+        $(#[$attr:meta])* fn $f:ident(&self $(, $a:ident: $t:ty)*) $(-> $r:ty)?;
+        $($rest:tt)*
+    ) => {
+        $(#[$attr])*
+        fn $f(&self $(, $a: $t)*) $(-> $r)? {
+            forward!(@call self, $f, ($($a),*), $($variant),+)
+        }
+        forward! { $($variant),+; $($rest)* }
+    };
+    (@call $law:ident, $f:ident, $args:tt, $($variant:ident),+) => {
+        match $law {
+            $(Self::$variant(law) => law.$f $args,)+
+        }
+    };
+}
 
 /// The observer of one agent.
 #[derive(Debug, Clone, PartialEq)]
@@ -26,39 +62,12 @@ pub enum Observer {
 }
 
 impl DisturbanceObserver for Observer {
-    fn reset(&mut self, position: &Vec2, velocity: &Vec2) {
-        match self {
-            Self::Eso(o) => o.reset(position, velocity),
-            Self::None(o) => o.reset(position, velocity),
-        }
-    }
-
-    fn update(&mut self, position: &Vec2, applied: &Vec2) {
-        match self {
-            Self::Eso(o) => o.update(position, applied),
-            Self::None(o) => o.update(position, applied),
-        }
-    }
-
-    fn position(&self) -> Vec2 {
-        match self {
-            Self::Eso(o) => o.position(),
-            Self::None(o) => o.position(),
-        }
-    }
-
-    fn velocity(&self) -> Vec2 {
-        match self {
-            Self::Eso(o) => o.velocity(),
-            Self::None(o) => o.velocity(),
-        }
-    }
-
-    fn lumped(&self) -> Vec2 {
-        match self {
-            Self::Eso(o) => o.lumped(),
-            Self::None(o) => o.lumped(),
-        }
+    forward! { Eso, None;
+        fn reset(&mut self, position: &Vec2, velocity: &Vec2);
+        fn update(&mut self, position: &Vec2, applied: &Vec2);
+        fn position(&self) -> Vec2;
+        fn velocity(&self) -> Vec2;
+        fn lumped(&self) -> Vec2;
     }
 }
 
@@ -70,24 +79,13 @@ pub enum Avoidance {
     /// Radial repulsion, no COLREGs.
     Classic(ClassicApf),
     /// None (the paper's Fig. 5).
-    None,
+    None(NoAvoidance),
 }
 
 impl CollisionAvoidance for Avoidance {
-    fn detection_radius(&self) -> f64 {
-        match self {
-            Self::Improved(a) => a.detection_radius(),
-            Self::Classic(a) => a.detection_radius(),
-            Self::None => 0.0,
-        }
-    }
-
-    fn acceleration(&self, own: &VesselState, neighbours: &[VesselState]) -> Vec2 {
-        match self {
-            Self::Improved(a) => a.acceleration(own, neighbours),
-            Self::Classic(a) => a.acceleration(own, neighbours),
-            Self::None => Vec2::zeros(),
-        }
+    forward! { Improved, Classic, None;
+        fn detection_radius(&self) -> f64;
+        fn acceleration(&self, own: &VesselState, neighbours: &[VesselState]) -> Vec2;
     }
 }
 
@@ -97,46 +95,19 @@ impl CollisionAvoidance for Avoidance {
 #[derive(Debug, Clone)]
 pub enum Channel {
     /// Every agent knows every other's true current state.
-    Ideal,
+    Ideal(()),
     /// Broadcasts at a rate, late, lossy and range-limited.
     Radio(RadioChannel),
 }
 
 impl NeighbourChannel for Channel {
-    fn is_ideal(&self) -> bool {
-        match self {
-            Self::Ideal => true,
-            Self::Radio(r) => r.is_ideal(),
-        }
-    }
-
-    fn broadcast(&mut self, t: f64, measurements: &[AgentMeasurement]) {
-        if let Self::Radio(r) = self {
-            r.broadcast(t, measurements);
-        }
-    }
-
-    #[inline]
-    fn view(&mut self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
-        match self {
-            Self::Ideal => NeighbourView::current(sender, truth),
-            Self::Radio(r) => r.view(receiver, sender, truth),
-        }
-    }
-
-    #[inline]
-    fn linked(&self, receiver: usize, sender: usize) -> bool {
-        match self {
-            Self::Ideal => true,
-            Self::Radio(r) => r.linked(receiver, sender),
-        }
-    }
-
-    fn stats(&self) -> Option<ChannelStats> {
-        match self {
-            Self::Ideal => None,
-            Self::Radio(r) => r.stats(),
-        }
+    forward! { Ideal, Radio;
+        fn is_ideal(&self) -> bool;
+        fn broadcast(&mut self, t: f64, measurements: &[AgentMeasurement]);
+        #[inline]
+        fn view(&mut self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView;
+        fn linked(&self, receiver: usize, sender: usize) -> bool;
+        fn stats(&self) -> Option<ChannelStats>;
     }
 }
 
@@ -187,11 +158,8 @@ pub enum Altitude {
 }
 
 impl AltitudeController for Altitude {
-    fn control(&mut self, state: &AltitudeState, reference: &AltitudeReference, dt: f64) -> f64 {
-        match self {
-            Self::Adaptive(a) => a.control(state, reference, dt),
-            Self::Pd(a) => a.control(state, reference, dt),
-        }
+    forward! { Adaptive, Pd;
+        fn control(&mut self, state: &AltitudeState, reference: &AltitudeReference, dt: f64) -> f64;
     }
 }
 
@@ -199,7 +167,7 @@ impl AltitudeController for Altitude {
 #[derive(Debug, Clone, PartialEq)]
 pub enum DisturbanceModel {
     /// None.
-    None,
+    None(NoDisturbance),
     /// The paper's Section 4 signals.
     Paper(PaperDisturbance),
     /// A steady current/wind.
@@ -209,25 +177,12 @@ pub enum DisturbanceModel {
 }
 
 impl Disturbance for DisturbanceModel {
-    // Inlined into the RK4 stages: called, the stages spilled every live register around
-    // each of the four calls a hull-step (66 instructions a call, a third of them the call).
-    #[allow(clippy::inline_always)]
-    #[inline(always)]
-    fn usv(&self, t: f64, heading: Heading, params: &UsvParams) -> Vec3 {
-        match self {
-            Self::None => Vec3::zeros(),
-            Self::Paper(d) => d.usv(t, heading, params),
-            Self::Constant(d) => d.usv(t, heading, params),
-            Self::Gust(d) => d.usv(t, heading, params),
-        }
-    }
-
-    fn uav(&self, t: f64) -> Vec3 {
-        match self {
-            Self::None => Vec3::zeros(),
-            Self::Paper(d) => d.uav(t),
-            Self::Constant(d) => d.uav(t),
-            Self::Gust(d) => d.uav(t),
-        }
+    forward! { None, Paper, Constant, Gust;
+        // Inlined into the RK4 stages, which would otherwise spill their live registers
+        // around each of the four calls a hull-step (`docs/performance.md`).
+        #[allow(clippy::inline_always)]
+        #[inline(always)]
+        fn usv(&self, t: f64, heading: SinCos, params: &UsvParams) -> Vec3;
+        fn uav(&self, t: f64) -> Vec3;
     }
 }

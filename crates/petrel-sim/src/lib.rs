@@ -23,7 +23,7 @@
 //! use petrel_sim::{Scenario, Simulation, Summary, record::Detail};
 //! // One second is enough for an example.
 //! let scenario = Scenario::paper().with_duration(1.0).unwrap();
-//! let rec = Simulation::new(&scenario).run_recorded(Detail::Full, |_| {}).unwrap();
+//! let rec = Simulation::new(&scenario).record(Detail::Full).unwrap();
 //! assert_eq!(rec.len(), 100);
 //! let summary = Summary::of(&rec, "paper", "improved", 1.0);
 //! assert!(summary.min_distance_m.unwrap() > 0.0);

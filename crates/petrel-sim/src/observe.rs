@@ -45,61 +45,143 @@ pub struct StepContext<'a> {
     pub graph: usize,
     /// How many lanes the step ran on (`Simulation::with_threads`): an observer with work
     /// per agent or pair may split it as finely, on the same rayon pool.
-    pub threads: usize,
+    pub lanes: usize,
 }
 
-/// Receives every control sample of a run.
+/// Why an observer stopped a run: which observer, and what went wrong.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{observer}: {message}")]
+pub struct ObserverError {
+    /// The observer that failed (an exporter's name, say `mcap`).
+    pub observer: String,
+    /// What went wrong.
+    pub message: String,
+}
+
+impl ObserverError {
+    /// `observer` failed with `error`.
+    pub fn new(observer: impl Into<String>, error: impl std::fmt::Display) -> Self {
+        Self {
+            observer: observer.into(),
+            message: error.to_string(),
+        }
+    }
+}
+
+/// What an observer returns: nothing, or the error that stops the run.
+pub type Observed = Result<(), ObserverError>;
+
+/// Receives every control sample of a run, as argmin's observers do: each call may fail,
+/// which stops the run with [`crate::SimError::Observer`], and [`Self::finish`] closes the
+/// observer when the run ends.
 pub trait StepObserver {
     /// Called once per control step, after the commands are computed and limited and before
     /// the plants advance.
-    fn observe(&mut self, step: &StepContext<'_>);
+    ///
+    /// # Errors
+    /// Whatever stops the observer (an exporter's write error).
+    fn observe(&mut self, step: &StepContext<'_>) -> Observed;
 
     /// The rest of the last sample's work, which needs nothing more of the step (what it
-    /// needs, [`Self::observe`] kept): called once after each `observe`, before the plants
-    /// advance, or for a run's recording beside their advance, on another of the step's
-    /// threads. Default: nothing.
-    fn settle(&mut self) {}
+    /// needs, [`Self::observe`] kept): called once after each `observe`, beside the plants'
+    /// advance on the step's threads when it has several, before it otherwise. Default:
+    /// nothing.
+    ///
+    /// # Errors
+    /// As [`Self::observe`].
+    fn settle(&mut self) -> Observed {
+        Ok(())
+    }
+
+    /// Called once when a run has reached its end (not when it fails): an exporter writes
+    /// what closes its file. Default: nothing.
+    ///
+    /// # Errors
+    /// As [`Self::observe`].
+    fn finish(&mut self) -> Observed {
+        Ok(())
+    }
 }
 
 /// Observes nothing.
 impl StepObserver for () {
-    fn observe(&mut self, _step: &StepContext<'_>) {}
+    fn observe(&mut self, _step: &StepContext<'_>) -> Observed {
+        Ok(())
+    }
 }
 
 impl<T: StepObserver + ?Sized> StepObserver for &mut T {
-    fn observe(&mut self, step: &StepContext<'_>) {
-        (**self).observe(step);
+    fn observe(&mut self, step: &StepContext<'_>) -> Observed {
+        (**self).observe(step)
     }
 
-    fn settle(&mut self) {
-        (**self).settle();
+    fn settle(&mut self) -> Observed {
+        (**self).settle()
+    }
+
+    fn finish(&mut self) -> Observed {
+        (**self).finish()
     }
 }
 
 /// An observer that may be absent (an exporter the user did not ask for).
 impl<T: StepObserver> StepObserver for Option<T> {
-    fn observe(&mut self, step: &StepContext<'_>) {
-        if let Some(o) = self {
-            o.observe(step);
-        }
+    fn observe(&mut self, step: &StepContext<'_>) -> Observed {
+        self.as_mut().map_or(Ok(()), |o| o.observe(step))
     }
 
-    fn settle(&mut self) {
-        if let Some(o) = self {
-            o.settle();
-        }
+    fn settle(&mut self) -> Observed {
+        self.as_mut().map_or(Ok(()), StepObserver::settle)
+    }
+
+    fn finish(&mut self) -> Observed {
+        self.as_mut().map_or(Ok(()), StepObserver::finish)
     }
 }
 
 /// Both, in order.
 impl<A: StepObserver, B: StepObserver> StepObserver for (A, B) {
-    fn observe(&mut self, step: &StepContext<'_>) {
-        self.0.observe(step);
-        self.1.observe(step);
+    fn observe(&mut self, step: &StepContext<'_>) -> Observed {
+        self.0.observe(step)?;
+        self.1.observe(step)
     }
 
-    fn settle(&mut self) {
-        self.0.settle();
-        self.1.settle();
+    fn settle(&mut self) -> Observed {
+        self.0.settle()?;
+        self.1.settle()
+    }
+
+    fn finish(&mut self) -> Observed {
+        self.0.finish()?;
+        self.1.finish()
+    }
+}
+
+/// Every observer of the list, in order.
+impl<T: StepObserver> StepObserver for [T] {
+    fn observe(&mut self, step: &StepContext<'_>) -> Observed {
+        self.iter_mut().try_for_each(|o| o.observe(step))
+    }
+
+    fn settle(&mut self) -> Observed {
+        self.iter_mut().try_for_each(StepObserver::settle)
+    }
+
+    fn finish(&mut self) -> Observed {
+        self.iter_mut().try_for_each(StepObserver::finish)
+    }
+}
+
+impl<T: StepObserver + ?Sized> StepObserver for Box<T> {
+    fn observe(&mut self, step: &StepContext<'_>) -> Observed {
+        (**self).observe(step)
+    }
+
+    fn settle(&mut self) -> Observed {
+        (**self).settle()
+    }
+
+    fn finish(&mut self) -> Observed {
+        (**self).finish()
     }
 }

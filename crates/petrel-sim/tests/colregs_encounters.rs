@@ -105,9 +105,7 @@ fn scenario(ships: &[Ship], as_: Ships, Laws(law, filter, guidance): Laws) -> St
 
 fn run(ships: &[Ship], as_: Ships, laws: Laws) -> (Recording, Summary) {
     let scenario = Scenario::parse(&scenario(ships, as_, laws)).unwrap();
-    let rec = Simulation::new(&scenario)
-        .run_recorded(Detail::Full, |_| {})
-        .unwrap();
+    let rec = Simulation::new(&scenario).record(Detail::Full).unwrap();
     let summary = Summary::of(&rec, "encounter", laws.0, 40.0);
     (rec, summary)
 }

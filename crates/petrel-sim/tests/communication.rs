@@ -11,7 +11,7 @@ use proptest::prelude::*;
 
 fn run(text: &str) -> Result<(Recording, Summary), SimError> {
     let scenario = Scenario::parse(text).unwrap();
-    let rec = Simulation::new(&scenario).run_recorded(Detail::Full, |_| {})?;
+    let rec = Simulation::new(&scenario).record(Detail::Full)?;
     let summary = Summary::of(&rec, "paper", "improved", scenario.duration());
     Ok((rec, summary))
 }
@@ -44,9 +44,7 @@ fn a_radio_that_carries_everything_at_once_is_the_paper() {
         petrel_sim::scenario::AvoidanceLaw::None,
     ] {
         let s = scenario.clone().with_avoidance(avoidance);
-        let ideal = Simulation::new(&s)
-            .run_recorded(Detail::Full, |_| {})
-            .unwrap();
+        let ideal = Simulation::new(&s).record(Detail::Full).unwrap();
         let params = ChannelParams {
             range_m: 1e9,
             ..ChannelParams::default()
@@ -54,7 +52,7 @@ fn a_radio_that_carries_everything_at_once_is_the_paper() {
         let radio = RadioChannel::new(params, s.agents().len(), s.dt()).unwrap();
         let rec = Simulation::new(&s)
             .map_controller(|c| c.with_channel(radio))
-            .run_recorded(Detail::Full, |_| {})
+            .record(Detail::Full)
             .unwrap();
         let mut a = Vec::new();
         let mut b = Vec::new();
@@ -120,9 +118,7 @@ fn a_generated_crossing_of_100_stays_apart_on_stale_states() {
     assert!(text.contains("filter = \"cbf\""));
     let summary = |text: &str| {
         let s = Scenario::parse(text).unwrap();
-        let rec = Simulation::new(&s)
-            .run_recorded(Detail::Metrics, |_| {})
-            .unwrap();
+        let rec = Simulation::new(&s).record(Detail::Metrics).unwrap();
         Summary::of(&rec, "crowd", "improved", s.duration())
     };
     let with = summary(&text);

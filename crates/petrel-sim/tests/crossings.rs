@@ -78,7 +78,7 @@ impl Crossing {
     fn run(&self, filter: &str) -> Summary {
         let s = self.scenario(filter);
         let rec = Simulation::new(&s)
-            .run_recorded(Detail::Metrics, |_| {})
+            .record(Detail::Metrics)
             .unwrap_or_else(|e| panic!("{self:?}: {e}"));
         Summary::of(&rec, "crossing", "improved", s.duration())
     }

@@ -60,9 +60,7 @@ fn encounter(
         );
     }
     let scenario = Scenario::parse(&text).unwrap();
-    Simulation::new(&scenario)
-        .run_recorded(Detail::Full, |_| {})
-        .unwrap()
+    Simulation::new(&scenario).record(Detail::Full).unwrap()
 }
 
 const DT: f64 = 0.01;

@@ -45,9 +45,7 @@ fn reconfiguration(seconds: f64, filter: &str) -> Summary {
         );
     }
     let scenario = Scenario::parse(&text).unwrap();
-    let rec = Simulation::new(&scenario)
-        .run_recorded(Detail::Metrics, |_| {})
-        .unwrap();
+    let rec = Simulation::new(&scenario).record(Detail::Metrics).unwrap();
     Summary::of(&rec, "reconfiguration", "improved", seconds)
 }
 
@@ -120,9 +118,7 @@ fn vessels_on_their_own_paths_follow_moving_offsets() {
         );
     }
     let scenario = Scenario::parse(&text).unwrap();
-    let rec = Simulation::new(&scenario)
-        .run_recorded(Detail::Full, |_| {})
-        .unwrap();
+    let rec = Simulation::new(&scenario).record(Detail::Full).unwrap();
     let s = Summary::of(&rec, "own-paths", "improved", 40.0);
     assert!(s.collisions.is_empty(), "{:?}", s.collisions);
     let end = rec.len() - 1;

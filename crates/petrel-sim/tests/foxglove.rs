@@ -4,19 +4,20 @@
 
 use petrel_sim::foxglove::McapExport;
 use petrel_sim::record::Detail;
+use petrel_sim::runner::Run;
 use petrel_sim::{Recording, Scenario, Simulation};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::io::Cursor;
-use std::sync::atomic::AtomicBool;
 
 /// The paper's study, 10 s, recorded and exported at 10 Hz into memory.
 fn export(scenario: &Scenario) -> (Recording, Vec<u8>) {
     let mut mcap = McapExport::new(Cursor::new(Vec::new()), scenario, 10.0).unwrap();
-    let rec = Simulation::new(scenario)
-        .run_recorded_with(Detail::Full, &mut mcap, |_| {}, &AtomicBool::new(false))
+    let mut rec = Recording::new(scenario, Detail::Full);
+    Simulation::new(scenario)
+        .run(Run::new().observer(&mut rec).observer(&mut mcap))
         .unwrap();
-    let (summary, bytes) = mcap.finish().unwrap();
+    let (summary, bytes) = mcap.into_parts();
     assert_eq!(summary.frames, 100);
     (rec, bytes.into_inner())
 }

@@ -33,7 +33,7 @@ fn exercise(text: &str) {
         let s = s
             .with_duration(seconds)
             .expect("a shorter run of a valid scenario is valid");
-        let _ = Simulation::new(&s).run_recorded(Detail::Metrics, |_| {});
+        let _ = Simulation::new(&s).record(Detail::Metrics);
     }
 }
 

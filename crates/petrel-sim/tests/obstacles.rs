@@ -67,7 +67,7 @@ fn run(text: &str, slide: bool) -> (Recording, Summary) {
     let scenario = Scenario::parse(text).unwrap();
     let rec = Simulation::new(&scenario)
         .map_controller(|c| c.with_obstacle_slide(slide))
-        .run_recorded(Detail::Full, |_| {})
+        .record(Detail::Full)
         .unwrap();
     let summary = Summary::of(&rec, "obstacles", "improved", scenario.duration());
     (rec, summary)

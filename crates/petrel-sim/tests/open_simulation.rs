@@ -6,6 +6,8 @@ use petrel_formation::petrel_apf::{CollisionAvoidance, NoAvoidance, VesselState}
 use petrel_formation::petrel_observer::DisturbanceObserver;
 use petrel_formation::{SafetyFilter, SafetyInput, SafetyReport};
 use petrel_sim::generate::{GenerateSpec, GraphShape, Layout, generate};
+use petrel_sim::observe::{Observed, ObserverError};
+use petrel_sim::runner::Run;
 use petrel_sim::scenario::AvoidanceLaw;
 use petrel_sim::{Scenario, Simulation, StepContext, StepObserver};
 
@@ -18,7 +20,7 @@ struct Closest {
 }
 
 impl StepObserver for Closest {
-    fn observe(&mut self, s: &StepContext<'_>) {
+    fn observe(&mut self, s: &StepContext<'_>) -> Observed {
         if self.samples == 0 {
             self.distance = f64::INFINITY;
         }
@@ -33,6 +35,7 @@ impl StepObserver for Closest {
             }
         }
         self.limited += s.applied.iter().filter(|a| a.limited).count();
+        Ok(())
     }
 }
 
@@ -183,26 +186,71 @@ fn a_user_safety_filter_sees_the_actuators_set() {
     assert_eq!(filtered.limited, 0);
 }
 
-/// Counts its calls, and checks that each settle follows a sample of its own.
+/// Counts its calls, checks that each settle follows a sample of its own and that the run
+/// finishes it once, after its last settle, and fails at sample `fail_at` if given.
 #[derive(Default)]
 struct Calls {
     observed: usize,
     settled: usize,
+    finished: usize,
+    fail_at: Option<usize>,
 }
 
 impl StepObserver for Calls {
-    fn observe(&mut self, _s: &StepContext<'_>) {
+    fn observe(&mut self, _s: &StepContext<'_>) -> Observed {
         assert_eq!(
             self.observed, self.settled,
             "a sample before the last settled"
         );
+        assert_eq!(self.finished, 0, "a sample after the finish");
         self.observed += 1;
+        if self.fail_at == Some(self.observed) {
+            return Err(ObserverError::new("calls", "the disk is full"));
+        }
+        Ok(())
     }
 
-    fn settle(&mut self) {
+    fn settle(&mut self) -> Observed {
         assert_eq!(self.settled + 1, self.observed, "a settle without a sample");
         self.settled += 1;
+        Ok(())
     }
+
+    fn finish(&mut self) -> Observed {
+        assert_eq!(
+            self.settled, self.observed,
+            "a finish before the last settle"
+        );
+        self.finished += 1;
+        Ok(())
+    }
+}
+
+/// An observer's error stops the run at its sample, names the observer and the time, and
+/// no observer is finished; without the error the same run finishes each observer once.
+#[test]
+fn a_failing_observer_stops_the_run_and_none_is_finished() {
+    let s = paper(1.0);
+    let mut failing = Calls {
+        fail_at: Some(30),
+        ..Calls::default()
+    };
+    let mut other = Calls::default();
+    let err = Simulation::new(&s)
+        .run(Run::new().observer(&mut other).observer(&mut failing))
+        .unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "at t = 0.290 s, calls: the disk is full",
+        "the 30th sample is at 0.29 s"
+    );
+    assert_eq!((other.observed, failing.observed), (30, 30));
+    assert_eq!((other.finished, failing.finished), (0, 0));
+    let (mut a, mut b) = (Calls::default(), Calls::default());
+    Simulation::new(&s)
+        .run(Run::new().observer(&mut a).observer(&mut b))
+        .unwrap();
+    assert_eq!((a.observed, a.finished, b.finished), (s.steps(), 1, 1));
 }
 
 #[test]
@@ -228,10 +276,9 @@ fn an_observer_settles_once_after_each_sample() {
     let mut calls = Calls::default();
     pool.install(|| {
         let mut sim = Simulation::new(&fleet).with_threads(2);
-        assert!(sim.controller().threads() > 1, "the step is split");
-        let stop = std::sync::atomic::AtomicBool::new(false);
-        let detail = petrel_sim::record::Detail::Metrics;
-        sim.run_recorded_with(detail, &mut calls, |_| {}, &stop)
+        assert!(sim.controller().lanes() > 1, "the step is split");
+        let mut rec = petrel_sim::Recording::new(&fleet, petrel_sim::record::Detail::Metrics);
+        sim.run(Run::new().observer(&mut rec).observer(&mut calls))
             .unwrap();
     });
     assert_eq!(

@@ -28,9 +28,7 @@ fn edit(text: &str, edits: &[(&str, &str)]) -> String {
 
 fn record(text: &str) -> (Scenario, Recording) {
     let s = Scenario::parse(text).unwrap();
-    let rec = Simulation::new(&s)
-        .run_recorded(Detail::Full, |_| {})
-        .unwrap();
+    let rec = Simulation::new(&s).record(Detail::Full).unwrap();
     (s, rec)
 }
 
@@ -110,9 +108,7 @@ fn stiff_team(r: usize) -> (Scenario, Recording) {
         heading_jitter_deg: 30.0,
     };
     let (s, _) = petrel_sim::sweep::run_scenario(&base, &spec, r).unwrap();
-    let rec = Simulation::new(&s)
-        .run_recorded(Detail::Full, |_| {})
-        .unwrap();
+    let rec = Simulation::new(&s).record(Detail::Full).unwrap();
     (s, rec)
 }
 

@@ -14,9 +14,7 @@ fn paper() -> Scenario {
 
 fn run(law: AvoidanceLaw) -> (Recording, Summary) {
     let s = paper().with_avoidance(law);
-    let rec = Simulation::new(&s)
-        .run_recorded(Detail::Full, |_| {})
-        .unwrap();
+    let rec = Simulation::new(&s).record(Detail::Full).unwrap();
     let summary = Summary::of(&rec, "paper", "test", s.duration());
     (rec, summary)
 }
@@ -143,9 +141,7 @@ fn the_same_scenario_twice_gives_identical_outputs() {
 #[test]
 fn full_uav_model_flies_the_study_too() {
     let s = paper().with_uav_model(petrel_sim::scenario::UavModel::Full);
-    let rec = Simulation::new(&s)
-        .run_recorded(Detail::Full, |_| {})
-        .unwrap();
+    let rec = Simulation::new(&s).record(Detail::Full).unwrap();
     let sum = Summary::of(&rec, "paper", "full", 80.0);
     assert!(sum.min_distance_m.unwrap() > 1.0);
     assert!(
@@ -159,9 +155,7 @@ fn full_uav_model_flies_the_study_too() {
 #[test]
 fn csv_header_names_every_column_with_its_unit() {
     let s = paper().with_duration(0.1).unwrap();
-    let rec = Simulation::new(&s)
-        .run_recorded(Detail::Full, |_| {})
-        .unwrap();
+    let rec = Simulation::new(&s).record(Detail::Full).unwrap();
     let mut csv = Vec::new();
     rec.write_csv(&mut csv).unwrap();
     let text = String::from_utf8(csv).unwrap();

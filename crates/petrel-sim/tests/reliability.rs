@@ -17,7 +17,7 @@ fn paper_with(edits: &[(&str, &str)]) -> Scenario {
 }
 
 fn run(s: &Scenario) -> Result<Summary, SimError> {
-    let rec = Simulation::new(s).run_recorded(Detail::Metrics, |_| {})?;
+    let rec = Simulation::new(s).record(Detail::Metrics)?;
     Ok(Summary::of(&rec, "t", "t", s.duration()))
 }
 
@@ -98,9 +98,7 @@ fn actuator_limits_are_applied_recorded_and_fed_to_the_observer() {
             "name = \"UAV\"\nlimits = { thrust = 26.0, tilt_deg = 25.0 }",
         ),
     ]);
-    let rec = Simulation::new(&s)
-        .run_recorded(Detail::Full, |_| {})
-        .unwrap();
+    let rec = Simulation::new(&s).record(Detail::Full).unwrap();
     let summary = Summary::of(&rec, "t", "t", 80.0);
     assert!(
         summary.peak_tau_u_n <= 60.0 + 1e-9 && summary.peak_tau_r_nm <= 15.0 + 1e-9,

@@ -17,9 +17,7 @@ fn limited_paper() -> String {
 }
 
 fn summary(scenario: &Scenario) -> Summary {
-    let rec = Simulation::new(scenario)
-        .run_recorded(Detail::Metrics, |_| {})
-        .unwrap();
+    let rec = Simulation::new(scenario).record(Detail::Metrics).unwrap();
     Summary::of(&rec, "limited", "improved", scenario.duration())
 }
 
@@ -207,9 +205,7 @@ fn uav_swap(n: usize, radius: f64, filter: &str) -> (f64, usize) {
         );
     }
     let scenario = Scenario::parse(&text).unwrap();
-    let rec = Simulation::new(&scenario)
-        .run_recorded(Detail::Full, |_| {})
-        .unwrap();
+    let rec = Simulation::new(&scenario).record(Detail::Full).unwrap();
     let last = rec.len() - 1;
     let arrived = (0..n)
         .filter(|&i| rec.agent(last, i).error.norm() <= 0.5)

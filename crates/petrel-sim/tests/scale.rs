@@ -1,6 +1,7 @@
 //! Scale: grid and all-pairs neighbour search agree; sweeps are reproducible and independent
 //! of thread count and sharding.
 
+use petrel_core::param::ParamError;
 use petrel_sim::generate::{GenerateError, GenerateSpec, GraphShape, Layout, generate};
 use petrel_sim::record::Detail;
 use petrel_sim::scenario::NeighbourSearchSpec;
@@ -11,9 +12,7 @@ use petrel_sim::{Scenario, Simulation, Summary};
 
 fn summary(s: Scenario, search: NeighbourSearchSpec) -> String {
     let s = s.with_neighbour_search(search);
-    let rec = Simulation::new(&s)
-        .run_recorded(Detail::Metrics, |_| {})
-        .unwrap();
+    let rec = Simulation::new(&s).record(Detail::Metrics).unwrap();
     serde_json::to_string(&Summary::of(&rec, "x", "y", s.duration())).unwrap()
 }
 
@@ -159,7 +158,7 @@ fn campaign_errors_are_typed_and_name_no_flag() {
     spec.usv_limits.1 = -1.0;
     let e = generate(&spec).unwrap_err();
     assert!(
-        matches!(e, GenerateError::NotPositive { value, .. } if value < 0.0),
+        matches!(e, GenerateError::Param(ParamError::NotPositive { value, .. }) if value < 0.0),
         "{e:?}"
     );
     assert!(!e.to_string().contains("--"), "{e}");

@@ -7,9 +7,7 @@ use petrel_sim::{Scenario, ScenarioError, Simulation, Summary};
 
 fn summary(extra: &str) -> Summary {
     let scenario = Scenario::parse(&(Scenario::PAPER_TOML.to_string() + extra)).unwrap();
-    let rec = Simulation::new(&scenario)
-        .run_recorded(Detail::Metrics, |_| {})
-        .unwrap();
+    let rec = Simulation::new(&scenario).record(Detail::Metrics).unwrap();
     Summary::of(&rec, "paper", "improved", scenario.duration())
 }
 
@@ -86,9 +84,7 @@ fn crossing(detection: &str) -> (petrel_sim::record::Recording, Summary) {
          [[traffic]]\nname = \"Ship\"\nposition = [0.0, -14.0]\nheading_deg = 90.0\nspeed = 1.0\n"
     );
     let scenario = Scenario::parse(&text).unwrap();
-    let rec = Simulation::new(&scenario)
-        .run_recorded(Detail::Full, |_| {})
-        .unwrap();
+    let rec = Simulation::new(&scenario).record(Detail::Full).unwrap();
     let summary = Summary::of(&rec, "crossing", "improved", 40.0);
     (rec, summary)
 }

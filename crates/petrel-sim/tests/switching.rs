@@ -8,9 +8,7 @@ use petrel_sim::{Recording, Scenario, Simulation, Summary};
 
 fn run(text: &str) -> (Recording, Summary) {
     let scenario = Scenario::parse(text).unwrap();
-    let rec = Simulation::new(&scenario)
-        .run_recorded(Detail::Full, |_| {})
-        .unwrap();
+    let rec = Simulation::new(&scenario).record(Detail::Full).unwrap();
     let summary = Summary::of(&rec, "paper", "improved", scenario.duration());
     (rec, summary)
 }

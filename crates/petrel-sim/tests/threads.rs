@@ -16,12 +16,8 @@ fn outputs(scenario: &Scenario, threads: usize) -> (String, Vec<u8>, Vec<u8>) {
         .unwrap();
     pool.install(|| {
         let mut sim = Simulation::new(scenario).with_threads(threads);
-        assert_eq!(
-            sim.controller().threads() > 1,
-            threads > 1,
-            "split as asked"
-        );
-        let rec = sim.run_recorded(Detail::Full, |_| {}).unwrap();
+        assert_eq!(sim.controller().lanes() > 1, threads > 1, "split as asked");
+        let rec = sim.record(Detail::Full).unwrap();
         let summary = Summary::of(&rec, "threads", "improved", scenario.duration());
         let (mut events, mut series) = (Vec::new(), Vec::new());
         rec.write_events_csv(&mut events).unwrap();

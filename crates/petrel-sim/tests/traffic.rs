@@ -23,9 +23,7 @@ fn crossing(filter: &str, law: &str) -> (Recording, Summary) {
          [[traffic]]\nname = \"Ship\"\nposition = [0.0, -15.0]\nheading_deg = 90.0\nspeed = 1.0\n"
     );
     let scenario = Scenario::parse(&text).unwrap();
-    let rec = Simulation::new(&scenario)
-        .run_recorded(Detail::Full, |_| {})
-        .unwrap();
+    let rec = Simulation::new(&scenario).record(Detail::Full).unwrap();
     let summary = Summary::of(&rec, "crossing", law, 40.0);
     (rec, summary)
 }

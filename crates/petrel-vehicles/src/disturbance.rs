@@ -9,20 +9,19 @@ use crate::usv::UsvParams;
 use petrel_core::{Vec2, Vec3, rng::SplitMix64};
 use std::cell::Cell;
 
-/// A USV's heading ψ as its sine and cosine (and the full quadrotor's roll, pitch and yaw,
-/// each an angle the same way): the plant's derivative computes them once and hands them to
-/// the disturbance, which turns Earth-frame forces into the hull frame. Two numbers, so
-/// that a call passes them in registers (with ψ as a third, the callee loaded them back from
-/// where the caller had just stored them: a stall in every RK4 stage).
+/// An angle as its sine and cosine: a USV's heading ψ (and the full quadrotor's roll, pitch
+/// and yaw each). The plant's derivative computes them once and hands them to the
+/// disturbance, which turns Earth-frame forces into the hull frame. Two numbers, so that a
+/// call passes them in registers, with no angle beside them for the callee to reload.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Heading {
+pub struct SinCos {
     /// sin ψ.
     pub sin: f64,
     /// cos ψ.
     pub cos: f64,
 }
 
-impl Heading {
+impl SinCos {
     /// The heading `psi` (rad, counter-clockwise from +x).
     #[inline]
     pub fn new(psi: f64) -> Self {
@@ -31,7 +30,7 @@ impl Heading {
     }
 
     /// The heading turned on by `delta` (rad), by the angle-sum formulas: within 4·10⁻¹⁶ of
-    /// `Heading::new(ψ + δ)` (tested; at most 2.2·10⁻¹⁶, an ulp of 1). The sine and cosine
+    /// `SinCos::new(ψ + δ)` (tested; at most 2.2·10⁻¹⁶, an ulp of 1). The sine and cosine
     /// of a small δ (|δ| ≤ [`TURN_SERIES_MAX`]) come from their Taylor series, whose first
     /// omitted terms lie below 10⁻¹⁷ of them: a few products rather than a `sin_cos`, for
     /// an RK4 stage that turns the hull by a yaw rate times half a step.
@@ -56,7 +55,7 @@ impl Heading {
     }
 }
 
-/// The largest turn (rad) [`Heading::turned`] takes by its series: a yaw rate of 6 rad/s
+/// The largest turn (rad) [`SinCos::turned`] takes by its series: a yaw rate of 6 rad/s
 /// over half the paper's 0.01 s step.
 pub const TURN_SERIES_MAX: f64 = 1.0 / 32.0;
 
@@ -64,7 +63,7 @@ pub const TURN_SERIES_MAX: f64 = 1.0 / 32.0;
 pub trait Disturbance {
     /// Body-frame disturbance on a USV with heading `heading`:
     /// `[w_u (N), w_v (N), w_r (N·m)]`.
-    fn usv(&self, t: f64, heading: Heading, params: &UsvParams) -> Vec3 {
+    fn usv(&self, t: f64, heading: SinCos, params: &UsvParams) -> Vec3 {
         let _ = (t, heading, params);
         Vec3::zeros()
     }
@@ -83,7 +82,7 @@ pub struct NoDisturbance;
 impl Disturbance for NoDisturbance {}
 
 impl<A: Disturbance, B: Disturbance> Disturbance for (A, B) {
-    fn usv(&self, t: f64, heading: Heading, params: &UsvParams) -> Vec3 {
+    fn usv(&self, t: f64, heading: SinCos, params: &UsvParams) -> Vec3 {
         self.0.usv(t, heading, params) + self.1.usv(t, heading, params)
     }
 
@@ -111,7 +110,7 @@ impl<'a, D: Disturbance + ?Sized> LastUav<'a, D> {
 }
 
 impl<D: Disturbance + ?Sized> Disturbance for LastUav<'_, D> {
-    fn usv(&self, t: f64, heading: Heading, params: &UsvParams) -> Vec3 {
+    fn usv(&self, t: f64, heading: SinCos, params: &UsvParams) -> Vec3 {
         self.inner.usv(t, heading, params)
     }
 
@@ -145,12 +144,7 @@ pub enum UsvReading {
 
 /// Body-frame forces equivalent to the Earth-frame vector `e` under `reading`, on a hull at
 /// `heading`.
-pub fn usv_body_forces(
-    e: &Vec2,
-    heading: Heading,
-    params: &UsvParams,
-    reading: UsvReading,
-) -> Vec3 {
+pub fn usv_body_forces(e: &Vec2, heading: SinCos, params: &UsvParams, reading: UsvReading) -> Vec3 {
     let (s, c) = (heading.sin, heading.cos);
     let (surge, sway) = (c * e.x + s * e.y, -s * e.x + c * e.y);
     match reading {
@@ -170,7 +164,7 @@ pub struct PaperDisturbance {
 
 impl Disturbance for PaperDisturbance {
     #[inline]
-    fn usv(&self, t: f64, heading: Heading, params: &UsvParams) -> Vec3 {
+    fn usv(&self, t: f64, heading: SinCos, params: &UsvParams) -> Vec3 {
         let [cos_half, sin_double] =
             USV_WAVES.with(|m| m.at(t, |t| [(0.5 * t).cos(), (2.0 * t).sin()]));
         let e = Vec2::new(1.1 * cos_half, -0.2 * sin_double);
@@ -198,7 +192,7 @@ const KEPT: usize = 4;
 
 /// The values of a function of time at the last [`KEPT`] times asked for. In cells rather
 /// than behind a `RefCell`: a look-up is then loads and compares, with no borrow flag to
-/// check and set around it (27 instructions fewer a look-up, measured over a 1000-USV run).
+/// check and set around it.
 struct Recent<const N: usize> {
     times: [Cell<u64>; KEPT],
     values: [Cell<[f64; N]>; KEPT],
@@ -246,7 +240,7 @@ pub struct ConstantDisturbance {
 }
 
 impl Disturbance for ConstantDisturbance {
-    fn usv(&self, _t: f64, heading: Heading, params: &UsvParams) -> Vec3 {
+    fn usv(&self, _t: f64, heading: SinCos, params: &UsvParams) -> Vec3 {
         let mut w = usv_body_forces(&self.usv_force, heading, params, UsvReading::EarthForce);
         w.z = self.usv_moment;
         w
@@ -309,7 +303,7 @@ impl RandomGust {
 }
 
 impl Disturbance for RandomGust {
-    fn usv(&self, t: f64, heading: Heading, params: &UsvParams) -> Vec3 {
+    fn usv(&self, t: f64, heading: SinCos, params: &UsvParams) -> Vec3 {
         let e = Vec2::new(self.axis(0, t), self.axis(1, t));
         usv_body_forces(&e, heading, params, UsvReading::EarthForce)
     }
@@ -336,13 +330,13 @@ mod tests {
             let psi = rng.uniform(-50.0, 50.0);
             let turn = if k % 2 == 0 { TURN_SERIES_MAX } else { 0.2 };
             let stage = psi + rng.uniform(-turn, turn);
-            let (turned, exact) = (Heading::new(psi).turned(stage - psi), Heading::new(stage));
+            let (turned, exact) = (SinCos::new(psi).turned(stage - psi), SinCos::new(stage));
             worst = worst
                 .max((turned.sin - exact.sin).abs())
                 .max((turned.cos - exact.cos).abs());
         }
         assert!(worst <= 4e-16, "worst {worst:e}");
-        assert_eq!(Heading::new(0.7).turned(0.0), Heading::new(0.7));
+        assert_eq!(SinCos::new(0.7).turned(0.0), SinCos::new(0.7));
     }
 
     #[test]
@@ -352,7 +346,7 @@ mod tests {
             usv_reading: UsvReading::HandPointAcceleration,
         };
         for &(t, psi) in &[(0.3, 0.2), (4.0, -2.0), (11.0, 3.0)] {
-            let w = d.usv(t, Heading::new(psi), usv.params());
+            let w = d.usv(t, SinCos::new(psi), usv.params());
             let a = usv.disturbance_xy(psi, &w);
             assert_relative_eq!(a.x, 1.1 * (0.5 * t).cos(), epsilon = 1e-12);
             assert_relative_eq!(a.y, -0.2 * (2.0 * t).sin(), epsilon = 1e-12);
@@ -362,7 +356,7 @@ mod tests {
     #[test]
     fn earth_force_reading_preserves_the_force_vector() {
         let p = UsvParams::cybership2();
-        let w = PaperDisturbance::default().usv(1.0, Heading::new(0.7), &p);
+        let w = PaperDisturbance::default().usv(1.0, SinCos::new(0.7), &p);
         assert_relative_eq!(
             w.xy().norm(),
             Vec2::new(1.1 * 0.5f64.cos(), -0.2 * 2f64.sin()).norm(),
@@ -396,7 +390,7 @@ mod tests {
             0.0, 0.005, 0.005, 0.01, 0.0, 7.3, 0.01, 1e6, 0.005, -2.0, 7.3,
         ];
         for (k, &t) in times.iter().cycle().take(60).enumerate() {
-            let heading = Heading::new(0.1 * k as f64);
+            let heading = SinCos::new(0.1 * k as f64);
             let e = Vec2::new(1.1 * (0.5 * t).cos(), -0.2 * (2.0 * t).sin());
             let want = usv_body_forces(&e, heading, &p, UsvReading::EarthForce);
             assert_eq!(d.usv(t, heading, &p), want, "usv at {t}");

@@ -1,10 +1,11 @@
 //! A vessel's hull footprint: its shape, length and beam, placed at the hull's centre and
 //! heading. The default is CyberShip II, 1.255 m long and 0.29 m wide (`docs/hulls.md`).
 
-use crate::disturbance::Heading;
-use crate::error::{VehicleError, positive};
+use crate::disturbance::SinCos;
+use crate::error::VehicleError;
 use petrel_core::Vec2;
 use petrel_core::footprint::Footprint;
+use petrel_core::param::positive;
 
 /// The outline of a hull seen from above.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -66,11 +67,11 @@ impl Hull {
     /// The footprint of the hull centred at `centre` (m) with heading `heading` (rad, CCW
     /// from +x).
     pub fn footprint(&self, centre: Vec2, heading: f64) -> Footprint {
-        self.footprint_at(centre, Heading::new(heading))
+        self.footprint_at(centre, SinCos::new(heading))
     }
 
     /// [`Self::footprint`] from the heading's sine and cosine.
-    pub fn footprint_at(&self, centre: Vec2, heading: Heading) -> Footprint {
+    pub fn footprint_at(&self, centre: Vec2, heading: SinCos) -> Footprint {
         let bow = Vec2::new(heading.cos, heading.sin);
         match self.shape {
             HullShape::Capsule => Footprint::capsule(centre, bow, self.length, self.beam),

@@ -4,11 +4,12 @@
 //! Full state layout (`SVector<f64, 12>`): `[p_x, p_y, p_z, ṗ_x, ṗ_y, ṗ_z, φ, θ, ψ, φ̇, θ̇, ψ̇]`
 //! (m, m/s, rad, rad/s; z up). Reduced state layout (`Vector6`): `[p, ṗ]`.
 
-use crate::disturbance::{Heading, LastUav};
-use crate::error::{VehicleError, non_negative, positive};
+use crate::disturbance::{LastUav, SinCos};
+use crate::error::VehicleError;
 use crate::{Disturbance, Plant, UnifiedModel};
 use nalgebra::{SVector, Vector6};
 use petrel_core::integrate::rk4_step;
+use petrel_core::param::{finite, non_negative, positive};
 use petrel_core::{Mat2, Vec2, Vec3, frames::wrap_pi};
 
 /// Physical parameters of a quadrotor, eqs. (1)–(3). `Default` is the paper's Table 1.
@@ -74,12 +75,10 @@ impl QuadrotorParams {
             ("drag", self.drag),
             ("rot_drag", self.rot_drag),
         ])?;
-        crate::error::finite("rotor_residual_rate", self.rotor_residual_rate)
-    }
-
-    /// The hover thrust m·g (N).
-    pub fn hover_thrust(&self) -> f64 {
-        self.m * self.g
+        Ok(finite(&[(
+            "rotor_residual_rate",
+            self.rotor_residual_rate,
+        )])?)
     }
 }
 
@@ -101,11 +100,11 @@ pub struct AttitudeCommand {
 /// The paper prints the y-component as sin φ cos ψ + cos φ sin θ sin ψ; the ZYX rotation gives
 /// cos φ sin θ sin ψ − sin φ cos ψ, which is what is used (see docs/paper-deviations.md).
 pub fn thrust_direction(roll: f64, pitch: f64, yaw: f64) -> Vec3 {
-    thrust_direction_of(&[Heading::new(roll), Heading::new(pitch), Heading::new(yaw)])
+    thrust_direction_of(&[SinCos::new(roll), SinCos::new(pitch), SinCos::new(yaw)])
 }
 
 /// [`thrust_direction`] from the sines and cosines of roll, pitch and yaw.
-fn thrust_direction_of([roll, pitch, yaw]: &[Heading; 3]) -> Vec3 {
+fn thrust_direction_of([roll, pitch, yaw]: &[SinCos; 3]) -> Vec3 {
     let (sf, cf) = (roll.sin, roll.cos);
     let (st, ct) = (pitch.sin, pitch.cos);
     let (sp, cp) = (yaw.sin, yaw.cos);
@@ -174,11 +173,11 @@ impl AttitudeGains {
     /// # Errors
     /// The first violated rule, naming the field and its value.
     pub fn validate(&self) -> Result<(), VehicleError> {
-        positive(&[
+        Ok(positive(&[
             ("omega_n", self.omega_n),
             ("zeta", self.zeta),
             ("max_tilt", self.max_tilt),
-        ])
+        ])?)
     }
 }
 
@@ -239,11 +238,6 @@ impl Quadrotor {
         .component_mul(&self.inverse_inertia)
     }
 
-    /// The inner loop's torques `[τ_φ, τ_θ, τ_ψ]` (N·m) for set-point `cmd` at state `x`.
-    pub fn attitude_torques(&self, x: &SVector<f64, 12>, cmd: &AttitudeCommand) -> Vec3 {
-        self.torques_given_drift(x, cmd, &self.attitude_drift(x))
-    }
-
     fn torques_given_drift(
         &self,
         x: &SVector<f64, 12>,
@@ -265,20 +259,6 @@ impl Quadrotor {
         let rate = Vec3::new(x[9], x[10], x[11]);
         let wanted = -err * kp - rate * kd - drift;
         wanted.component_mul(&Vec3::new(self.p.j_x, self.p.j_y, self.p.j_z))
-    }
-
-    /// Eqs. (1)–(2) for thrust `thrust` (N) and torques `torques` (N·m): the open-loop model.
-    pub fn open_loop_derivative(
-        &self,
-        t: f64,
-        x: &SVector<f64, 12>,
-        thrust: f64,
-        torques: &Vec3,
-        disturbance: &(impl Disturbance + ?Sized),
-    ) -> SVector<f64, 12> {
-        let direction = thrust_direction(x[6], x[7], x[8]);
-        let drift = self.attitude_drift(x);
-        self.derivative_given_drift(t, x, (thrust, &direction), torques, &drift, disturbance)
     }
 
     /// (1)–(2) for `thrust` (N) along `direction` (R·e₃ at x's attitude).
@@ -318,12 +298,12 @@ impl Plant<12> for Quadrotor {
         cmd: &AttitudeCommand,
         disturbance: &D,
     ) -> SVector<f64, 12> {
-        let angles = [Heading::new(x[6]), Heading::new(x[7]), Heading::new(x[8])];
+        let angles = [SinCos::new(x[6]), SinCos::new(x[7]), SinCos::new(x[8])];
         self.derivative_at(&angles, t, x, cmd, disturbance)
     }
 
     /// RK4 as [`Plant::advance`] says, each stage's roll, pitch and yaw the step's turned by
-    /// the stage's increments ([`Heading::turned`]): three `sin_cos` a step, not twelve.
+    /// the stage's increments ([`SinCos::turned`]): three `sin_cos` a step, not twelve.
     fn advance<D: Disturbance + ?Sized>(
         &self,
         t: f64,
@@ -339,7 +319,7 @@ impl Plant<12> for Quadrotor {
         let mut state = *x;
         for k in 0..n {
             let from = [state[6], state[7], state[8]];
-            let base = from.map(Heading::new);
+            let base = from.map(SinCos::new);
             let stage = |t, x: &SVector<f64, 12>| {
                 let angles = [0, 1, 2].map(|a| base[a].turned(x[6 + a] - from[a]));
                 self.derivative_at(&angles, t, x, cmd, &disturbance)
@@ -355,7 +335,7 @@ impl Quadrotor {
     #[inline]
     fn derivative_at(
         &self,
-        angles: &[Heading; 3],
+        angles: &[SinCos; 3],
         t: f64,
         x: &SVector<f64, 12>,
         cmd: &AttitudeCommand,

@@ -6,11 +6,12 @@
 //! sway actuator; the hand point (7) at distance L ahead of the centre makes the x-y position
 //! fully actuated, with the invertible input matrix G(ψ) of (10).
 
-use crate::disturbance::Heading;
-use crate::error::{VehicleError, non_negative, positive};
+use crate::disturbance::SinCos;
+use crate::error::VehicleError;
 use crate::{Disturbance, Plant, UnifiedModel};
 use nalgebra::{Vector2, Vector3, Vector6};
 use petrel_core::integrate::rk4_step_from;
+use petrel_core::param::{finite, non_negative, positive};
 use petrel_core::{Mat2, Vec2};
 
 /// Index of x (m) in the USV state.
@@ -95,7 +96,7 @@ impl UsvParams {
             ("d_v1", self.d_v1),
             ("d_r1", self.d_r1),
         ])?;
-        crate::error::finite("l", self.l)?;
+        finite(&[("l", self.l)])?;
         if self.l.abs() < MIN_HAND_POINT {
             return Err(VehicleError::HandPointTooSmall {
                 value: self.l,
@@ -159,22 +160,22 @@ impl Usv {
 
     /// The hand point (7): `[x + L cos ψ, y + L sin ψ]` (m).
     pub fn hand_point(&self, x: &Vector6<f64>) -> Vec2 {
-        self.hand_point_at(Heading::new(x[PSI]), x)
+        self.hand_point_at(SinCos::new(x[PSI]), x)
     }
 
     /// [`Self::hand_point`] with the sine and cosine of the state's heading given.
-    pub fn hand_point_at(&self, heading: Heading, x: &Vector6<f64>) -> Vec2 {
+    pub fn hand_point_at(&self, heading: SinCos, x: &Vector6<f64>) -> Vec2 {
         Vec2::new(x[X] + self.p.l * heading.cos, x[Y] + self.p.l * heading.sin)
     }
 
     /// The hand point (7), its velocity and the input matrix G (10), from one sine and cosine
     /// of ψ: what a measurement of the unified model (11) needs.
     pub fn hand_point_state(&self, x: &Vector6<f64>) -> (Vec2, Vec2, Mat2) {
-        self.hand_point_state_at(Heading::new(x[PSI]), x)
+        self.hand_point_state_at(SinCos::new(x[PSI]), x)
     }
 
     /// [`Self::hand_point_state`] with the sine and cosine of the state's heading given.
-    pub fn hand_point_state_at(&self, heading: Heading, x: &Vector6<f64>) -> (Vec2, Vec2, Mat2) {
+    pub fn hand_point_state_at(&self, heading: SinCos, x: &Vector6<f64>) -> (Vec2, Vec2, Mat2) {
         (
             self.hand_point_at(heading, x),
             self.hand_point_velocity_at(heading, x),
@@ -197,11 +198,11 @@ impl Usv {
 
     /// The hand point's velocity, the time derivative of (7) (m/s).
     pub fn hand_point_velocity(&self, x: &Vector6<f64>) -> Vec2 {
-        self.hand_point_velocity_at(Heading::new(x[PSI]), x)
+        self.hand_point_velocity_at(SinCos::new(x[PSI]), x)
     }
 
     /// [`Self::hand_point_velocity`] with the sine and cosine of the state's heading given.
-    pub fn hand_point_velocity_at(&self, heading: Heading, x: &Vector6<f64>) -> Vec2 {
+    pub fn hand_point_velocity_at(&self, heading: SinCos, x: &Vector6<f64>) -> Vec2 {
         let (s, c) = (heading.sin, heading.cos);
         let (u, v, r, l) = (x[U], x[V], x[R], self.p.l);
         Vec2::new(u * c - (v + l * r) * s, u * s + (v + l * r) * c)
@@ -214,13 +215,13 @@ impl Usv {
     /// p̈_x = u̇ cos ψ − (v̇ + L ṙ) sin ψ − u r sin ψ − (v r + L r²) cos ψ
     /// p̈_y = u̇ sin ψ + (v̇ + L ṙ) cos ψ + u r cos ψ − (v r + L r²) sin ψ
     pub fn hand_point_acceleration(&self, x: &Vector6<f64>, body_accel: &Vector3<f64>) -> Vec2 {
-        self.hand_point_acceleration_at(Heading::new(x[PSI]), x, body_accel)
+        self.hand_point_acceleration_at(SinCos::new(x[PSI]), x, body_accel)
     }
 
     /// [`Self::hand_point_acceleration`] with the heading's sine and cosine given.
     fn hand_point_acceleration_at(
         &self,
-        heading: Heading,
+        heading: SinCos,
         x: &Vector6<f64>,
         body_accel: &Vector3<f64>,
     ) -> Vec2 {
@@ -238,11 +239,11 @@ impl Usv {
     /// The input matrix of (10): G(ψ) = Ω(ψ)·diag(1/m_u, L/m_r)
     /// = [[cos ψ/m_u, −L sin ψ/m_r], [sin ψ/m_u, L cos ψ/m_r]], det G = L/(m_u m_r).
     pub fn input_matrix_at(&self, psi: f64) -> Mat2 {
-        self.input_matrix_from(Heading::new(psi))
+        self.input_matrix_from(SinCos::new(psi))
     }
 
     /// [`Self::input_matrix_at`] from the heading's sine and cosine.
-    pub fn input_matrix_from(&self, heading: Heading) -> Mat2 {
+    pub fn input_matrix_from(&self, heading: SinCos) -> Mat2 {
         let (s, c) = (heading.sin, heading.cos);
         let (mu, lr) = (1.0 / self.p.m_u, self.p.l / self.p.m_r);
         Mat2::new(c * mu, -s * lr, s * mu, c * lr)
@@ -258,11 +259,11 @@ impl Usv {
     /// `w = [w_u (N), w_v (N), w_r (N·m)]`: w_xy of (9) with w_v divided by m_v (the paper's m_u
     /// there is a typo).
     pub fn disturbance_xy(&self, psi: f64, w: &Vector3<f64>) -> Vec2 {
-        self.disturbance_xy_at(Heading::new(psi), w)
+        self.disturbance_xy_at(SinCos::new(psi), w)
     }
 
     /// [`Self::disturbance_xy`] with the heading's sine and cosine given.
-    fn disturbance_xy_at(&self, heading: Heading, w: &Vector3<f64>) -> Vec2 {
+    fn disturbance_xy_at(&self, heading: SinCos, w: &Vector3<f64>) -> Vec2 {
         let (s, c) = (heading.sin, heading.cos);
         let p = &self.p;
         let along = w[0] / p.m_u;
@@ -274,7 +275,7 @@ impl Usv {
     /// the state's heading given.
     pub fn lumped_at<D: Disturbance + ?Sized>(
         &self,
-        heading: Heading,
+        heading: SinCos,
         t: f64,
         x: &Vector6<f64>,
         disturbance: &D,
@@ -286,13 +287,13 @@ impl Usv {
 
     /// [`Plant::derivative`], eqs. (4)–(6), with the sine and cosine of the state's heading
     /// given.
-    // Measured: left to the compiler, it is called from `advance_from` and a step takes
-    // 143 ns, not 105.
+    // Inlined: left to the compiler, it is called from `advance_from`, and a step is slower
+    // by about a third (`docs/performance.md`).
     #[allow(clippy::inline_always)]
     #[inline(always)]
     pub fn derivative_at<D: Disturbance + ?Sized>(
         &self,
-        heading: Heading,
+        heading: SinCos,
         t: f64,
         x: &Vector6<f64>,
         tau: &Vector2<f64>,
@@ -318,18 +319,18 @@ impl Usv {
     /// ended, so a runner that keeps the pair (for the measurement (7)–(10), G·u and the
     /// footprint) computes it once a step, not in every use. Bit-identical to `advance`,
     /// and within rounding of RK4 on [`Plant::derivative`] (tested): the stages' headings
-    /// are turned ([`Heading::turned`]) rather than taken anew.
+    /// are turned ([`SinCos::turned`]) rather than taken anew.
     #[allow(clippy::too_many_arguments)]
     pub fn advance_from<D: Disturbance + ?Sized>(
         &self,
-        heading: Heading,
+        heading: SinCos,
         t: f64,
         x: &Vector6<f64>,
         tau: &Vector2<f64>,
         disturbance: &D,
         period: f64,
         substeps: usize,
-    ) -> (Vector6<f64>, Heading) {
+    ) -> (Vector6<f64>, SinCos) {
         let n = substeps.max(1);
         let dt = period / n as f64;
         let (mut state, mut heading) = (*x, heading);
@@ -350,7 +351,7 @@ impl Usv {
                 k1,
                 dt,
             );
-            heading = Heading::new(state[PSI]);
+            heading = SinCos::new(state[PSI]);
         }
         (state, heading)
     }
@@ -372,7 +373,7 @@ impl Plant<6> for Usv {
         tau: &Vector2<f64>,
         disturbance: &D,
     ) -> Vector6<f64> {
-        self.derivative_at(Heading::new(x[PSI]), t, x, tau, disturbance)
+        self.derivative_at(SinCos::new(x[PSI]), t, x, tau, disturbance)
     }
 
     /// [`Self::advance_from`] the state's own heading.
@@ -385,7 +386,7 @@ impl Plant<6> for Usv {
         period: f64,
         substeps: usize,
     ) -> Vector6<f64> {
-        let heading = Heading::new(x[PSI]);
+        let heading = SinCos::new(x[PSI]);
         let (state, _) = self.advance_from(heading, t, x, tau, disturbance, period, substeps);
         state
     }
@@ -406,6 +407,6 @@ impl UnifiedModel<6> for Usv {
 
     fn lumped<D: Disturbance + ?Sized>(&self, t: f64, x: &Vector6<f64>, disturbance: &D) -> Vec2 {
         // One sine and cosine of ψ for the drift (9) and the disturbance.
-        self.lumped_at(Heading::new(x[PSI]), t, x, disturbance)
+        self.lumped_at(SinCos::new(x[PSI]), t, x, disturbance)
     }
 }

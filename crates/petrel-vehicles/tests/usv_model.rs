@@ -118,16 +118,16 @@ fn hand_point_inverse_round_trips() {
 #[test]
 fn advance_is_plain_rk4_to_rounding() {
     use petrel_core::integrate::zoh_advance;
-    use petrel_vehicles::disturbance::Heading;
+    use petrel_vehicles::disturbance::SinCos;
     let (usv, d) = (usv(), PaperDisturbance::default());
     let x = Vector6::new(1.0, -2.0, 2.9, 0.7, -0.1, 0.3);
     let tau = Vector2::new(4.0, -1.5);
     for (t, substeps) in [(0.0, 1), (1.37, 1), (12.5, 4)] {
         let plain = zoh_advance(|t, x| usv.derivative(t, x, &tau, &d), t, &x, 0.01, substeps);
         let (state, heading) =
-            usv.advance_from(Heading::new(x[PSI]), t, &x, &tau, &d, 0.01, substeps);
+            usv.advance_from(SinCos::new(x[PSI]), t, &x, &tau, &d, 0.01, substeps);
         assert_eq!(usv.advance(t, &x, &tau, &d, 0.01, substeps), state);
-        assert_eq!(heading, Heading::new(state[PSI]));
+        assert_eq!(heading, SinCos::new(state[PSI]));
         // The step moves each component by up to 10⁻²; rounding is 10⁻¹⁶ of the state.
         for k in 0..6 {
             assert!(

@@ -1,5 +1,6 @@
 //! Each parameter rule gives its typed error naming the field and the value.
 
+use petrel_core::param::ParamError;
 use petrel_vehicles::VehicleError;
 use petrel_vehicles::quadrotor::{AttitudeGains, Quadrotor, QuadrotorParams, ReducedQuadrotor};
 use petrel_vehicles::usv::{Usv, UsvParams};
@@ -33,35 +34,37 @@ fn usv_negative_mass_is_refused() {
     let e = usv_err(|p| p.m_u = -25.8);
     assert_eq!(
         e,
-        VehicleError::NotPositive {
+        VehicleError::Param(ParamError::NotPositive {
             field: "m_u",
             value: -25.8
-        }
+        })
     );
-    assert_eq!(e.to_string(), "m_u must be positive, got -25.8");
+    assert_eq!(e.to_string(), "m_u must be positive and finite, got -25.8");
 }
 
 #[test]
 fn usv_zero_yaw_inertia_is_refused() {
     assert_eq!(
         usv_err(|p| p.m_r = 0.0),
-        VehicleError::NotPositive {
+        VehicleError::Param(ParamError::NotPositive {
             field: "m_r",
             value: 0.0
-        }
+        })
     );
 }
 
 #[test]
 fn usv_nan_is_refused() {
     let e = usv_err(|p| p.m_v = f64::NAN);
-    assert!(matches!(e, VehicleError::NotFinite { field: "m_v", value } if value.is_nan()));
+    assert!(
+        matches!(e, VehicleError::Param(ParamError::NotPositive { field: "m_v", value }) if value.is_nan())
+    );
     assert_eq!(
         usv_err(|p| p.l = f64::INFINITY),
-        VehicleError::NotFinite {
+        VehicleError::Param(ParamError::NotFinite {
             field: "l",
             value: f64::INFINITY
-        }
+        })
     );
 }
 
@@ -70,10 +73,10 @@ fn usv_negative_damping_is_refused() {
     // Table 2's printed sign convention, used literally, is refused with the field named.
     assert_eq!(
         usv_err(|p| p.d_v1 = -36.47),
-        VehicleError::Negative {
+        VehicleError::Param(ParamError::Negative {
             field: "d_v1",
             value: -36.47
-        }
+        })
     );
 }
 
@@ -102,10 +105,10 @@ fn usv_tiny_hand_point_is_refused() {
 fn quad_negative_mass_is_refused() {
     assert_eq!(
         quad_err(|p| p.m = -2.0),
-        VehicleError::NotPositive {
+        VehicleError::Param(ParamError::NotPositive {
             field: "m",
             value: -2.0
-        }
+        })
     );
 }
 
@@ -113,10 +116,10 @@ fn quad_negative_mass_is_refused() {
 fn quad_zero_inertia_is_refused() {
     assert_eq!(
         quad_err(|p| p.j_z = 0.0),
-        VehicleError::NotPositive {
+        VehicleError::Param(ParamError::NotPositive {
             field: "j_z",
             value: 0.0
-        }
+        })
     );
 }
 
@@ -124,10 +127,10 @@ fn quad_zero_inertia_is_refused() {
 fn quad_negative_drag_is_refused() {
     assert_eq!(
         quad_err(|p| p.drag = -0.1),
-        VehicleError::Negative {
+        VehicleError::Param(ParamError::Negative {
             field: "drag",
             value: -0.1
-        }
+        })
     );
 }
 
@@ -135,14 +138,15 @@ fn quad_negative_drag_is_refused() {
 fn quad_non_finite_is_refused() {
     assert!(matches!(
         quad_err(|p| p.rotor_residual_rate = f64::NAN),
-        VehicleError::NotFinite {
+        VehicleError::Param(ParamError::NotFinite {
             field: "rotor_residual_rate",
             ..
-        }
+        })
     ));
+    // g must be positive too: an infinite one is out of that domain.
     assert!(matches!(
         quad_err(|p| p.g = f64::NEG_INFINITY),
-        VehicleError::NotFinite { field: "g", .. }
+        VehicleError::Param(ParamError::NotPositive { field: "g", .. })
     ));
 }
 
@@ -154,9 +158,9 @@ fn attitude_gain_rules() {
     };
     assert_eq!(
         Quadrotor::new(QuadrotorParams::default(), bad).unwrap_err(),
-        VehicleError::NotPositive {
+        VehicleError::Param(ParamError::NotPositive {
             field: "omega_n",
             value: 0.0
-        }
+        })
     );
 }

@@ -4,15 +4,18 @@ use super::Scenario;
 use super::schema::{
     AgentFile, AltitudeLaw, AvoidanceLaw, DisturbanceSpec, SafetyFilterKind, UavModel,
 };
-use crate::body::Body;
+use crate::body::Vehicle;
+use crate::body::{Body, FullUav, ReducedUav, UsvHull};
 use crate::laws::{Altitude, Avoidance, DisturbanceModel, Observer, Safety};
 use petrel_altitude::{AdaptiveFuzzyAltitude, PdAltitude};
+use petrel_apf::NoAvoidance;
 use petrel_apf::{ClassicApf, ImprovedApf};
 use petrel_core::frames::deg;
 use petrel_core::{Vec2, Vec3};
 use petrel_formation::InputSet;
 use petrel_observer::{Eso, NoObserver};
 use petrel_safety::CbfFilter;
+use petrel_vehicles::disturbance::NoDisturbance;
 use petrel_vehicles::disturbance::{ConstantDisturbance, PaperDisturbance, RandomGust};
 use petrel_vehicles::quadrotor::{Quadrotor, ReducedQuadrotor};
 use petrel_vehicles::usv::Usv;
@@ -27,7 +30,7 @@ impl Scenario {
         match self.file.avoidance.law {
             AvoidanceLaw::Improved => Avoidance::Improved(ImprovedApf::new(p).expect("validated")),
             AvoidanceLaw::Classic => Avoidance::Classic(ClassicApf::new(p).expect("validated")),
-            AvoidanceLaw::None => Avoidance::None,
+            AvoidanceLaw::None => Avoidance::None(NoAvoidance),
         }
     }
 
@@ -119,7 +122,7 @@ impl Scenario {
     /// The disturbance acting on agent `index`.
     pub fn disturbance(&self, index: usize) -> DisturbanceModel {
         match self.file.disturbance {
-            DisturbanceSpec::None => DisturbanceModel::None,
+            DisturbanceSpec::None => DisturbanceModel::None(NoDisturbance),
             DisturbanceSpec::Paper { usv_reading } => {
                 DisturbanceModel::Paper(PaperDisturbance { usv_reading })
             }
@@ -179,7 +182,7 @@ impl Scenario {
                     *sway,
                     *yaw_rate,
                 );
-                Body::usv(model, state)
+                Body::Usv(UsvHull::new(model, state))
             }
             AgentFile::Uav {
                 position,
@@ -188,7 +191,7 @@ impl Scenario {
                 attitude,
                 ..
             } => match uav_model {
-                UavModel::Reduced => Body::UavReduced {
+                UavModel::Reduced => Body::UavReduced(ReducedUav {
                     model: ReducedQuadrotor::new(*params).expect("validated"),
                     state: nalgebra::Vector6::new(
                         position[0],
@@ -198,15 +201,15 @@ impl Scenario {
                         velocity[1],
                         velocity[2],
                     ),
-                },
+                }),
                 UavModel::Full => {
                     let mut state = nalgebra::SVector::<f64, 12>::zeros();
                     state.fixed_rows_mut::<3>(0).copy_from_slice(position);
                     state.fixed_rows_mut::<3>(3).copy_from_slice(velocity);
-                    Body::UavFull {
+                    Body::UavFull(FullUav {
                         model: Quadrotor::new(*params, *attitude).expect("validated"),
                         state,
-                    }
+                    })
                 }
             },
         }

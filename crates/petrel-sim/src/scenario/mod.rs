@@ -16,7 +16,6 @@ use petrel_core::Vec2;
 use petrel_core::obstacle::Obstacle;
 use petrel_formation::{ChannelParams, RadioChannel};
 use petrel_observer::EsoParams;
-use petrel_safety::CbfParams;
 use petrel_vehicles::hull::Hull;
 use std::fmt;
 
@@ -391,7 +390,7 @@ impl Scenario {
     pub fn channel(&self) -> crate::laws::Channel {
         let p = self.file.communication;
         if p.is_ideal() {
-            crate::laws::Channel::Ideal
+            crate::laws::Channel::Ideal(())
         } else {
             crate::laws::Channel::Radio(
                 RadioChannel::new(p, self.agents().len(), self.dt()).expect("validated scenario"),
@@ -425,11 +424,6 @@ impl Scenario {
     /// The COLREGs assessment's parameters.
     pub fn colregs_params(&self) -> &AssessParams {
         &self.file.colregs
-    }
-
-    /// The safety filter's parameters.
-    pub fn safety_params(&self) -> &CbfParams {
-        &self.file.safety.params
     }
 
     /// The avoidance parameters (radii r₁ < r₂ < r₃, gains).

@@ -1,0 +1,102 @@
+//! What the event log records: a change of ring or situation, a contact's start and end, a
+//! link's coming and going.
+
+use petrel_apf::{PairReport, Ring, Role, Situation, Zone};
+
+/// What an [`Event`] records.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EventKind {
+    /// A change of ring or situation in an ordered pair.
+    Encounter,
+    /// The pair's hulls came to touch (clearance ≤ 0): a contact episode begins.
+    HullContact,
+    /// The pair's hulls are apart again: the episode ends.
+    HullClear,
+    /// A USV's hull came to touch an obstacle (the other is the obstacle).
+    ObstacleContact,
+    /// It is clear of the obstacle again.
+    ObstacleClear,
+    /// A link of the graph went out of the radio's range (own < other).
+    LinkDown,
+    /// It is within range again.
+    LinkUp,
+    /// No path of links within range leads from the leader to own (other = own).
+    LeaderLost,
+    /// A path leads to it again.
+    LeaderRegained,
+    /// The graph switched to one without this link (own < other).
+    LinkRemoved,
+    /// The graph switched to one with this link.
+    LinkAdded,
+}
+
+impl EventKind {
+    /// The name in `events.csv`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Encounter => "encounter",
+            Self::HullContact => "hull_contact",
+            Self::HullClear => "hull_clear",
+            Self::ObstacleContact => "obstacle_contact",
+            Self::ObstacleClear => "obstacle_clear",
+            Self::LinkDown => "link_down",
+            Self::LinkUp => "link_up",
+            Self::LeaderLost => "leader_lost",
+            Self::LeaderRegained => "leader_regained",
+            Self::LinkRemoved => "link_removed",
+            Self::LinkAdded => "link_added",
+        }
+    }
+}
+
+/// A change the event log records: of an encounter's ring or situation (an ordered pair of
+/// vessels), of hull contact (own < other), of a USV's contact with an obstacle (the other),
+/// or of a link of the graph or the leader's reach ([`EventKind`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Event {
+    /// What changed.
+    pub kind: EventKind,
+    /// Time (s).
+    pub t: f64,
+    /// Own vessel (agent index).
+    pub own: usize,
+    /// Other vessel (agent index).
+    pub other: usize,
+    /// Range (m).
+    pub range: f64,
+    /// Clearance between the two hulls (m; ≤ 0 when touching).
+    pub clearance: f64,
+    /// Zone of the other vessel.
+    pub zone: Zone,
+    /// Ring.
+    pub ring: Ring,
+    /// Own role.
+    pub role: Role,
+    /// Named situation.
+    pub situation: Situation,
+}
+
+impl Event {
+    /// The event of `kind` with the encounter `report` and hull `clearance` (m), for own
+    /// vessel `own` and the other `other` at time `t`.
+    pub(super) fn new(
+        kind: EventKind,
+        t: f64,
+        (own, other): (usize, usize),
+        report: &PairReport,
+        clearance: f64,
+    ) -> Self {
+        Self {
+            kind,
+            t,
+            own,
+            other,
+            range: report.geometry.range,
+            clearance,
+            zone: report.zone,
+            ring: report.ring,
+            role: report.role,
+            situation: report.situation,
+        }
+    }
+}
