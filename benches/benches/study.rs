@@ -94,8 +94,8 @@ fn fleet_step(c: &mut Criterion) {
     });
     // The same radio at 10 Hz, each agent at its own phase: a link's state is renewed every
     // tenth step, and read as held on the other nine.
-    let radio = format!("{radio}rate_hz = 10.0\n");
-    let mut sim = Simulation::new(&fleet_with(1000, 10.0, &radio));
+    let radio_10hz = format!("{radio}rate_hz = 10.0\n");
+    let mut sim = Simulation::new(&fleet_with(1000, 10.0, &radio_10hz));
     sim.step(&mut ()).unwrap();
     let mut frozen = FrozenStep::of(&sim);
     group.bench_function("usvs_1000_lossy_10hz", |b| {
@@ -105,6 +105,29 @@ fn fleet_step(c: &mut Criterion) {
             black_box(frozen.out[0].input)
         });
     });
+    // The ideal and the lossy step on two threads: the lanes read the channel's views on
+    // their own threads.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    for (name, extra) in [
+        ("usvs_1000_2_threads", ""),
+        ("usvs_1000_lossy_2_threads", radio),
+    ] {
+        let mut sim = Simulation::new(&fleet_with(1000, 10.0, extra)).with_threads(2);
+        pool.install(|| sim.step(&mut ()).unwrap());
+        let mut frozen = FrozenStep::of(&sim);
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                pool.install(|| {
+                    frozen.t += 0.01;
+                    frozen.step();
+                });
+                black_box(frozen.out[0].input)
+            });
+        });
+    }
     group.finish();
 }
 

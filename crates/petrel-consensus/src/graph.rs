@@ -406,26 +406,6 @@ impl CommGraph {
         self.error_from(i, own, heard, leader)
     }
 
-    /// Agent `i`'s consensus errors of (22)–(23) from its own formation-relative state `own`
-    /// and what it heard of each agent it hears, `heard[k]` for the k-th of all the graph's
-    /// links in [`Self::neighbours`] order, agent 0's first ([`Self::link_count`] of them;
-    /// `None` for a link that is down): [`Self::error_with`] for a caller that collected
-    /// every view of a step in one pass, bit for bit.
-    ///
-    /// # Panics
-    /// If `heard` has fewer entries than the graph has links.
-    #[inline]
-    pub fn error_heard(
-        &self,
-        i: usize,
-        own: (Vec2, Vec2),
-        heard: &[Option<(Vec2, Vec2)>],
-        leader: (&Vec2, &Vec2),
-    ) -> (Vec2, Vec2) {
-        let range = self.row_start[i]..self.row_start[i + 1];
-        self.error_from(i, own, heard[range].iter().copied(), leader)
-    }
-
     /// The sums of (22)–(23) over agent i's links, in order, with `heard` what it knows of
     /// each neighbour.
     #[inline]

@@ -82,35 +82,6 @@ proptest! {
         prop_assert!(v.positive_definite, "λ_min = {}", v.min_eigenvalue);
     }
 
-    /// The errors from views collected in one pass, link by link in `neighbours` order, are
-    /// those of the per-neighbour closure, bit for bit, with any links down.
-    #[test]
-    fn errors_from_heard_views_are_those_of_the_closure(
-        (n, links, leader) in connected_graph(),
-        seed in 0u64..1000,
-    ) {
-        let g = CommGraph::from_edges(n, &links, &leader, GraphKind::Undirected).unwrap();
-        let mut rng = petrel_core::rng::SplitMix64::new(seed);
-        let mut draw = || Vec2::new(rng.uniform(-9.0, 9.0), rng.uniform(-9.0, 9.0));
-        let states: Vec<(Vec2, Vec2)> = (0..n).map(|_| (draw(), draw())).collect();
-        // Link (i, j) is down when the hash of the pair says so: a third of them.
-        let down = |i: usize, j: usize| (i * 7 + j * 13 + seed as usize) % 3 == 0;
-        let heard: Vec<Option<(Vec2, Vec2)>> = (0..n)
-            .flat_map(|i| g.neighbours(i).map(move |(j, _)| (i, j)))
-            .map(|(i, j)| (!down(i, j)).then(|| states[j]))
-            .collect();
-        prop_assert_eq!(heard.len(), g.link_count());
-        let lead = (Vec2::new(1.0, -2.0), Vec2::new(0.5, 0.1));
-        for i in 0..n {
-            let closure = g.error_with(
-                i,
-                |j| (j == i || !down(i, j)).then(|| states[j]),
-                (&lead.0, &lead.1),
-            );
-            prop_assert_eq!(g.error_heard(i, states[i], &heard, (&lead.0, &lead.1)), closure);
-        }
-    }
-
     /// Cutting one agent off from everyone is refused with an error naming exactly it.
     #[test]
     fn an_unreachable_agent_is_named((n, links, leader) in connected_graph(), pick in 0.0..1.0f64) {

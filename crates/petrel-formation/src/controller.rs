@@ -61,12 +61,9 @@ pub struct FormationController<O, A, H, C = (), S: SafetyFilter = ()> {
     filter: S,
     input_bounds: Vec<Vec2>,
     // Step buffers, sized once.
-    /// Formation-relative states (x_i − δ_i, v_i − δ̇_i), the inputs of (22)–(23): measured,
-    /// or through a channel that is not ideal, each agent's own as it uses it.
+    /// Measured formation-relative states (x_i − δ_i, v_i − δ̇_i), the inputs of (22)–(23)
+    /// when the channel is ideal.
     relative: Vec<(Vec2, Vec2)>,
-    /// Through a channel that is not ideal, what each agent heard of each agent it hears in
-    /// the graph in use, link by link ([`CommGraph::error_heard`]); `None` for a link down.
-    heard: Vec<Option<(Vec2, Vec2)>>,
     /// (agent, state) of every USV, in index order (all-pairs search).
     vessels: Vec<(usize, VesselState)>,
     avoidance_acc: Vec<Vec2>,
@@ -150,7 +147,6 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
             observers,
             altitude,
             relative: vec![(Vec2::zeros(), Vec2::zeros()); n],
-            heard: Vec::new(),
             vessels: Vec::with_capacity(n),
             avoidance_acc: Vec::with_capacity(n),
             lanes: vec![Lane::with_capacity(n)],
@@ -183,24 +179,13 @@ where
         self,
         channel: C2,
     ) -> FormationController<O, A, H, C2, S> {
-        let mut c = self.map_laws(|l| Laws {
+        self.map_laws(|l| Laws {
             observers: l.observers,
             altitude: l.altitude,
             avoidance: l.avoidance,
             channel,
             filter: l.filter,
-        });
-        c.reserve_heard();
-        c
-    }
-
-    /// Room in `heard` for the links of the largest graph, so that a step through a channel
-    /// that is not ideal does not allocate.
-    fn reserve_heard(&mut self) {
-        if self.views() == Views::Channel {
-            let most = self.graphs.iter().map(CommGraph::link_count).max();
-            self.heard.reserve(most.unwrap_or(0));
-        }
+        })
     }
 
     /// The same controller with `filter` between the nominal law and G⁻¹ (stage 3).
@@ -292,7 +277,6 @@ where
             filter: laws.filter,
             input_bounds: self.input_bounds,
             relative: self.relative,
-            heard: self.heard,
             vessels: self.vessels,
             avoidance_acc: self.avoidance_acc,
             lanes: self.lanes,
@@ -392,7 +376,6 @@ where
             }
             self.graphs.push(graph);
         }
-        self.reserve_heard();
         Ok(self)
     }
 

@@ -86,7 +86,7 @@ impl ChannelStats {
 
 /// Stage 1: what agent `receiver` knows of agent `sender` — the consensus errors (22)–(23),
 /// avoidance and the safety filter all read neighbours through it.
-pub trait NeighbourChannel {
+pub trait NeighbourChannel: Sync {
     /// Whether every view is the true current state, for every value of the type. The
     /// controller then reads the measurements directly, so the ideal channel costs nothing.
     const IDEAL: bool = false;
@@ -105,7 +105,10 @@ pub trait NeighbourChannel {
 
     /// What `receiver` knows of `sender` now; `truth` is the sender's true current
     /// measurement. With `receiver == sender`, the own state the consensus errors use.
-    fn view(&mut self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView;
+    ///
+    /// Views of different receivers are read at once on the step's threads, so a view must
+    /// not depend on the order of the reads: what it changes belongs to its receiver alone.
+    fn view(&self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView;
 
     /// Whether the link from `sender` to `receiver` is up now: a link that is down drops
     /// out of the consensus errors (a switching graph). Default: always up.
@@ -124,7 +127,7 @@ pub trait NeighbourChannel {
 impl NeighbourChannel for () {
     const IDEAL: bool = true;
 
-    fn view(&mut self, _receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
+    fn view(&self, _receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
         NeighbourView::current(sender, truth)
     }
 }

@@ -16,7 +16,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 struct Truthful;
 
 impl NeighbourChannel for Truthful {
-    fn view(&mut self, _receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
+    fn view(&self, _receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
         NeighbourView::current(sender, truth)
     }
 }
@@ -25,7 +25,7 @@ impl NeighbourChannel for Truthful {
 struct Stale;
 
 impl NeighbourChannel for Stale {
-    fn view(&mut self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
+    fn view(&self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
         if receiver == sender {
             return NeighbourView::current(sender, truth);
         }

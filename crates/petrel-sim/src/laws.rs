@@ -105,7 +105,7 @@ impl NeighbourChannel for Channel {
         fn is_ideal(&self) -> bool;
         fn broadcast(&mut self, t: f64, measurements: &[AgentMeasurement]);
         #[inline]
-        fn view(&mut self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView;
+        fn view(&self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView;
         fn linked(&self, receiver: usize, sender: usize) -> bool;
         fn stats(&self) -> Option<ChannelStats>;
     }

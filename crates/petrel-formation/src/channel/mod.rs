@@ -8,8 +8,9 @@
 //! (receiver, sender, the run's first packet) through [`petrel_core::rng::keyed_uniform`],
 //! and so are the jitters by packet, so a link's history does not depend on when or how
 //! often it is read, and a read costs one draw per run of packets rather than one per packet.
-//! Links are kept per receiver, sorted by sender, and made when first read: a step allocates
-//! only when a pair talks for the first time.
+//! Links are kept per receiver, sorted by sender, each receiver's behind a lock of its own so
+//! that the step's threads read different receivers at once, and made when first read: a
+//! step allocates only when a pair talks for the first time.
 
 mod radio;
 

@@ -6,6 +6,7 @@ use crate::AgentMeasurement;
 use crate::stages::{ChannelStats, NeighbourChannel, NeighbourView};
 use petrel_core::Vec2;
 use petrel_core::rng::{keyed_hash, keyed_uniform, keyed_uniform_after};
+use std::sync::{Mutex, MutexGuard, PoisonError};
 
 /// One broadcast: the sender's state and when it was sent.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -60,14 +61,37 @@ const JITTER: u64 = 2;
 const START: u64 = 3;
 
 /// The radio channel of a team.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct RadioChannel {
     radio: Radio,
-    /// Every receiver's links, sorted by sender.
-    links: Vec<Vec<Link>>,
-    /// The (receiver, index) of the link found last: readers go through a receiver's senders
-    /// in order, so the next one is usually the one after it.
-    last_found: (usize, usize),
+    /// Every receiver's side, each behind its own lock: a receiver's links change only when
+    /// it reads them, so the step's threads read different receivers at once.
+    receivers: Vec<Mutex<Receiver>>,
+}
+
+impl Clone for RadioChannel {
+    fn clone(&self) -> Self {
+        Self {
+            radio: self.radio.clone(),
+            receivers: (0..self.receivers.len())
+                .map(|r| Mutex::new(self.receiver(r).clone()))
+                .collect(),
+        }
+    }
+}
+
+/// One receiver's side of the channel: its links and what it has read. Alone on its cache
+/// lines, so that threads reading for neighbouring receivers do not slow each other down.
+#[derive(Debug, Clone, Default)]
+#[repr(align(128))]
+struct Receiver {
+    /// Its links, sorted by sender.
+    links: Vec<Link>,
+    /// The index of the link found last: readers go through a receiver's senders in order,
+    /// so the next one is usually the one after it.
+    last_found: Option<usize>,
+    /// The packets of its links and the views it was served.
+    stats: ChannelStats,
 }
 
 /// The senders' side of the channel, the clock and the counts: all but the links.
@@ -105,7 +129,6 @@ struct Radio {
     now: f64,
     /// Steps so far.
     step: u64,
-    stats: ChannelStats,
 }
 
 impl RadioChannel {
@@ -169,12 +192,10 @@ impl RadioChannel {
             now_position: vec![Vec2::zeros(); agents],
             now: f64::NAN,
             step: 0,
-            stats: ChannelStats::default(),
         };
         Ok(Self {
             radio,
-            links: vec![Vec::new(); agents],
-            last_found: (usize::MAX, 0),
+            receivers: (0..agents).map(|_| Mutex::default()).collect(),
         })
     }
 
@@ -188,34 +209,36 @@ impl RadioChannel {
         self.radio.period
     }
 
-    /// The link from `sender` to `receiver`, made on first use (the state from the plan,
-    /// the chain in its long-run distribution).
-    fn link(&mut self, receiver: usize, sender: usize) -> usize {
-        let links = &self.links[receiver];
-        let (last_receiver, last) = self.last_found;
-        let next = if last_receiver == receiver {
-            last + 1
-        } else {
-            0
-        };
-        if links.get(next).is_some_and(|l| l.sender == sender) {
-            self.last_found = (receiver, next);
+    /// Receiver `r`'s side. A thread that panicked while holding it left it between two
+    /// whole updates of one link, which the next read completes.
+    fn receiver(&self, r: usize) -> MutexGuard<'_, Receiver> {
+        self.receivers[r]
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+    }
+}
+
+impl Receiver {
+    /// The link from `sender`, made on first use by `radio` (the state from the plan, the
+    /// chain in its long-run distribution).
+    fn link(&mut self, radio: &Radio, receiver: usize, sender: usize) -> usize {
+        let next = self.last_found.map_or(0, |k| k + 1);
+        if self.links.get(next).is_some_and(|l| l.sender == sender) {
+            self.last_found = Some(next);
             return next;
         }
-        let k = self.find_or_make(receiver, sender);
-        self.last_found = (receiver, k);
+        let k = self.find_or_make(radio, receiver, sender);
+        self.last_found = Some(k);
         k
     }
 
     // Out of line: the link after the last one found is the usual case.
     #[cold]
-    fn find_or_make(&mut self, receiver: usize, sender: usize) -> usize {
-        let links = &self.links[receiver];
-        match links.binary_search_by_key(&sender, |l| l.sender) {
+    fn find_or_make(&mut self, radio: &Radio, receiver: usize, sender: usize) -> usize {
+        match self.links.binary_search_by_key(&sender, |l| l.sender) {
             Ok(k) => k,
             Err(k) => {
-                let link = self.radio.new_link(receiver, sender);
-                self.links[receiver].insert(k, link);
+                self.links.insert(k, radio.new_link(receiver, sender));
                 k
             }
         }
@@ -291,15 +314,21 @@ impl Radio {
     /// Decides the fates of packets `link.next..until`, a run of the loss chain at a time:
     /// none is delivered unless the link is `up`. Counts them, keeps the delivered ones
     /// pending when there is jitter, and returns the newest delivered.
-    fn decide(&mut self, link: &mut Link, until: u64, up: bool) -> Option<u64> {
+    fn decide(
+        &self,
+        link: &mut Link,
+        until: u64,
+        up: bool,
+        stats: &mut ChannelStats,
+    ) -> Option<u64> {
         let mut newest = None;
         while link.next < until {
             let end = link.flip.min(until);
             let count = end - link.next;
             let delivered = up && !link.bad;
-            self.stats.packets += count;
+            stats.packets += count;
             if delivered {
-                self.stats.delivered += count;
+                stats.delivered += count;
                 newest = Some(end - 1);
             }
             if self.params.jitter_s > 0.0 {
@@ -325,7 +354,7 @@ impl Radio {
 
     /// Decides the fate of every packet `sender` has sent since the link was last read, and
     /// puts the newest one that has arrived in use.
-    fn advance(&mut self, receiver: usize, link: &mut Link) {
+    fn advance(&self, receiver: usize, link: &mut Link, stats: &mut ChannelStats) {
         let jitter = self.params.jitter_s > 0.0;
         // Without jitter a packet has arrived exactly when the latency has let it through;
         // with it, any packet sent may have.
@@ -336,7 +365,7 @@ impl Radio {
         };
         if link.next < until {
             let up = self.in_range(receiver, link.sender);
-            let newest = self.decide(link, until, up);
+            let newest = self.decide(link, until, up, stats);
             // Unread for longer than the history, the newest may be gone.
             let kept = |&seq: &u64| !jitter && seq >= self.oldest(link.sender);
             if let Some(seq) = newest.filter(kept) {
@@ -462,8 +491,8 @@ impl NeighbourChannel for RadioChannel {
     }
 
     #[inline]
-    fn view(&mut self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
-        let radio = &mut self.radio;
+    fn view(&self, receiver: usize, sender: usize, truth: &AgentMeasurement) -> NeighbourView {
+        let radio = &self.radio;
         if receiver == sender {
             let own = if radio.params.self_delay {
                 radio.own_delayed(receiver)
@@ -472,14 +501,16 @@ impl NeighbourChannel for RadioChannel {
             };
             return radio.view_of(sender, &own);
         }
-        let k = self.link(receiver, sender);
-        let (radio, link) = (&mut self.radio, &mut self.links[receiver][k]);
+        let mut side = self.receiver(receiver);
+        let k = side.link(radio, receiver, sender);
+        let Receiver { links, stats, .. } = &mut *side;
+        let link = &mut links[k];
         if link.read_at != radio.step {
-            radio.advance(receiver, link);
+            radio.advance(receiver, link, stats);
         }
         let view = radio.view_of(sender, &link.held);
-        radio.stats.views += 1;
-        radio.stats.age_sum += view.age;
+        stats.views += 1;
+        stats.age_sum += view.age;
         view
     }
 
@@ -488,6 +519,15 @@ impl NeighbourChannel for RadioChannel {
     }
 
     fn stats(&self) -> Option<ChannelStats> {
-        Some(self.radio.stats)
+        // Summed in receiver order: the same whatever the threads.
+        let mut total = ChannelStats::default();
+        for r in 0..self.receivers.len() {
+            let s = self.receiver(r).stats;
+            total.packets += s.packets;
+            total.delivered += s.delivered;
+            total.views += s.views;
+            total.age_sum += s.age_sum;
+        }
+        Some(total)
     }
 }

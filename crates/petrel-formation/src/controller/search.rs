@@ -20,11 +20,7 @@ use rayon::prelude::*;
 pub(super) struct Lane {
     /// (agent, state) of one vessel's neighbours as found, before sorting by agent.
     found: Vec<(usize, VesselState)>,
-    /// Through a channel that is not ideal: the sorted candidates of every vessel the lane
-    /// serves, one run per vessel, as (vessel, own state, start, end) in `runs`, and the
-    /// channel's view of each candidate beside it in `seen`.
-    candidates: Vec<(usize, VesselState)>,
-    runs: Vec<(usize, VesselState, usize, usize)>,
+    /// Through a channel that is not ideal: the channel's view of each of `found`.
     seen: Vec<NeighbourView>,
     /// What the lane's vessels were served.
     pub(super) out: LaneOutput,
@@ -45,8 +41,6 @@ impl Lane {
     pub(super) fn with_capacity(n: usize) -> Self {
         Self {
             found: Vec::with_capacity(n),
-            candidates: Vec::new(),
-            runs: Vec::new(),
             seen: Vec::new(),
             out: LaneOutput {
                 neighbours: Vec::with_capacity(n),
@@ -83,9 +77,8 @@ where
     /// safety filter into the lanes' views. Each vessel's neighbours are the other USVs within
     /// range, seen through the channel, in index order whatever the search, so the grid and
     /// all pairs give bit-identical forces. With the grid, each lane serves a contiguous run
-    /// of the vessels in grid order, on its thread when there are several; through a channel
-    /// that is not ideal, the views are read on this thread between the lanes' search and
-    /// their serving, in the same order whatever the split.
+    /// of the vessels in grid order, on its thread when there are several, and reads the
+    /// channel's views of their neighbours there.
     pub(super) fn avoid(&mut self, measurements: &[AgentMeasurement], views: Views) {
         let n = measurements.len();
         let Self {
@@ -135,7 +128,7 @@ where
             .enumerate()
             .filter(|(_, (_, kind))| **kind == AgentKind::Usv)
             .map(|(i, (m, _))| (i, VesselState::new(m.position, m.velocity, m.heading)));
-        let channel = (views == Views::Channel).then_some(channel);
+        let channel = (views == Views::Channel).then_some(&*channel);
         // For small teams testing every pair is cheaper than building the grid.
         if n <= SMALL_TEAM || *search == NeighbourSearch::AllPairs {
             vessels.clear();
@@ -222,7 +215,7 @@ impl<A: CollisionAvoidance> SearchInputs<'_, A> {
         &self,
         vessels: &[(usize, VesselState)],
         lane: &mut Lane,
-        mut channel: Option<&mut C>,
+        channel: Option<&C>,
     ) {
         for &(i, own) in vessels {
             lane.found.clear();
@@ -230,83 +223,58 @@ impl<A: CollisionAvoidance> SearchInputs<'_, A> {
                 .iter()
                 .filter(|(j, v)| *j != i && within(self.range, &own, v));
             lane.found.extend(others);
-            let seen = channel.as_deref_mut().map(|channel| {
-                lane.seen.clear();
-                let views =
-                    (lane.found.iter()).map(|&(j, _)| channel.view(i, j, &self.measurements[j]));
-                lane.seen.extend(views);
-                &lane.seen[..]
-            });
-            self.serve(&mut lane.out, &lane.found, seen, i, &own);
+            self.hear_and_serve(lane, channel, i, &own);
         }
+    }
+
+    /// Vessel i at `own`, its candidates in `lane.found`: through `channel`, their views into
+    /// `lane.seen`; then [`Self::serve`].
+    fn hear_and_serve<C: NeighbourChannel>(
+        &self,
+        lane: &mut Lane,
+        channel: Option<&C>,
+        i: usize,
+        own: &VesselState,
+    ) {
+        let seen = channel.map(|channel| {
+            lane.seen.clear();
+            let views =
+                (lane.found.iter()).map(|&(j, _)| channel.view(i, j, &self.measurements[j]));
+            lane.seen.extend(views);
+            &lane.seen[..]
+        });
+        self.serve(&mut lane.out, &lane.found, seen, i, own);
     }
 
     /// Every vessel of `grid`, in grid order, a contiguous run per lane (on the lanes' threads
     /// when there are several): consecutive queries touch neighbouring cells, and the grid's
-    /// own copies of the states, which keeps large fleets in cache. Through a channel, its
-    /// per-link state stays on this thread: the lanes search, this thread reads every
-    /// candidate's view in grid order, and the lanes serve.
+    /// own copies of the states, which keeps large fleets in cache.
     fn serve_grid<C: NeighbourChannel>(
         &self,
         grid: &NeighbourGrid<(usize, VesselState)>,
         lanes: &mut [Lane],
-        channel: Option<&mut C>,
+        channel: Option<&C>,
     ) {
         let range = self.range;
-        // Vessel k's candidates within range, in agent order, into `found`.
-        let search = |k: usize, found: &mut Vec<(usize, VesselState)>| {
-            let (i, own) = *grid.item(k);
-            found.clear();
-            grid.for_each_candidate_of(k, |&(j, v)| {
-                if j != i && within(range, &own, &v) {
-                    found.push((j, v));
-                }
-            });
-            found.sort_unstable_by_key(|&(j, _)| j);
-            (i, own)
-        };
         let per = grid.len().div_ceil(lanes.len());
-        let run_of = |l: usize| l * per..((l + 1) * per).min(grid.len());
-        let each = |lanes: &mut [Lane], f: &(dyn Fn((usize, &mut Lane)) + Sync)| {
-            if lanes.len() > 1 {
-                lanes.par_iter_mut().enumerate().for_each(f);
-            } else {
-                lanes.iter_mut().enumerate().for_each(f);
+        let serve_run = |(l, lane): (usize, &mut Lane)| {
+            for k in l * per..((l + 1) * per).min(grid.len()) {
+                let (i, own) = *grid.item(k);
+                lane.found.clear();
+                grid.for_each_candidate_of(k, |&(j, v)| {
+                    if j != i && within(range, &own, &v) {
+                        lane.found.push((j, v));
+                    }
+                });
+                lane.found.sort_unstable_by_key(|&(j, _)| j);
+                self.hear_and_serve(lane, channel, i, &own);
             }
         };
-        let Some(channel) = channel else {
-            each(lanes, &|(l, lane)| {
-                for k in run_of(l) {
-                    let (i, own) = search(k, &mut lane.found);
-                    self.serve(&mut lane.out, &lane.found, None, i, &own);
-                }
-            });
-            return;
-        };
-        each(lanes, &|(l, lane)| {
-            lane.candidates.clear();
-            lane.runs.clear();
-            for k in run_of(l) {
-                let (i, own) = search(k, &mut lane.found);
-                let start = lane.candidates.len();
-                lane.candidates.extend_from_slice(&lane.found);
-                lane.runs.push((i, own, start, lane.candidates.len()));
-            }
-        });
-        for lane in lanes.iter_mut() {
-            lane.seen.clear();
-            for &(i, _, start, end) in &lane.runs {
-                let views = (lane.candidates[start..end].iter())
-                    .map(|&(j, _)| channel.view(i, j, &self.measurements[j]));
-                lane.seen.extend(views);
-            }
+        if lanes.len() > 1 {
+            lanes.par_iter_mut().enumerate().for_each(serve_run);
+        } else {
+            lanes.iter_mut().enumerate().for_each(serve_run);
         }
-        each(lanes, &|(_, lane)| {
-            for &(i, own, start, end) in &lane.runs {
-                let (found, seen) = (&lane.candidates[start..end], &lane.seen[start..end]);
-                self.serve(&mut lane.out, found, Some(seen), i, &own);
-            }
-        });
     }
 
     /// Vessel i at `own`, with its candidates (j, true state) in agent order in `found`: its

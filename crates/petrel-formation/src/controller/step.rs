@@ -4,7 +4,7 @@
 use super::law::LawInputs;
 use super::search::Padded;
 use super::{FormationController, Views};
-use crate::stages::{NeighbourChannel, NeighbourView, SafetyFilter};
+use crate::stages::{NeighbourChannel, SafetyFilter};
 use crate::types::{AgentCommand, AgentMeasurement, FormationError, LeaderState};
 use petrel_altitude::{AltitudeController, AltitudeReference};
 use petrel_apf::CollisionAvoidance;
@@ -70,9 +70,9 @@ where
     }
 
     /// Every agent's x-y command into `out`: its consensus errors (22)–(23), from the states
-    /// measured or from the channel's `views` (read in one pass first, so the law runs the
-    /// same way either way), then [`LawInputs::command`]; on the lanes' threads when there
-    /// are several, each lane with its own filter scratch and a contiguous run of agents.
+    /// measured or from the channel's views, then [`LawInputs::command`]; on the lanes'
+    /// threads when there are several, each lane with its own filter scratch and a contiguous
+    /// run of agents.
     fn commands(
         &mut self,
         measurements: &[AgentMeasurement],
@@ -89,17 +89,24 @@ where
                     m.velocity - self.offset_rates[i],
                 );
             }
-        } else {
-            self.hear(measurements);
         }
         let law = self.law_inputs(measurements, leader, dt);
         let graph = &self.graphs[self.graph_in_use];
-        let (relative, heard) = (&self.relative, &self.heard);
+        let (relative, channel) = (&self.relative, &self.channel);
+        let (offsets, offset_rates) = (&self.offsets, &self.offset_rates);
+        // What agent i knows of agent j through the channel, formation-relative; `None` for a
+        // link that is down (it drops out of the sums).
+        let heard = |i: usize, j: usize| {
+            (i == j || channel.linked(i, j)).then(|| {
+                let v = channel.view(i, j, &measurements[j]);
+                (v.position - offsets[j], v.velocity - offset_rates[j])
+            })
+        };
         let errors = |i| {
             if views == Views::Measured {
                 graph.error(i, relative, leader)
             } else {
-                graph.error_heard(i, relative[i], heard, leader)
+                graph.error_with(i, |j| heard(i, j), leader)
             }
         };
         // Agents `first..` into `run`.
@@ -124,34 +131,6 @@ where
             })
             .min_by_key(|(c, _)| *c)
             .map_or(Ok(()), |(_, e)| Err(e))
-    }
-
-    /// Through a channel that is not ideal: each agent's own state as its law uses it into
-    /// `relative`, and what it heard of each agent it hears in the graph in use into `heard`.
-    /// The channel's per-link state stays on this thread, read agent by agent and link by
-    /// link in the graph's order.
-    fn hear(&mut self, measurements: &[AgentMeasurement]) {
-        let Self {
-            graphs,
-            graph_in_use,
-            channel,
-            offsets,
-            offset_rates,
-            relative,
-            heard,
-            ..
-        } = self;
-        let graph = &graphs[*graph_in_use];
-        let formation_relative =
-            |j: usize, v: NeighbourView| (v.position - offsets[j], v.velocity - offset_rates[j]);
-        heard.clear();
-        for (i, own) in relative.iter_mut().enumerate() {
-            *own = formation_relative(i, channel.view(i, i, &measurements[i]));
-            for (j, _) in graph.neighbours(i) {
-                let up = channel.linked(i, j);
-                heard.push(up.then(|| formation_relative(j, channel.view(i, j, &measurements[j]))));
-            }
-        }
     }
 
     /// What the law of every agent reads this step.
