@@ -26,8 +26,8 @@ const MUTANTS: &[Mutant] = &[
     Mutant {
         name: "the grid drops one neighbour of every vessel",
         file: "crates/petrel-formation/src/controller/search.rs",
-        from: "            found.sort_unstable_by_key(|&(j, _)| j);\n",
-        to: "            found.sort_unstable_by_key(|&(j, _)| j);\n            found.pop();\n",
+        from: "                lane.found.sort_unstable_by_key(|&(j, _)| j);\n",
+        to: "                lane.found.sort_unstable_by_key(|&(j, _)| j);\n                lane.found.pop();\n",
         test: &["-p", "petrel-formation", "--test", "neighbour_search"],
         fast: true,
     },
@@ -50,8 +50,8 @@ const MUTANTS: &[Mutant] = &[
     Mutant {
         name: "a channel's view of agent j is offset by agent i's formation offset",
         file: "crates/petrel-formation/src/controller/step.rs",
-        from: "up.then(|| formation_relative(j, channel.view(i, j,",
-        to: "up.then(|| formation_relative(i, channel.view(i, j,",
+        from: "(v.position - offsets[j], v.velocity - offset_rates[j])",
+        to: "(v.position - offsets[i], v.velocity - offset_rates[i])",
         test: &["-p", "petrel-formation", "--test", "stages"],
         fast: true,
     },
