@@ -12,6 +12,20 @@ fn one_of(names: &[&str]) -> String {
     }
 }
 
+/// The choice among `all` whose `name` is `s`, or an error naming `what` was unknown and
+/// listing the names.
+fn parse_named<T: Copy>(
+    s: &str,
+    all: &[T],
+    name: fn(T) -> &'static str,
+    what: &str,
+) -> Result<T, String> {
+    all.iter().copied().find(|&c| name(c) == s).ok_or_else(|| {
+        let names: Vec<&str> = all.iter().map(|&c| name(c)).collect();
+        format!("unknown {what} {s:?}: expected {}", one_of(&names))
+    })
+}
+
 /// Which avoidance law the USVs use.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -43,13 +57,7 @@ impl std::str::FromStr for AvoidanceLaw {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, String> {
-        Self::ALL
-            .into_iter()
-            .find(|l| l.name() == s)
-            .ok_or_else(|| {
-                let names = Self::ALL.map(Self::name);
-                format!("unknown avoidance law {s:?}: expected {}", one_of(&names))
-            })
+        parse_named(s, &Self::ALL, Self::name, "avoidance law")
     }
 }
 
@@ -81,13 +89,7 @@ impl std::str::FromStr for SafetyFilterKind {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, String> {
-        Self::ALL
-            .into_iter()
-            .find(|l| l.name() == s)
-            .ok_or_else(|| {
-                let names = Self::ALL.map(Self::name);
-                format!("unknown safety filter {s:?}: expected {}", one_of(&names))
-            })
+        parse_named(s, &Self::ALL, Self::name, "safety filter")
     }
 }
 
@@ -103,6 +105,9 @@ pub enum CollisionCriterion {
 }
 
 impl CollisionCriterion {
+    /// Every criterion.
+    pub const ALL: [Self; 2] = [Self::HandPoint, Self::Hull];
+
     /// The name used in files.
     pub fn name(self) -> &'static str {
         match self {
@@ -116,12 +121,6 @@ impl std::str::FromStr for CollisionCriterion {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "hand_point" => Ok(Self::HandPoint),
-            "hull" => Ok(Self::Hull),
-            _ => Err(format!(
-                "unknown collision criterion {s:?} (expected hand_point or hull)"
-            )),
-        }
+        parse_named(s, &Self::ALL, Self::name, "collision criterion")
     }
 }
