@@ -59,6 +59,10 @@ heading_deg = 0.0\nspeed = 1.0\n\n[[traffic]]\nname = \"Tug\"\nposition = [0.0, 
 heading_deg = 90.0\nspeed = 0.8\nwaypoints = [[0.0, 0.0], [10.0, 20.0]]\n\n[[traffic]]\n\
 name = \"Barge\"\nposition = [30.0, 30.0]\nheading_deg = 225.0\nspeed = 0.6\n";
 
+const OBSTACLES: &str = "\n[[obstacles]]\nkind = \"circle\"\nname = \"Island\"\n\
+center = [20.0, 2.5]\nradius = 1.2\n\n[[obstacles]]\nkind = \"polygon\"\nname = \"Shoal\"\n\
+vertices = [[28.0, 5.0], [40.0, 5.0], [40.0, 8.0], [28.0, 8.0]]\n";
+
 const CROWD_100: &[&str] = &[
     "generate",
     "--usvs",
@@ -107,6 +111,16 @@ const CASES: &[Case] = &[
     Case {
         name: "paper_limited_cbf",
         scenario: Scenario::File("scenarios/paper_limited.toml"),
+        action: Action::Run(&[]),
+        large: false,
+    },
+    Case {
+        name: "paper_limited_cbf_obstacles",
+        scenario: Scenario::Edited {
+            base: "scenarios/paper_limited.toml",
+            replace: &[],
+            append: OBSTACLES,
+        },
         action: Action::Run(&[]),
         large: false,
     },

@@ -39,6 +39,7 @@ pub use petrel_encounter::{
 pub use potential::{ClassicApf, ImprovedApf, barrier, barrier_gradient, closing_potential};
 
 use petrel_core::Vec2;
+use petrel_core::obstacle::Obstacle;
 
 /// The contribution of one neighbour to own vessel's avoidance, with its classification.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -99,6 +100,28 @@ pub trait CollisionAvoidance: Sync {
     /// The total avoidance acceleration of `own` (m/s²) from the neighbours within
     /// [`Self::detection_radius`]. Never NaN or infinite; no allocation.
     fn acceleration(&self, own: &VesselState, neighbours: &[VesselState]) -> Vec2;
+
+    /// The total avoidance acceleration of `own` (m/s²) from the vessels `neighbours` and
+    /// the static `obstacles`, the controller's entry. Never NaN or infinite; no
+    /// allocation. Default: [`Self::acceleration`] from the neighbours, plus for each
+    /// obstacle its acceleration from the obstacle as own sees it
+    /// ([`VesselState::facing`]) within [`Self::detection_radius`]; a law that caps its
+    /// total (as the APFs here do) sums the obstacles into the one capped total instead.
+    fn acceleration_among(
+        &self,
+        own: &VesselState,
+        neighbours: &[VesselState],
+        obstacles: &[Obstacle],
+    ) -> Vec2 {
+        let r = self.detection_radius();
+        obstacles
+            .iter()
+            .map(|o| own.facing(o))
+            .filter(|seen| (seen.position - own.position).norm_squared() <= r * r)
+            .fold(self.acceleration(own, neighbours), |a, seen| {
+                a + self.acceleration(own, &[seen])
+            })
+    }
 }
 
 /// No avoidance at all (the ablation of the paper's Fig. 5).

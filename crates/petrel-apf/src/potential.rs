@@ -7,6 +7,7 @@ use crate::{CollisionAvoidance, PairReport, VesselState};
 use nalgebra::Rotation2;
 use petrel_core::Vec2;
 use petrel_core::frames::relative_bearing;
+use petrel_core::obstacle::Obstacle;
 
 /// The barrier potential k (1/(d − d_c) − 1/(ρ₀ − d_c))² for d_c < d < ρ₀, 0 for d ≥ ρ₀,
 /// of the relative position `r` = p_i − p_j (m), d = ‖r‖. Singular at d_c, zero with zero
@@ -205,7 +206,24 @@ impl CollisionAvoidance for ImprovedApf {
     }
 
     fn acceleration(&self, own: &VesselState, neighbours: &[VesselState]) -> Vec2 {
-        let sum = sum_in_range(|o| self.pair(own, o), own, neighbours, self.p.r3);
+        let sum = sum_in_range(
+            |o| self.pair(own, o),
+            own,
+            neighbours.iter().copied(),
+            self.p.r3,
+        );
+        cap(sum, self.p.max_accel)
+    }
+
+    /// The obstacles as own sees them, after the neighbours, in the one capped total.
+    fn acceleration_among(
+        &self,
+        own: &VesselState,
+        neighbours: &[VesselState],
+        obstacles: &[Obstacle],
+    ) -> Vec2 {
+        let around = (neighbours.iter().copied()).chain(obstacles.iter().map(|o| own.facing(o)));
+        let sum = sum_in_range(|o| self.pair(own, o), own, around, self.p.r3);
         cap(sum, self.p.max_accel)
     }
 }
@@ -251,7 +269,24 @@ impl CollisionAvoidance for ClassicApf {
     }
 
     fn acceleration(&self, own: &VesselState, neighbours: &[VesselState]) -> Vec2 {
-        let sum = sum_in_range(|o| self.pair(own, o), own, neighbours, self.p.r3);
+        let sum = sum_in_range(
+            |o| self.pair(own, o),
+            own,
+            neighbours.iter().copied(),
+            self.p.r3,
+        );
+        cap(sum, self.p.max_accel)
+    }
+
+    /// The obstacles as own sees them, after the neighbours, in the one capped total.
+    fn acceleration_among(
+        &self,
+        own: &VesselState,
+        neighbours: &[VesselState],
+        obstacles: &[Obstacle],
+    ) -> Vec2 {
+        let around = (neighbours.iter().copied()).chain(obstacles.iter().map(|o| own.facing(o)));
+        let sum = sum_in_range(|o| self.pair(own, o), own, around, self.p.r3);
         cap(sum, self.p.max_accel)
     }
 }
@@ -261,12 +296,11 @@ impl CollisionAvoidance for ClassicApf {
 fn sum_in_range(
     pair: impl Fn(&VesselState) -> PairReport,
     own: &VesselState,
-    neighbours: &[VesselState],
+    neighbours: impl Iterator<Item = VesselState>,
     r3: f64,
 ) -> Vec2 {
     neighbours
-        .iter()
         .filter(|o| (o.position - own.position).norm_squared() <= r3 * r3)
-        .map(|o| pair(o).total())
+        .map(|o| pair(&o).total())
         .fold(Vec2::zeros(), |a, b| a + b)
 }

@@ -30,6 +30,7 @@ pub use encounter::{Ring, Role, Situation, Zone, role_toward};
 pub use geometry::{PairGeometry, Sighting};
 
 use petrel_core::Vec2;
+use petrel_core::obstacle::Obstacle;
 
 /// What a vessel shares with its neighbours: hand-point position (m), velocity (m/s) and
 /// heading ψ (rad, CCW from +x).
@@ -50,6 +51,25 @@ impl VesselState {
             position,
             velocity,
             heading,
+        }
+    }
+
+    /// How this vessel sees a static obstacle: the nearest point of its boundary (from
+    /// inside, that point's mirror image, so that it pushes outwards), moving with this
+    /// vessel's velocity along the boundary, on this vessel's heading. A law that avoids
+    /// vessels avoids the obstacle through it (`docs/safety.md`, "Static obstacles").
+    #[must_use]
+    pub fn facing(&self, obstacle: &Obstacle) -> Self {
+        let (point, distance) = obstacle.nearest(&self.position);
+        let normal = (self.position - point) / distance.abs().max(f64::MIN_POSITIVE);
+        Self {
+            position: if distance < 0.0 {
+                2.0 * self.position - point
+            } else {
+                point
+            },
+            velocity: self.velocity - normal * self.velocity.dot(&normal),
+            heading: self.heading,
         }
     }
 }

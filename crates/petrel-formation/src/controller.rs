@@ -79,10 +79,10 @@ pub struct FormationController<O, A, H, C = (), S: SafetyFilter = ()> {
     /// Vessels outside the team that every USV sees (traffic), numbered from the team's
     /// size: avoidance and the safety filter take them as neighbours, after the team's.
     traffic: Vec<NeighbourView>,
-    /// Static obstacles, numbered from `obstacle_ids` on: each USV sees the nearest point of
-    /// each one within range as a neighbour, after the traffic.
+    /// Static obstacles, numbered from `first_obstacle` on: the avoidance law and the safety
+    /// filter of each USV take them beside its neighbours.
     obstacles: Vec<Obstacle>,
-    obstacle_ids: usize,
+    first_obstacle: usize,
     /// Whether a vessel pushed into an obstacle slides along it ([`Self::slide`]).
     slide: bool,
 }
@@ -156,7 +156,7 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
             grid: NeighbourGrid::new(avoidance.detection_radius()),
             traffic: Vec::new(),
             obstacles: Vec::new(),
-            obstacle_ids: 0,
+            first_obstacle: 0,
             slide: true,
             avoidance,
             channel: (),
@@ -286,7 +286,7 @@ where
             grid: NeighbourGrid::new(radius),
             traffic: self.traffic,
             obstacles: self.obstacles,
-            obstacle_ids: self.obstacle_ids,
+            first_obstacle: self.first_obstacle,
             slide: self.slide,
         }
     }
@@ -444,7 +444,7 @@ where
     /// one for a straight edge and conservative for a convex curve (`docs/safety.md`).
     pub fn set_obstacles(&mut self, obstacles: &[Obstacle], first_id: usize) {
         self.obstacles = obstacles.to_vec();
-        self.obstacle_ids = first_id;
+        self.first_obstacle = first_id;
     }
 
     /// The controller with sliding along obstacles on (the default) or off: off, a vessel

@@ -11,6 +11,7 @@
 
 use crate::AgentMeasurement;
 use petrel_apf::VesselState;
+use petrel_core::obstacle::Obstacle;
 use petrel_core::{Mat2, Vec2};
 
 /// What a receiving agent knows of a sending agent at a control step.
@@ -48,6 +49,18 @@ impl NeighbourView {
     /// The state as an avoidance law takes it.
     pub fn vessel(&self) -> VesselState {
         VesselState::new(self.position, self.velocity, self.heading)
+    }
+
+    /// A static obstacle as a vessel sees it ([`VesselState::facing`]), numbered `id`.
+    pub fn obstacle(id: usize, seen: &VesselState) -> Self {
+        Self {
+            agent: id,
+            position: seen.position,
+            velocity: seen.velocity,
+            heading: seen.heading,
+            age: 0.0,
+            extrapolated: false,
+        }
     }
 }
 
@@ -170,10 +183,25 @@ pub struct SafetyInput<'a> {
     /// The set of G·u the actuators can deliver.
     pub inputs: InputSet,
     /// The other vessels within [`SafetyFilter::range`], as the channel reports them, in
-    /// agent order.
+    /// agent order (the team's, then the traffic ships').
     pub neighbours: &'a [NeighbourView],
+    /// The static obstacles, for a USV (none for a UAV), numbered from `first_obstacle` on.
+    pub obstacles: &'a [Obstacle],
+    /// The number of the first obstacle: the agents and the traffic ships come before.
+    pub first_obstacle: usize,
     /// The control period (s).
     pub dt: f64,
+}
+
+impl SafetyInput<'_> {
+    /// Each obstacle as the vessel sees it ([`VesselState::facing`]) within `range` (m) of
+    /// its position, in order.
+    pub fn obstacle_views(&self, range: f64) -> impl Iterator<Item = NeighbourView> + '_ {
+        let own = VesselState::new(self.own.position, self.own.velocity, self.own.heading);
+        (self.obstacles.iter().enumerate())
+            .map(move |(k, o)| NeighbourView::obstacle(self.first_obstacle + k, &own.facing(o)))
+            .filter(move |v| (v.position - own.position).norm_squared() <= range * range)
+    }
 }
 
 /// What a safety filter did at one step.

@@ -60,6 +60,8 @@ fn swap(filter: Option<&CbfFilter>) -> (f64, usize) {
                             nominal,
                             inputs,
                             neighbours: &views,
+                            obstacles: &[],
+                            first_obstacle: 0,
                             dt,
                         },
                         scratch,

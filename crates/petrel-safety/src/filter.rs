@@ -443,7 +443,9 @@ impl SafetyFilter for CbfFilter {
         let hard = planes.len();
         let mut report = SafetyReport::default();
         let bow = Vec2::new(own.heading.cos(), own.heading.sin());
-        for view in input.neighbours {
+        let obstacles = input.obstacle_views(self.range());
+        for view in input.neighbours.iter().copied().chain(obstacles) {
+            let view = &view;
             let alpha_other = self.braking[view.agent];
             // COLREGs roles by the APF's sectors: with the other ahead or to starboard (zones
             // A–C) own gives way and takes the whole pair on its own braking (as against a

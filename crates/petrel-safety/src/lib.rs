@@ -50,6 +50,8 @@
 //!     nominal: Vec2::new(0.5, 0.0), // the nominal law wants to speed up
 //!     inputs: InputSet { input_matrix: g, bound: Vec2::new(30.0, 10.0) },
 //!     neighbours: &[other],
+//!     obstacles: &[],
+//!     first_obstacle: 0,
 //!     dt: 0.01,
 //! }, &mut scratch);
 //! assert!(report.active && command.x < 0.0); // it brakes instead

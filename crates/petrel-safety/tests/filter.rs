@@ -63,6 +63,8 @@ proptest! {
             nominal: Vec2::new(nominal.0, nominal.1),
             inputs,
             neighbours: &neighbours,
+            obstacles: &[],
+            first_obstacle: 0,
             dt: 0.01,
         }, &mut filter.scratch());
         prop_assert!(w.iter().all(|x| x.is_finite()));

@@ -6,6 +6,7 @@ use petrel_altitude::{
     AdaptiveFuzzyAltitude, AltitudeController, AltitudeReference, AltitudeState, PdAltitude,
 };
 use petrel_apf::{ClassicApf, CollisionAvoidance, ImprovedApf, NoAvoidance, VesselState};
+use petrel_core::obstacle::Obstacle;
 use petrel_core::{Vec2, Vec3};
 use petrel_formation::{
     AgentMeasurement, ChannelStats, NeighbourChannel, NeighbourView, RadioChannel, SafetyFilter,
@@ -36,7 +37,7 @@ macro_rules! forward {
     };
     (
         $($variant:ident),+;
-        $(#[$attr:meta])* fn $f:ident(&self $(, $a:ident: $t:ty)*) $(-> $r:ty)?;
+        $(#[$attr:meta])* fn $f:ident(&self $(, $a:ident: $t:ty)* $(,)?) $(-> $r:ty)?;
         $($rest:tt)*
     ) => {
         $(#[$attr])*
@@ -86,6 +87,12 @@ impl CollisionAvoidance for Avoidance {
     forward! { Improved, Classic, None;
         fn detection_radius(&self) -> f64;
         fn acceleration(&self, own: &VesselState, neighbours: &[VesselState]) -> Vec2;
+        fn acceleration_among(
+            &self,
+            own: &VesselState,
+            neighbours: &[VesselState],
+            obstacles: &[Obstacle],
+        ) -> Vec2;
     }
 }
 

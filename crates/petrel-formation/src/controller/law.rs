@@ -27,6 +27,7 @@ pub(super) struct LawInputs<'a, O, A, S> {
     pub(super) view_ranges: &'a [ViewRange],
     pub(super) lanes: &'a [Lane],
     pub(super) obstacles: &'a [Obstacle],
+    pub(super) first_obstacle: usize,
     pub(super) slide: bool,
 }
 
@@ -71,6 +72,12 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, S: SafetyFilter> LawInputs<'
                         bound: self.input_bounds[i],
                     },
                     neighbours: &self.lanes[lane].out.views[start..end],
+                    obstacles: if self.kinds[i] == AgentKind::Usv {
+                        self.obstacles
+                    } else {
+                        &[]
+                    },
+                    first_obstacle: self.first_obstacle,
                     dt: self.dt,
                 },
                 scratch,

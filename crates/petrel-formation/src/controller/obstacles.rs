@@ -1,30 +1,10 @@
-//! Static obstacles as a vessel sees them: the nearest boundary point as a neighbour, and the
-//! slide along the boundary that keeps a vessel whose slot lies behind one from stalling.
+//! The slide along an obstacle's boundary that keeps a vessel whose slot lies behind one
+//! from stalling. The avoidance law and the safety filter take the obstacles as an input of
+//! their own.
 
-use crate::stages::NeighbourView;
 use crate::types::AgentMeasurement;
-use petrel_apf::VesselState;
 use petrel_core::Vec2;
 use petrel_core::obstacle::Obstacle;
-
-/// How a USV at `own` sees `obstacle`: the nearest point of its boundary (inside, its mirror
-/// image, so it pushes outwards), moving with own velocity along the boundary, as agent `id`.
-pub(super) fn boundary_view(own: &VesselState, obstacle: &Obstacle, id: usize) -> NeighbourView {
-    let (point, distance) = obstacle.nearest(&own.position);
-    let normal = (own.position - point) / distance.abs().max(f64::MIN_POSITIVE);
-    NeighbourView {
-        agent: id,
-        position: if distance < 0.0 {
-            2.0 * own.position - point
-        } else {
-            point
-        },
-        velocity: own.velocity - normal * own.velocity.dot(&normal),
-        heading: own.heading,
-        age: 0.0,
-        extrapolated: false,
-    }
-}
 
 /// A direction within about 6° of the boundary's normal does not pick a side to slide to.
 const SLIDE_DEGENERATE: f64 = 0.1;

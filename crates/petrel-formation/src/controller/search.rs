@@ -1,7 +1,6 @@
 //! Who each agent sees: every USV's avoidance neighbours and the safety filter's, found by
 //! all pairs or on the neighbour grid, a contiguous run of vessels per lane, and each UAV's.
 
-use super::obstacles::boundary_view;
 use super::{FormationController, Views};
 use crate::stages::{NeighbourChannel, NeighbourView, SafetyFilter};
 use crate::types::{AgentKind, AgentMeasurement, NeighbourSearch, SMALL_TEAM};
@@ -94,7 +93,6 @@ where
             search,
             traffic,
             obstacles,
-            obstacle_ids,
             ..
         } = self;
         avoidance_acc.clear();
@@ -120,7 +118,6 @@ where
             range,
             traffic,
             obstacles,
-            obstacle_ids: *obstacle_ids,
         };
         let usvs = measurements
             .iter()
@@ -206,7 +203,6 @@ struct SearchInputs<'a, A> {
     range: f64,
     traffic: &'a [NeighbourView],
     obstacles: &'a [Obstacle],
-    obstacle_ids: usize,
 }
 
 impl<A: CollisionAvoidance> SearchInputs<'_, A> {
@@ -309,10 +305,8 @@ impl<A: CollisionAvoidance> SearchInputs<'_, A> {
                     .push(view.unwrap_or_else(|| NeighbourView::current(j, &self.measurements[j])));
             }
         }
-        // Traffic after the team, so neighbours stay in index order; obstacles last.
-        let boundary = (self.obstacles.iter().enumerate())
-            .map(|(k, obstacle)| boundary_view(own, obstacle, self.obstacle_ids + k));
-        for view in self.traffic.iter().copied().chain(boundary) {
+        // Traffic after the team, so neighbours stay in index order.
+        for &view in self.traffic {
             let seen = view.vessel();
             if avoid_range > 0.0 && within(avoid_range, own, &seen) {
                 neighbours.push(seen);
@@ -322,7 +316,7 @@ impl<A: CollisionAvoidance> SearchInputs<'_, A> {
             }
         }
         let acc = if avoid_range > 0.0 {
-            self.avoidance.acceleration(own, neighbours)
+            (self.avoidance).acceleration_among(own, neighbours, self.obstacles)
         } else {
             Vec2::zeros()
         };

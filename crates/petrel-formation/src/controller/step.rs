@@ -155,6 +155,7 @@ where
             view_ranges: &self.view_ranges,
             lanes: &self.lanes,
             obstacles: &self.obstacles,
+            first_obstacle: self.first_obstacle,
             slide: self.slide,
         }
     }
