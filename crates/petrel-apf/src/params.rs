@@ -1,6 +1,7 @@
 //! Parameters of the potential fields, validated.
 
 use petrel_core::param::{self, ParamError};
+use petrel_encounter::Rings;
 
 /// Parameters of [`crate::ImprovedApf`] (and, where they apply, [`crate::ClassicApf`]).
 /// `Default` gives the paper's Section 4 values completed as recorded in `docs/paper-deviations.md`.
@@ -127,6 +128,15 @@ impl ApfParams {
     /// The collision distance d_c = 2 r₁ (m).
     pub fn collision_distance(&self) -> f64 {
         2.0 * self.r1
+    }
+
+    /// The rings these radii draw: d_c, r₂ and r₃.
+    pub fn rings(&self) -> Rings {
+        Rings {
+            collision: self.collision_distance(),
+            r2: self.r2,
+            r3: self.r3,
+        }
     }
 
     /// Checks every field: all finite; r₁, min_gap, max_accel positive; gains non-negative;

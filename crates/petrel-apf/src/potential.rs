@@ -1,7 +1,7 @@
 //! The potential fields and the two APF laws.
 
-use crate::encounter::{Ring, Role, Situation, Zone, classify, classify_sighting};
-use crate::geometry::{PairGeometry, Sighting};
+use crate::encounter::{Ring, Role};
+use crate::geometry::PairGeometry;
 use crate::params::{ApfError, ApfParams, GiveWayTurn};
 use crate::{CollisionAvoidance, PairReport, VesselState};
 use nalgebra::Rotation2;
@@ -74,18 +74,8 @@ fn clamped_offset(g: &PairGeometry, d_c: f64, min_gap: f64) -> Vec2 {
 
 /// The geometry and classification of a pair, as a report with no force yet.
 fn survey(p: &ApfParams, own: &VesselState, other: &VesselState) -> PairReport {
-    let g = PairGeometry::new(own, other, p.r2);
-    PairReport::inactive(
-        g,
-        Zone::of(g.bearing),
-        ring_at(p, g.range),
-        classify(own.heading, other.heading, &g),
-    )
-}
-
-/// The ring of a pair at `range` (m) under `p`'s radii.
-fn ring_at(p: &ApfParams, range: f64) -> Ring {
-    Ring::of(range, p.collision_distance(), p.r2, p.r3)
+    let e = p.rings().judge(own, other);
+    PairReport::inactive(e.geometry, e.zone, e.ring, e.situation)
 }
 
 /// `force` turned, where it points further to port than relative bearing π − β (clockwise
@@ -186,17 +176,6 @@ impl ImprovedApf {
             closing,
             violation: ring == Ring::Prohibited,
         }
-    }
-
-    /// The ring and COLREGs situation of [`Self::pair`]'s report, bit for bit the same, from
-    /// a [`Sighting`]: no cone angles, closest approach or forces, and the bearing only for
-    /// a pair that closes. For a watcher of every pair in range, which needs no more.
-    pub fn ring_and_situation(&self, own: &VesselState, other: &VesselState) -> (Ring, Situation) {
-        let s = Sighting::new(own, other);
-        (
-            ring_at(&self.p, s.range),
-            classify_sighting(own.heading, other.heading, &s),
-        )
     }
 }
 

@@ -236,7 +236,7 @@ fn any_heading() -> impl proptest::strategy::Strategy<Value = f64> {
 
 proptest::proptest! {
     #![proptest_config(proptest::test_runner::Config::with_cases(4096))]
-    /// The recorder's cheap classification is the report's, exactly: every ring (positions
+    /// The recorder's judgement, and its cheap ring and situation, are the report's, exactly: every ring (positions
     /// on a half-metre lattice over ±6 m span them all, with coincident vessels), closing
     /// and opening pairs, still vessels (zero closing speed), any headings and headings on
     /// the sectors' edges.
@@ -255,9 +255,15 @@ proptest::proptest! {
         let other = state(other_at, other_v, other_heading);
         let apf = ImprovedApf::new(ApfParams::default()).unwrap();
         let report = apf.pair(&own, &other);
+        let rings = ApfParams::default().rings();
         proptest::prop_assert_eq!(
-            apf.ring_and_situation(&own, &other),
+            rings.ring_and_situation(&own, &other),
             (report.ring, report.situation)
+        );
+        let judged = rings.judge(&own, &other);
+        proptest::prop_assert_eq!(
+            (judged.geometry, judged.zone, judged.role, judged.ring, judged.situation),
+            (report.geometry, report.zone, report.role, report.ring, report.situation)
         );
     }
 }

@@ -7,6 +7,8 @@
 //! * [`encounter`]: the zones A–D by relative bearing with own role (give-way or stand-on),
 //!   the rings (safe, negotiation, emergency, prohibited) and the named COLREGs situation
 //!   (Rules 13–17).
+//! * [`judge`]: the whole [`Encounter`] of a pair under the [`Rings`] of the avoidance
+//!   parameters, as the laws, the filter and the recorder all judge it.
 //!
 //! ```
 //! use petrel_core::Vec2;
@@ -25,9 +27,11 @@
 
 pub mod encounter;
 pub mod geometry;
+pub mod judge;
 
 pub use encounter::{Ring, Role, Situation, Zone, role_toward};
 pub use geometry::{PairGeometry, Sighting};
+pub use judge::{Encounter, Rings};
 
 use petrel_core::Vec2;
 use petrel_core::obstacle::Obstacle;

@@ -41,7 +41,7 @@ impl Recording {
                 let own = self.states[i];
                 let (point, _) = self.obstacles[k].nearest(&own.position);
                 let shore = VesselState::new(point, Vec2::zeros(), own.heading);
-                let r = self.classifier.pair(&own, &shore);
+                let r = self.rings.judge(&own, &shore);
                 self.events
                     .push(Event::new(kind, t, (i, first_obstacle + k), &r, clearance));
             }
@@ -91,7 +91,7 @@ impl Recording {
 
     /// Logs a hull contact event of the pair (i < j) at time `t`.
     pub(super) fn hull_event(&mut self, kind: EventKind, t: f64, (i, j): (usize, usize)) {
-        let r = self.classifier.pair(&self.states[i], &self.states[j]);
+        let r = self.rings.judge(&self.states[i], &self.states[j]);
         self.events
             .push(Event::new(kind, t, (i, j), &r, self.clearance(i, j)));
     }

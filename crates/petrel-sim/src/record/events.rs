@@ -1,7 +1,7 @@
 //! What the event log records: a change of ring or situation, a contact's start and end, a
 //! link's coming and going.
 
-use petrel_apf::{PairReport, Ring, Role, Situation, Zone};
+use petrel_apf::{Encounter, Ring, Role, Situation, Zone};
 
 /// What an [`Event`] records.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -77,13 +77,13 @@ pub struct Event {
 }
 
 impl Event {
-    /// The event of `kind` with the encounter `report` and hull `clearance` (m), for own
+    /// The event of `kind` with the `encounter` and hull `clearance` (m), for own
     /// vessel `own` and the other `other` at time `t`.
     pub(super) fn new(
         kind: EventKind,
         t: f64,
         (own, other): (usize, usize),
-        report: &PairReport,
+        encounter: &Encounter,
         clearance: f64,
     ) -> Self {
         Self {
@@ -91,12 +91,12 @@ impl Event {
             t,
             own,
             other,
-            range: report.geometry.range,
+            range: encounter.geometry.range,
             clearance,
-            zone: report.zone,
-            ring: report.ring,
-            role: report.role,
-            situation: report.situation,
+            zone: encounter.zone,
+            ring: encounter.ring,
+            role: encounter.role,
+            situation: encounter.situation,
         }
     }
 }

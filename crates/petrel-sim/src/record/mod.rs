@@ -16,7 +16,7 @@ use crate::links::LinkWatch;
 use crate::metrics::{Accumulator, ColregsSummary, Summary};
 use crate::observe::{Observed, StepContext, StepObserver};
 use crate::scenario::{AgentConfig, Scenario};
-use petrel_apf::{ImprovedApf, PairList, Ring, Situation, VesselState};
+use petrel_apf::{PairList, Ring, Rings, Situation, VesselState};
 use petrel_colregs::{AssessParams, Assessment, EncounterJudge};
 use petrel_core::Vec2;
 use petrel_core::footprint::Footprint;
@@ -87,7 +87,8 @@ pub struct Recording {
     /// The metrics, accumulated at every sample.
     pub metrics: Accumulator,
     detail: Detail,
-    classifier: ImprovedApf,
+    /// The rings every encounter is judged by: the avoidance parameters', whatever law acts.
+    rings: Rings,
     /// The pairs of vessels (by place in `vessels`) that may be within the larger of r₃ and
     /// `hull_range`, kept until one has moved half the skin ([`PAIR_SKIN`] of that range).
     pair_list: PairList,
@@ -256,7 +257,7 @@ impl Recording {
             collision_distance: scenario.avoidance_params().collision_distance(),
             metrics: Accumulator::new(scenario),
             detail,
-            classifier: scenario.classifier(),
+            rings: scenario.encounter_rings(),
             pair_list: pair_list(params.r3.max(hull_range), half, vessels.len()),
             hulls,
             obstacles: scenario.obstacles().into_iter().map(|(_, o)| o).collect(),

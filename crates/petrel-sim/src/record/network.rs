@@ -52,9 +52,7 @@ impl Recording {
         let changes = (removed.map(|&p| (EventKind::LinkRemoved, p)))
             .chain(added.map(|&p| (EventKind::LinkAdded, p)));
         for (kind, pair) in changes {
-            let r = self
-                .classifier
-                .pair(&self.states[pair.0], &self.states[pair.1]);
+            let r = self.rings.judge(&self.states[pair.0], &self.states[pair.1]);
             self.events.push(Event::new(kind, t, pair, &r, f64::NAN));
         }
     }
@@ -75,7 +73,7 @@ impl Recording {
         let Some(watch) = &mut self.links else {
             return;
         };
-        let (states, classifier, events) = (&self.states, &self.classifier, &mut self.events);
+        let (states, rings, events) = (&self.states, &self.rings, &mut self.events);
         let full = self.detail == Detail::Full;
         watch.update(&self.positions, |change| {
             let (kind, pair) = match change {
@@ -85,7 +83,7 @@ impl Recording {
                 LinkChange::LeaderRegained(i) => (EventKind::LeaderRegained, (i, i)),
             };
             if full {
-                let r = classifier.pair(&states[pair.0], &states[pair.1]);
+                let r = rings.judge(&states[pair.0], &states[pair.1]);
                 events.push(Event::new(kind, t, pair, &r, f64::NAN));
             }
         });

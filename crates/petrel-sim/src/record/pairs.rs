@@ -36,7 +36,7 @@ impl Recording {
     /// within `hull_range`, both sorted (all pairs for small fleets). Whether the fleet is
     /// small.
     pub(super) fn find_pairs(&mut self) -> bool {
-        let (r3, hull_range) = (self.classifier.params().r3, self.hull_range);
+        let (r3, hull_range) = (self.rings.r3, self.hull_range);
         let small = self.vessels.len() <= ALL_PAIRS_MAX;
         let states = &self.states;
         self.seen.clear();
@@ -90,9 +90,9 @@ impl Recording {
         let ahead = &mut self.ahead;
         ahead.encounters.clear();
         if ahead.parallel {
-            let (seen, states, classifier) = (&self.seen, &self.states, &self.classifier);
+            let (seen, states, rings) = (&self.seen, &self.states, &self.rings);
             let each = (seen.par_iter().with_min_len(PAIRS_PER_TASK))
-                .map(|&(i, j)| classifier.ring_and_situation(&states[i], &states[j]));
+                .map(|&(i, j)| rings.ring_and_situation(&states[i], &states[j]));
             ahead.encounters.par_extend(each);
         }
         // `last` and `seen` are both sorted by pair: walked together, the pairs of `last`
@@ -120,7 +120,7 @@ impl Recording {
             }
             let now = match self.ahead.encounters.get(k) {
                 Some(&now) => now,
-                None => self.classifier.ring_and_situation(own, other),
+                None => self.rings.ring_and_situation(own, other),
             };
             let ring = now.0;
             // Pairs that come into view already safe are not news.
@@ -158,7 +158,7 @@ impl Recording {
     pub(super) fn encounter_event(&mut self, t: f64, (i, j): (usize, usize)) {
         self.event_count += 1;
         if self.detail == Detail::Full {
-            let r = self.classifier.pair(&self.states[i], &self.states[j]);
+            let r = self.rings.judge(&self.states[i], &self.states[j]);
             let clearance = self.clearance(i, j);
             self.events
                 .push(Event::new(EventKind::Encounter, t, (i, j), &r, clearance));

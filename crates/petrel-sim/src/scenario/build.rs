@@ -9,7 +9,7 @@ use crate::body::{Body, FullUav, ReducedUav, UsvHull};
 use crate::laws::{Altitude, Avoidance, DisturbanceModel, Observer, Safety};
 use petrel_altitude::{AdaptiveFuzzyAltitude, PdAltitude};
 use petrel_apf::NoAvoidance;
-use petrel_apf::{ClassicApf, ImprovedApf};
+use petrel_apf::{ClassicApf, ImprovedApf, Rings};
 use petrel_core::frames::deg;
 use petrel_core::{Vec2, Vec3};
 use petrel_formation::InputSet;
@@ -85,13 +85,10 @@ impl Scenario {
         }
     }
 
-    /// The improved APF with the scenario's parameters, used to classify encounters for the
-    /// event log whatever law acts.
-    ///
-    /// # Panics
-    /// Never: the parameters were validated.
-    pub fn classifier(&self) -> ImprovedApf {
-        ImprovedApf::new(self.file.avoidance.params).expect("validated")
+    /// The rings of the scenario's avoidance parameters, by which the recorder judges every
+    /// encounter whatever law acts (with none, the vessels still meet).
+    pub fn encounter_rings(&self) -> Rings {
+        self.file.avoidance.params.rings()
     }
 
     /// A fresh observer for one agent.
