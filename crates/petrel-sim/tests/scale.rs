@@ -137,9 +137,10 @@ fn campaign_errors_are_typed_and_name_no_flag() {
     let err = sweep("agents = [", &campaign(), None, 1, &|_, _| {}).unwrap_err();
     assert!(matches!(err, SweepError::Toml(_)), "{err:?}");
     let csv = runs_csv(&campaign().vary, &[]).replace('\n', "");
+    // Every field after run, seed and status (the header's count) a number.
     let bad = format!(
         "{csv}\n0,1,exploded{}\n",
-        ",0".repeat(12 + campaign().vary.len())
+        ",0".repeat(csv.split(',').count() - 3)
     );
     match parse_runs_csv(&bad, &campaign().vary).unwrap_err() {
         SweepError::Row { line, message } => {

@@ -142,6 +142,30 @@ pub(crate) fn print_communication_lines(s: &Summary) {
     }
 }
 
+/// The run table's line on arrival: how many reached their slots and when, beside the
+/// free-motion bound.
+fn print_arrival(s: &Summary) {
+    let a = &s.arrival;
+    let time = |t: Option<f64>| t.map_or_else(|| "—".to_string(), |t| format!("{t:.1} s"));
+    let bound = if a.free_motion_s.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "; free-motion bound median {}, latest {}",
+            time(a.free_motion_median_s),
+            time(a.free_motion_latest_s)
+        )
+    };
+    say!(
+        "  arrived (≤ {} m)       {} of {}, median {}, latest {}{bound}",
+        a.slot_tolerance_m,
+        a.arrived,
+        a.agents,
+        time(a.median_s),
+        time(a.latest_s)
+    );
+}
+
 pub(crate) fn print_table(s: &Summary, rec: &Recording, out: &Path) {
     let opt = |v: Option<f64>, unit: &str| {
         v.map_or_else(|| "—".to_string(), |v| format!("{v:.3} {unit}"))
@@ -202,6 +226,7 @@ pub(crate) fn print_table(s: &Summary, rec: &Recording, out: &Path) {
         s.first_collision_s
             .map_or_else(String::new, |t| format!(", first at {t:.2} s"))
     );
+    print_arrival(s);
     say!(
         "  peak τ_u / τ_r         {:.1} N / {:.1} N·m",
         s.peak_tau_u_n,

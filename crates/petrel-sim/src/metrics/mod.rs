@@ -10,8 +10,8 @@ use std::collections::BTreeMap;
 
 use episodes::Episodes;
 pub use summary::{
-    Collision, ColregsSummary, CommunicationSummary, SafetySummary, Summary, SwitchingSummary,
-    Unsettled,
+    ArrivalSummary, Collision, ColregsSummary, CommunicationSummary, SafetySummary, Summary,
+    SwitchingSummary, Unsettled,
 };
 
 /// Length of the final window for tracking and altitude errors (s).
@@ -46,6 +46,15 @@ pub(crate) struct AgentAcc {
     force_peak: f64,
     altitude_max: f64,
     limited: usize,
+    /// The first sample within [`SLOT_TOLERANCE_M`] of the slot (s).
+    arrived: Option<f64>,
+    /// The controlled point at the first sample (m).
+    start: Option<petrel_core::Vec2>,
+    /// The agent's speed cap (m/s; ∞ when none caps it).
+    speed_cap: f64,
+    /// The first sample whose slot a straight run at the speed cap from `start` reaches
+    /// within [`SLOT_TOLERANCE_M`] (s): the free-motion bound on its arrival.
+    free_motion: Option<f64>,
 }
 
 /// The summary's metrics, accumulated sample by sample so that a run needs no stored time
@@ -90,7 +99,12 @@ impl Accumulator {
             window_start: duration - FINAL_WINDOW_S,
             transient: TRANSIENT_S.min(duration * 0.5),
             collision_distance: scenario.avoidance_params().collision_distance(),
-            agents: vec![AgentAcc::default(); scenario.agents().len()],
+            agents: (0..scenario.agents().len())
+                .map(|i| AgentAcc {
+                    speed_cap: scenario.speed_cap(i).unwrap_or(f64::INFINITY),
+                    ..AgentAcc::default()
+                })
+                .collect(),
             closest: None,
             closest_hull: None,
             hand_points: Episodes::default(),
@@ -130,6 +144,49 @@ impl Accumulator {
                 agent: self.names[i].clone(),
                 swing_m: swing,
             })
+    }
+
+    /// When each agent first came within [`SLOT_TOLERANCE_M`] of its slot, beside its
+    /// free-motion bound.
+    fn arrival(&self) -> ArrivalSummary {
+        let names = || self.agents.iter().zip(&self.names);
+        // The median and the latest of `times`, `None` standing for never: the median is
+        // known when more than half are, the latest only when all are.
+        let order = |times: &[Option<f64>]| {
+            let mut known: Vec<f64> = times.iter().flatten().copied().collect();
+            known.sort_by(f64::total_cmp);
+            let n = times.len();
+            let median = (n > 0 && 2 * known.len() > n).then(|| {
+                if n % 2 == 1 {
+                    known[n / 2]
+                } else {
+                    0.5 * (known[n / 2 - 1] + known[n / 2])
+                }
+            });
+            let latest = (known.len() == n).then(|| known.last().copied()).flatten();
+            (median, latest)
+        };
+        let arrived: Vec<Option<f64>> = self.agents.iter().map(|a| a.arrived).collect();
+        let bounds: Vec<Option<f64>> = (self.agents.iter())
+            .filter(|a| a.speed_cap.is_finite())
+            .map(|a| a.free_motion)
+            .collect();
+        let (median_s, latest_s) = order(&arrived);
+        let (free_motion_median_s, free_motion_latest_s) = order(&bounds);
+        ArrivalSummary {
+            slot_tolerance_m: SLOT_TOLERANCE_M,
+            arrived: arrived.iter().flatten().count(),
+            agents: arrived.len(),
+            median_s,
+            latest_s,
+            first_within_s: names().map(|(a, n)| (n.clone(), a.arrived)).collect(),
+            free_motion_median_s,
+            free_motion_latest_s,
+            free_motion_s: names()
+                .filter(|(a, _)| a.speed_cap.is_finite())
+                .map(|(a, n)| (n.clone(), a.free_motion))
+                .collect(),
+        }
     }
 
     pub(crate) fn begin_sample(&mut self, t: f64) {
@@ -219,6 +276,16 @@ impl AgentRules {
         let c = &a.command;
         m.samples += 1;
         m.track_last = a.error.norm();
+        if m.arrived.is_none() && m.track_last <= SLOT_TOLERANCE_M {
+            m.arrived = Some(t);
+        }
+        let start = *m.start.get_or_insert(a.position);
+        if m.free_motion.is_none() && m.speed_cap.is_finite() {
+            let slot = a.position - a.error;
+            if (slot - start).norm() <= m.speed_cap * t + SLOT_TOLERANCE_M {
+                m.free_motion = Some(t);
+            }
+        }
         if t >= self.window_start {
             let e = m.track_last;
             m.track_max = m.track_max.max(e);
@@ -344,6 +411,7 @@ impl Accumulator {
                 .iter()
                 .filter(|a| a.samples > 0 && a.track_last <= SLOT_TOLERANCE_M)
                 .count(),
+            arrival: m.arrival(),
             velocity_error_last10s_m_s: per_agent(&|a| a.velocity_max),
             eso_error_max_m_s2: per_agent(&|a| a.eso_max),
             lumped_peak_after_transient_m_s2: per_agent(&|a| a.lumped_max),

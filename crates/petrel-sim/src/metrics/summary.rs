@@ -115,6 +115,33 @@ impl ColregsSummary {
     }
 }
 
+/// When the agents reached their slots: each agent's first sample within the slot
+/// tolerance of its slot (the leader's position plus its offset), and, for each agent with a
+/// speed cap ([`crate::Scenario::speed_cap`]), its free-motion bound: the first time a
+/// straight run at the cap from its start reaches its moving slot within the tolerance. No
+/// law that keeps to the cap arrives sooner.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ArrivalSummary {
+    /// How close to its slot counts as arrived (m).
+    pub slot_tolerance_m: f64,
+    /// Agents that arrived.
+    pub arrived: usize,
+    /// Agents.
+    pub agents: usize,
+    /// The median arrival over every agent (s); null unless more than half arrived.
+    pub median_s: Option<f64>,
+    /// The latest arrival (s); null unless every agent arrived.
+    pub latest_s: Option<f64>,
+    /// Each agent's first time within the tolerance (s; null if never).
+    pub first_within_s: BTreeMap<String, Option<f64>>,
+    /// The median free-motion bound over the capped agents (s).
+    pub free_motion_median_s: Option<f64>,
+    /// The latest free-motion bound (s): that of the slowest to reach its slot.
+    pub free_motion_latest_s: Option<f64>,
+    /// Each capped agent's free-motion bound (s; null if its slot outran it to the end).
+    pub free_motion_s: BTreeMap<String, Option<f64>>,
+}
+
 /// The run's summary.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
@@ -192,6 +219,8 @@ pub struct Summary {
     /// Agents within [`SLOT_TOLERANCE_M`](super::SLOT_TOLERANCE_M) of their slot at the last sample: a filter that
     /// keeps a crowd apart by stopping it scores low here.
     pub agents_at_slot: usize,
+    /// When the agents reached their slots, beside how soon they could have.
+    pub arrival: ArrivalSummary,
     /// Largest ‖x₂ − x_l2‖ over the last 10 s, per agent (m/s).
     pub velocity_error_last10s_m_s: BTreeMap<String, f64>,
     /// Largest ‖F − F̂‖ after the 10 s transient, per agent (m/s²).

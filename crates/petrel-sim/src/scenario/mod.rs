@@ -146,6 +146,25 @@ impl AgentConfig {
         }
     }
 
+    /// A USV's top speed (m/s): the steady surge u at which its damping d_u·u + d_u1·u²
+    /// of (4) takes its whole surge limit τ_u. `None` for a UAV or an unlimited τ_u.
+    pub fn top_speed(&self) -> Option<f64> {
+        match &self.file {
+            AgentFile::Usv { limits, params, .. } => limits
+                .tau_u
+                .map(|tau| {
+                    let (a, b) = (params.d_u1, params.d_u);
+                    if a > 0.0 {
+                        ((b * b + 4.0 * a * tau).sqrt() - b) / (2.0 * a)
+                    } else {
+                        tau / b
+                    }
+                })
+                .filter(|u| u.is_finite()),
+            AgentFile::Uav { .. } => None,
+        }
+    }
+
     /// The bound on each x-y input component the safety filter may command (infinite where
     /// unlimited): a USV's |τ_u| (N) and |τ_r| (N·m); a UAV's horizontal force per axis (N)
     /// at hover, within its thrust and tilt ([`Limits::uav_input_bound`]).
@@ -353,6 +372,17 @@ impl Scenario {
     /// The safety filter's name.
     pub fn safety_filter(&self) -> SafetyFilterKind {
         self.file.safety.filter
+    }
+
+    /// The speed cap of agent `i` (m/s): the safety filter's `max_speed` when a filter acts,
+    /// and a USV's top speed under its surge limit, the lower; `None` when neither caps it.
+    pub fn speed_cap(&self, i: usize) -> Option<f64> {
+        let filter = (self.file.safety.filter != SafetyFilterKind::None)
+            .then_some(self.file.safety.params.max_speed);
+        match (filter, self.agents[i].top_speed()) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
     }
 
     /// What counts as a collision: judged in the summary, guarded by the filter.

@@ -102,6 +102,10 @@ fn one_run(base: &toml::Value, spec: &SweepSpec, r: usize) -> RunRow {
         encounters: 0,
         compliant: 0,
         near_misses: 0,
+        arrived: 0,
+        arrival_median_s: f64::NAN,
+        arrival_latest_s: f64::NAN,
+        free_motion_latest_s: f64::NAN,
         note: String::new(),
     };
     let (scenario, values) = match run_scenario(base, spec, r) {
@@ -134,6 +138,10 @@ fn one_run(base: &toml::Value, spec: &SweepSpec, r: usize) -> RunRow {
     row.encounters = s.colregs.encounters;
     row.compliant = s.colregs.compliant;
     row.near_misses = s.colregs.near_misses;
+    row.arrived = s.arrival.arrived;
+    row.arrival_median_s = s.arrival.median_s.unwrap_or(f64::NAN);
+    row.arrival_latest_s = s.arrival.latest_s.unwrap_or(f64::NAN);
+    row.free_motion_latest_s = s.arrival.free_motion_latest_s.unwrap_or(f64::NAN);
     row
 }
 

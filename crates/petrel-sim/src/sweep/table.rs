@@ -37,6 +37,14 @@ pub struct RunRow {
     pub compliant: usize,
     /// Those with a near miss.
     pub near_misses: usize,
+    /// Agents that reached their slots (`summary.json`'s `arrival`).
+    pub arrived: usize,
+    /// The median arrival (s), NaN unless more than half arrived.
+    pub arrival_median_s: f64,
+    /// The latest arrival (s), NaN unless all arrived.
+    pub arrival_latest_s: f64,
+    /// The latest free-motion bound (s), NaN without a speed cap.
+    pub free_motion_latest_s: f64,
     /// Why a run failed (commas removed), empty when it did not.
     pub note: String,
 }
@@ -83,7 +91,7 @@ impl std::str::FromStr for RunStatus {
 /// Fixed columns of `runs.csv` before and after the varied parameters.
 pub(super) const HEAD: [&str; 3] = ["run", "seed", "status"];
 
-pub(super) const TAIL: [&str; 12] = [
+pub(super) const TAIL: [&str; 16] = [
     "min_distance_m",
     "collisions",
     "first_collision_s",
@@ -95,6 +103,10 @@ pub(super) const TAIL: [&str; 12] = [
     "encounters",
     "compliant_encounters",
     "near_misses",
+    "arrived",
+    "arrival_median_s",
+    "arrival_latest_s",
+    "free_motion_latest_s",
     "note",
 ];
 
@@ -126,7 +138,7 @@ pub(super) fn row_csv(r: &RunRow) -> String {
     }
     let _ = write!(
         s,
-        ",{},{},{},{},{},{},{},{},{},{},{},{}",
+        ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
         r.min_distance_m,
         r.collisions,
         r.first_collision_s,
@@ -138,6 +150,10 @@ pub(super) fn row_csv(r: &RunRow) -> String {
         r.encounters,
         r.compliant,
         r.near_misses,
+        r.arrived,
+        r.arrival_median_s,
+        r.arrival_latest_s,
+        r.free_motion_latest_s,
         r.note
     );
     s
@@ -197,7 +213,11 @@ pub(super) fn parse_row(line: &str, vary: &[Vary]) -> Result<RunRow, String> {
         encounters: int(f[t + 8])?,
         compliant: int(f[t + 9])?,
         near_misses: int(f[t + 10])?,
-        note: f[t + 11].to_string(),
+        arrived: int(f[t + 11])?,
+        arrival_median_s: num(f[t + 12])?,
+        arrival_latest_s: num(f[t + 13])?,
+        free_motion_latest_s: num(f[t + 14])?,
+        note: f[t + 15].to_string(),
     })
 }
 
