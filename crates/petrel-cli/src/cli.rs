@@ -54,6 +54,10 @@ pub(crate) enum Command {
         /// is the same on any number.
         #[arg(long, default_value_t = 0)]
         threads: usize,
+        /// Run even though the safety filter's range is shorter than its team needs (what
+        /// `check` calls TOO SHORT): the filter then guarantees nothing.
+        #[arg(long)]
+        force: bool,
     },
     /// Validate a scenario and print its graph, observer and gain analysis.
     Check {
@@ -150,9 +154,13 @@ pub(crate) enum Command {
         /// files; the runs already done are kept.
         #[arg(long, value_name = "OUT", conflicts_with_all = [
             "scenario", "runs", "seed", "vary", "jitter", "heading_jitter", "shard",
-            "shard_count", "avoidance", "no_avoidance", "safety", "out",
+            "shard_count", "avoidance", "no_avoidance", "safety", "out", "force",
         ])]
         resume: Option<PathBuf>,
+        /// Sweep even though the safety filter's range is shorter than the base scenario's
+        /// team needs (what `check` calls TOO SHORT).
+        #[arg(long)]
+        force: bool,
     },
     /// Plot a metric against a parameter set to given values, a few seeded runs a point, one
     /// line per value of a second parameter (the radio's curves: `docs/communication.md`).

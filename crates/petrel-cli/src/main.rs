@@ -68,12 +68,14 @@ fn main() -> ExitCode {
             mcap,
             mcap_rate,
             threads,
+            force,
         } => run(
             &scenario,
             &out,
             Overrides {
                 avoidance: law_override(avoidance, no_avoidance),
                 safety,
+                force,
             },
             &Outputs {
                 figures: !(no_figures || metrics_only),
@@ -94,17 +96,15 @@ fn main() -> ExitCode {
             tau_r,
             collision_criterion,
             out,
-        } => {
-            let mut spec = GenerateSpec::new(usvs, uavs, layout, graph, seed);
-            spec.duration = duration;
-            spec.usv_limits = (tau_u, tau_r);
-            spec.criterion = collision_criterion;
-            generate(&spec).map_err(Failure::from).and_then(|text| {
-                write_atomic(&out, |w| w.write_all(text.as_bytes()))?;
-                say!("wrote {} ({} USVs, {} UAVs)", out.display(), usvs, uavs);
-                Ok(())
-            })
-        }
+        } => write_generated(
+            &GenerateSpec {
+                duration,
+                usv_limits: (tau_u, tau_r),
+                criterion: collision_criterion,
+                ..GenerateSpec::new(usvs, uavs, layout, graph, seed)
+            },
+            &out,
+        ),
         Command::Sweep {
             scenario,
             runs,
@@ -120,6 +120,7 @@ fn main() -> ExitCode {
             safety,
             out,
             resume,
+            force,
         } => match (resume, scenario, runs, out) {
             (Some(dir), ..) => campaign::resume(&dir, threads),
             (None, Some(scenario), Some(runs), Some(out)) => {
@@ -133,6 +134,7 @@ fn main() -> ExitCode {
                 let overrides = Overrides {
                     avoidance: law_override(avoidance, no_avoidance),
                     safety,
+                    force,
                 };
                 resolve_shard(shard, shard_count).and_then(|shard| {
                     campaign::sweep(&scenario, &spec, shard, threads, overrides, &out)
@@ -149,6 +151,11 @@ fn main() -> ExitCode {
         }),
         Command::Merge { dirs, out } => campaign::merge(&dirs, &out),
     };
+    exit_code(result)
+}
+
+/// Success, or the failure's message on stderr and its status.
+fn exit_code(result: Result<(), Failure>) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
@@ -156,6 +163,19 @@ fn main() -> ExitCode {
             ExitCode::from(f.status)
         }
     }
+}
+
+/// `petrel generate`: the scenario `spec` describes, written to `out`.
+fn write_generated(spec: &GenerateSpec, out: &std::path::Path) -> Result<(), Failure> {
+    let text = generate(spec)?;
+    write_atomic(out, |w| w.write_all(text.as_bytes()))?;
+    say!(
+        "wrote {} ({} USVs, {} UAVs)",
+        out.display(),
+        spec.usvs,
+        spec.uavs
+    );
+    Ok(())
 }
 
 /// The shard `--shard` names, read from the job scheduler's environment for `auto` (with

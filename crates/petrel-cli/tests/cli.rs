@@ -1168,3 +1168,49 @@ fn a_cut_or_corrupted_journal_line_is_run_again() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("sweep.json"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A filter range that `check` calls too short is refused by `run` and `sweep` with exit 2,
+/// naming the field, its value and the range needed; `--force` runs it with a warning.
+#[test]
+fn a_range_check_calls_too_short_is_refused_unless_forced() {
+    let dir = scratch("short-range");
+    std::fs::create_dir_all(&dir).unwrap();
+    let limited = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper_limited.toml");
+    let text = std::fs::read_to_string(limited).unwrap();
+    let short = dir.join("short.toml");
+    let edited = text
+        .replacen(
+            "filter = \"cbf\"",
+            "filter = \"cbf\"\nparams = { range = 2.0 }",
+            1,
+        )
+        .replacen("duration = 80.0", "duration = 0.5", 1);
+    std::fs::write(&short, edited).unwrap();
+    let (s, out) = (short.to_str().unwrap(), dir.join("out"));
+    let out = out.to_str().unwrap();
+    let check = String::from_utf8_lossy(&petrel(&["check", s]).stdout).into_owned();
+    assert!(check.contains("TOO SHORT"), "{check}");
+    for args in [
+        vec!["run", s, "--out", out, "--no-figures"],
+        vec!["sweep", s, "--runs", "2", "--out", out],
+    ] {
+        let o = petrel(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("safety.params.range = 2 m") && err.contains("--force"),
+            "{err}"
+        );
+        assert!(err.contains("needs more than 3.30 m"), "{err}");
+        let mut forced = args.clone();
+        forced.push("--force");
+        let o = petrel(&forced);
+        assert!(
+            o.status.success(),
+            "{forced:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(String::from_utf8_lossy(&o.stdout).contains("warning: safety.params.range"));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -62,7 +62,7 @@ pub(crate) fn sweep(
     out: &Path,
 ) -> Result<(), Failure> {
     // Validate the base scenario first: a bad file is the user's error (status 2).
-    let scenario = overrides.apply(Scenario::load(path)?);
+    let scenario = overrides.apply(Scenario::load(path)?)?;
     let mut text = std::fs::read_to_string(path)
         .map_err(|e| failure(format!("cannot read {}: {e}", path.display())))?;
     let entries = overrides.entries();
@@ -293,6 +293,19 @@ fn write_campaign(manifest: &Manifest, rows: &[RunRow], out: &Path) -> Result<()
             .map_or_else(|| "—".into(), |d| format!("{d:.3}")),
         out.display()
     );
+    let broke = |f: fn(&RunRow) -> usize| rows.iter().filter(|r| f(r) > 0).count();
+    let (observer, drift, infeasible) = (
+        broke(|r| r.observer_error_agents),
+        broke(|r| r.drift_agents),
+        broke(|r| r.infeasible_steps),
+    );
+    if observer + drift + infeasible > 0 {
+        say!(
+            "warning: the safety filter's assumptions broke (docs/safety.md): the observer's \
+             error in {observer} runs, the drift budget in {drift}, feasibility in \
+             {infeasible} (runs.csv has the counts)"
+        );
+    }
     Ok(())
 }
 

@@ -22,7 +22,7 @@ pub(crate) fn run(
         .num_threads(threads)
         .build()
         .map_err(|e| failure(format!("cannot start {threads} threads: {e}")))?;
-    let scenario = overrides.apply(Scenario::load(path)?);
+    let scenario = overrides.apply(Scenario::load(path)?)?;
     let law = scenario.avoidance_law().name();
     let bar = indicatif::ProgressBar::new(100);
     bar.set_style(
@@ -142,6 +142,46 @@ pub(crate) fn print_communication_lines(s: &Summary) {
     }
 }
 
+/// The run table's warnings on the filter's assumptions (`docs/safety.md`) that broke.
+fn print_assumptions(s: &Summary) {
+    let Some(a) = &s.assumptions else {
+        return;
+    };
+    let agents = s.final_tracking_error_m.len();
+    for (number, what, breach) in [
+        (
+            3,
+            "the observer's error F − F̂ exceeded its bound",
+            &a.observer_error,
+        ),
+        (
+            2,
+            "the drift ‖F‖ exceeded what braking leaves for it",
+            &a.drift,
+        ),
+    ] {
+        if let Some(w) = &breach.worst {
+            say!(
+                "  warning: assumption {number} broke: {what} for {} of {agents} agents ({} \
+                 samples; worst {} at {:.2} s, {:.3} m/s² against {:.3})",
+                breach.agents,
+                breach.samples,
+                w.agent,
+                w.t_s,
+                w.value_m_s2,
+                w.bound_m_s2
+            );
+        }
+    }
+    if s.safety.infeasible_steps > 0 {
+        say!(
+            "  warning: assumption 1 broke: the filter's constraints could not all be met at \
+             {} vessel-steps",
+            s.safety.infeasible_steps
+        );
+    }
+}
+
 /// The run table's line on arrival: how many reached their slots and when, beside the
 /// free-motion bound.
 fn print_arrival(s: &Summary) {
@@ -227,6 +267,7 @@ pub(crate) fn print_table(s: &Summary, rec: &Recording, out: &Path) {
             .map_or_else(String::new, |t| format!(", first at {t:.2} s"))
     );
     print_arrival(s);
+    print_assumptions(s);
     say!(
         "  peak τ_u / τ_r         {:.1} N / {:.1} N·m",
         s.peak_tau_u_n,

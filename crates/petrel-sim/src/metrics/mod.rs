@@ -3,6 +3,7 @@
 mod episodes;
 mod summary;
 
+use crate::laws::Safety;
 use crate::sample::AgentSample;
 use crate::scenario::{AgentConfig, CollisionCriterion, Scenario};
 use petrel_formation::SafetyReport;
@@ -10,8 +11,8 @@ use std::collections::BTreeMap;
 
 use episodes::Episodes;
 pub use summary::{
-    ArrivalSummary, Collision, ColregsSummary, CommunicationSummary, SafetySummary, Summary,
-    SwitchingSummary, Unsettled,
+    ArrivalSummary, AssumptionsSummary, Breach, Collision, ColregsSummary, CommunicationSummary,
+    SafetySummary, Summary, SwitchingSummary, Unsettled, WorstBreach,
 };
 
 /// Length of the final window for tracking and altitude errors (s).
@@ -55,6 +56,15 @@ pub(crate) struct AgentAcc {
     /// The first sample whose slot a straight run at the speed cap from `start` reaches
     /// within [`SLOT_TOLERANCE_M`] (s): the free-motion bound on its arrival.
     free_motion: Option<f64>,
+    /// The filter's assumptions on this agent (∞ without a filter): the observer's error
+    /// per axis, and the drift ‖F‖ (m/s²).
+    estimate_error: f64,
+    drift_budget: f64,
+    /// Samples beyond each, and the worst (value, t) of each.
+    observer_breaches: usize,
+    observer_worst: (f64, f64),
+    drift_breaches: usize,
+    drift_worst: (f64, f64),
 }
 
 /// The summary's metrics, accumulated sample by sample so that a run needs no stored time
@@ -89,12 +99,22 @@ pub struct Accumulator {
     infeasible: usize,
     /// (h, t, vessel, neighbour) of the smallest barrier value.
     min_barrier: Option<(f64, f64, usize, usize)>,
+    /// With the CBF filter, its range and the range its team needs (m).
+    range: Option<(f64, f64)>,
 }
 
 impl Accumulator {
     /// An empty accumulator for `scenario`.
     pub fn new(scenario: &Scenario) -> Self {
         let duration = scenario.duration();
+        let (range, estimate_error) = match scenario.safety() {
+            Safety::Cbf(f) => (
+                Some((f.params().range, f.needed_range(scenario.agents().len()))),
+                f.params().estimate_error,
+            ),
+            Safety::None => (None, f64::INFINITY),
+        };
+        let budgets = scenario.drift_budgets();
         Self {
             window_start: duration - FINAL_WINDOW_S,
             transient: TRANSIENT_S.min(duration * 0.5),
@@ -102,9 +122,12 @@ impl Accumulator {
             agents: (0..scenario.agents().len())
                 .map(|i| AgentAcc {
                     speed_cap: scenario.speed_cap(i).unwrap_or(f64::INFINITY),
+                    estimate_error: range.map_or(f64::INFINITY, |_| estimate_error),
+                    drift_budget: budgets.as_ref().map_or(f64::INFINITY, |b| b[i]),
                     ..AgentAcc::default()
                 })
                 .collect(),
+            range,
             closest: None,
             closest_hull: None,
             hand_points: Episodes::default(),
@@ -144,6 +167,41 @@ impl Accumulator {
                 agent: self.names[i].clone(),
                 swing_m: swing,
             })
+    }
+
+    /// With the CBF filter, how far its assumptions held.
+    fn assumptions(&self) -> Option<AssumptionsSummary> {
+        let (range_m, needed_range_m) = self.range?;
+        let breach = |count: &dyn Fn(&AgentAcc) -> usize,
+                      worst: &dyn Fn(&AgentAcc) -> (f64, f64),
+                      bound: &dyn Fn(&AgentAcc) -> f64| {
+            let broken = || (self.agents.iter().enumerate()).filter(|(_, a)| count(a) > 0);
+            Breach {
+                samples: self.agents.iter().map(count).sum(),
+                agents: broken().count(),
+                worst: broken()
+                    .max_by(|x, y| {
+                        let excess = |a: &AgentAcc| worst(a).0 - bound(a);
+                        excess(x.1).total_cmp(&excess(y.1))
+                    })
+                    .map(|(i, a)| WorstBreach {
+                        agent: self.names[i].clone(),
+                        t_s: worst(a).1,
+                        value_m_s2: worst(a).0,
+                        bound_m_s2: bound(a),
+                    }),
+            }
+        };
+        Some(AssumptionsSummary {
+            observer_error: breach(&|a| a.observer_breaches, &|a| a.observer_worst, &|a| {
+                a.estimate_error
+            }),
+            drift: breach(&|a| a.drift_breaches, &|a| a.drift_worst, &|a| {
+                a.drift_budget
+            }),
+            range_m,
+            needed_range_m,
+        })
     }
 
     /// When each agent first came within [`SLOT_TOLERANCE_M`] of its slot, beside its
@@ -302,8 +360,24 @@ impl AgentRules {
             }
         }
         if self.reads_lumped(t) {
-            m.eso_max = m.eso_max.max((a.lumped - c.lumped_estimate).norm());
-            m.lumped_max = m.lumped_max.max(a.lumped.norm());
+            let error = a.lumped - c.lumped_estimate;
+            m.eso_max = m.eso_max.max(error.norm());
+            let drift = a.lumped.norm();
+            m.lumped_max = m.lumped_max.max(drift);
+            // The filter's assumptions 3 and 2 (`docs/safety.md`).
+            let axis = error.x.abs().max(error.y.abs());
+            if axis > m.estimate_error {
+                m.observer_breaches += 1;
+                if axis > m.observer_worst.0 {
+                    m.observer_worst = (axis, t);
+                }
+            }
+            if drift > m.drift_budget {
+                m.drift_breaches += 1;
+                if drift > m.drift_worst.0 {
+                    m.drift_worst = (drift, t);
+                }
+            }
         }
         // Effort is what the actuators delivered, after the limits.
         for k in 0..2 {
@@ -401,6 +475,7 @@ impl Accumulator {
                 min_barrier_pair: m.min_barrier.map(|b| names(b.2, b.3)),
                 min_barrier_t_s: m.min_barrier.map(|b| b.1),
             },
+            assumptions: m.assumptions(),
             tracking_error_last10s_m: per_agent(&|a| a.track_max),
             tracking_error_last10s_mean_m: per_agent(&|a| {
                 a.track_sum / a.window_samples.max(1) as f64

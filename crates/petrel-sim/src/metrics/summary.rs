@@ -72,6 +72,45 @@ pub struct SafetySummary {
     pub min_barrier_t_s: Option<f64>,
 }
 
+/// How often one of the filter's assumptions broke over a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Breach {
+    /// Agent-samples at which it was broken (after the observer's transient).
+    pub samples: usize,
+    /// Agents for which it broke at least once.
+    pub agents: usize,
+    /// The agent and sample that broke it by most; null when it held.
+    pub worst: Option<WorstBreach>,
+}
+
+/// The sample at which an assumption broke by most.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WorstBreach {
+    /// The agent.
+    pub agent: String,
+    /// When (s).
+    pub t_s: f64,
+    /// The value (m/s²).
+    pub value_m_s2: f64,
+    /// The bound it broke (m/s²).
+    pub bound_m_s2: f64,
+}
+
+/// With the CBF filter, its assumptions (`docs/safety.md`, "When no collision is
+/// guaranteed") as the run met them.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AssumptionsSummary {
+    /// Assumption 3: the observer's error F − F̂ within `estimate_error` on each axis.
+    pub observer_error: Breach,
+    /// Assumption 2: the drift ‖F‖ within what braking leaves for it,
+    /// (1 − `braking_fraction`)·r_W − √2·`estimate_error`.
+    pub drift: Breach,
+    /// Assumption 6: the filter's range (m) ...
+    pub range_m: f64,
+    /// ... and the range a pair closing at twice the speed cap needs (m).
+    pub needed_range_m: f64,
+}
+
 /// The COLREGs assessment of a run's encounters (`docs/colregs.md`): fleets of up to
 /// [`crate::record::ALL_PAIRS_MAX`] USVs, every ordered pair.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
@@ -210,6 +249,9 @@ pub struct Summary {
     pub unsettled: Option<Unsettled>,
     /// What the safety filter did.
     pub safety: SafetySummary,
+    /// How far the filter's assumptions held (absent without the filter).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub assumptions: Option<AssumptionsSummary>,
     /// Largest ‖x₁ − x_l − δ‖ over the last 10 s, per agent (m).
     pub tracking_error_last10s_m: BTreeMap<String, f64>,
     /// Mean ‖x₁ − x_l − δ‖ over the last 10 s, per agent (m).

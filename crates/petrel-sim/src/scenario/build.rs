@@ -1,9 +1,9 @@
 //! Building the laws, disturbances and plants a validated scenario describes.
 
-use super::Scenario;
 use super::schema::{
     AgentFile, AltitudeLaw, AvoidanceLaw, DisturbanceSpec, SafetyFilterKind, UavModel,
 };
+use super::{AgentConfig, Scenario};
 use crate::body::Vehicle;
 use crate::body::{Body, FullUav, ReducedUav, UsvHull};
 use crate::laws::{Altitude, Avoidance, DisturbanceModel, Observer, Safety};
@@ -83,6 +83,39 @@ impl Scenario {
                 )
             }
         }
+    }
+
+    /// With the CBF filter, its `range` and the range a pair closing at twice the speed cap
+    /// needs ([`petrel_safety::CbfFilter::needed_range`], assumption 6 of `docs/safety.md`) when the first
+    /// does not exceed the second: the filter cannot then promise a start from safety.
+    pub fn short_range(&self) -> Option<(f64, f64)> {
+        match self.safety() {
+            Safety::Cbf(f) => {
+                let (range, needed) = (f.params().range, f.needed_range(self.agents.len()));
+                (range <= needed).then_some((range, needed))
+            }
+            Safety::None => None,
+        }
+    }
+
+    /// With the CBF filter, the largest drift ‖F‖ (m/s²) assumption 2 of `docs/safety.md`
+    /// leaves each agent: (1 − `braking_fraction`)·r_W − √2·`estimate_error`, r_W the
+    /// radius of the largest disc inside its deliverable G·u (α_i / `braking_fraction`);
+    /// ∞ when both its inputs are unlimited. `None` without the filter.
+    pub fn drift_budgets(&self) -> Option<Vec<f64>> {
+        let Safety::Cbf(f) = self.safety() else {
+            return None;
+        };
+        let p = f.params();
+        let budget = |(i, a): (usize, &AgentConfig)| {
+            let bound = a.input_bound();
+            if bound.x.is_infinite() && bound.y.is_infinite() {
+                return f64::INFINITY;
+            }
+            let radius = f.braking(i) / p.braking_fraction;
+            (1.0 - p.braking_fraction) * radius - std::f64::consts::SQRT_2 * p.estimate_error
+        };
+        Some(self.agents.iter().enumerate().map(budget).collect())
     }
 
     /// The rings of the scenario's avoidance parameters, by which the recorder judges every

@@ -106,6 +106,9 @@ fn one_run(base: &toml::Value, spec: &SweepSpec, r: usize) -> RunRow {
         arrival_median_s: f64::NAN,
         arrival_latest_s: f64::NAN,
         free_motion_latest_s: f64::NAN,
+        observer_error_agents: 0,
+        drift_agents: 0,
+        infeasible_steps: 0,
         note: String::new(),
     };
     let (scenario, values) = match run_scenario(base, spec, r) {
@@ -142,6 +145,11 @@ fn one_run(base: &toml::Value, spec: &SweepSpec, r: usize) -> RunRow {
     row.arrival_median_s = s.arrival.median_s.unwrap_or(f64::NAN);
     row.arrival_latest_s = s.arrival.latest_s.unwrap_or(f64::NAN);
     row.free_motion_latest_s = s.arrival.free_motion_latest_s.unwrap_or(f64::NAN);
+    if let Some(a) = &s.assumptions {
+        row.observer_error_agents = a.observer_error.agents;
+        row.drift_agents = a.drift.agents;
+    }
+    row.infeasible_steps = s.safety.infeasible_steps;
     row
 }
 

@@ -45,6 +45,12 @@ pub struct RunRow {
     pub arrival_latest_s: f64,
     /// The latest free-motion bound (s), NaN without a speed cap.
     pub free_motion_latest_s: f64,
+    /// With the filter, the agents whose observer error broke its bound (assumption 3).
+    pub observer_error_agents: usize,
+    /// With the filter, the agents whose drift broke its budget (assumption 2).
+    pub drift_agents: usize,
+    /// Vessel-steps at which the filter's constraints could not all be met.
+    pub infeasible_steps: usize,
     /// Why a run failed (commas removed), empty when it did not.
     pub note: String,
 }
@@ -91,7 +97,7 @@ impl std::str::FromStr for RunStatus {
 /// Fixed columns of `runs.csv` before and after the varied parameters.
 pub(super) const HEAD: [&str; 3] = ["run", "seed", "status"];
 
-pub(super) const TAIL: [&str; 16] = [
+pub(super) const TAIL: [&str; 19] = [
     "min_distance_m",
     "collisions",
     "first_collision_s",
@@ -107,6 +113,9 @@ pub(super) const TAIL: [&str; 16] = [
     "arrival_median_s",
     "arrival_latest_s",
     "free_motion_latest_s",
+    "observer_error_agents",
+    "drift_agents",
+    "infeasible_steps",
     "note",
 ];
 
@@ -138,7 +147,7 @@ pub(super) fn row_csv(r: &RunRow) -> String {
     }
     let _ = write!(
         s,
-        ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
         r.min_distance_m,
         r.collisions,
         r.first_collision_s,
@@ -154,6 +163,9 @@ pub(super) fn row_csv(r: &RunRow) -> String {
         r.arrival_median_s,
         r.arrival_latest_s,
         r.free_motion_latest_s,
+        r.observer_error_agents,
+        r.drift_agents,
+        r.infeasible_steps,
         r.note
     );
     s
@@ -217,7 +229,10 @@ pub(super) fn parse_row(line: &str, vary: &[Vary]) -> Result<RunRow, String> {
         arrival_median_s: num(f[t + 12])?,
         arrival_latest_s: num(f[t + 13])?,
         free_motion_latest_s: num(f[t + 14])?,
-        note: f[t + 15].to_string(),
+        observer_error_agents: int(f[t + 15])?,
+        drift_agents: int(f[t + 16])?,
+        infeasible_steps: int(f[t + 17])?,
+        note: f[t + 18].to_string(),
     })
 }
 

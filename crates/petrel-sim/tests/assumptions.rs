@@ -1,0 +1,82 @@
+//! The safety filter's assumptions (`docs/safety.md`) watched at run time: `summary.json`'s
+//! `assumptions` counts the samples and agents that broke each, against the bounds the filter
+//! itself uses.
+
+use petrel_sim::record::Detail;
+use petrel_sim::{Scenario, Simulation, Summary};
+
+/// The limited study over 30 s with `[safety] params` set to `params`.
+fn limited(params: &str) -> (Scenario, Summary) {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/paper_limited.toml"
+    ))
+    .unwrap()
+    .replacen("duration = 80.0", "duration = 30.0", 1)
+    .replacen(
+        "filter = \"cbf\"",
+        &format!("filter = \"cbf\"\nparams = {{ {params} }}"),
+        1,
+    );
+    let s = Scenario::parse(&text).unwrap();
+    let rec = Simulation::new(&s).record(Detail::Metrics).unwrap();
+    let summary = Summary::of(&rec, "", "", s.duration());
+    (s, summary)
+}
+
+#[test]
+fn the_observer_error_is_judged_against_estimate_error() {
+    let (_, loose) = limited("estimate_error = 1.0");
+    let a = loose.assumptions.unwrap();
+    assert_eq!((a.observer_error.agents, a.observer_error.samples), (0, 0));
+    assert!(a.observer_error.worst.is_none());
+    let (_, tight) = limited("estimate_error = 0.001");
+    let a = tight.assumptions.unwrap();
+    assert_eq!(a.observer_error.agents, 5, "{a:?}");
+    let worst = a.observer_error.worst.unwrap();
+    assert!((worst.bound_m_s2 - 0.001).abs() < 1e-15);
+    assert!(
+        worst.value_m_s2 > worst.bound_m_s2 && worst.t_s >= 10.0,
+        "{worst:?}"
+    );
+}
+
+/// The drift budget shrinks as braking takes a larger share of the inputs, and the bound
+/// reported is the one `Scenario::drift_budgets` derives.
+#[test]
+fn the_drift_is_judged_against_what_braking_leaves() {
+    let (_, small) = limited("braking_fraction = 0.2");
+    let (s, large) = limited("braking_fraction = 0.9");
+    let (small, large) = (small.assumptions.unwrap(), large.assumptions.unwrap());
+    assert!(
+        large.drift.samples > small.drift.samples,
+        "{small:?} {large:?}"
+    );
+    let worst = large.drift.worst.unwrap();
+    let budgets = s.drift_budgets().unwrap();
+    assert!(budgets.iter().all(|b| *b > 0.0), "{budgets:?}");
+    let i = s
+        .agents()
+        .iter()
+        .position(|a| a.name() == worst.agent)
+        .unwrap();
+    assert!(
+        (worst.bound_m_s2 - budgets[i]).abs() < 1e-12,
+        "{worst:?} {budgets:?}"
+    );
+    assert!(worst.value_m_s2 > worst.bound_m_s2);
+}
+
+#[test]
+fn without_a_filter_there_is_nothing_to_assume() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/paper.toml"
+    ))
+    .unwrap()
+    .replacen("duration = 80.0", "duration = 2.0", 1);
+    let s = Scenario::parse(&text).unwrap();
+    let rec = Simulation::new(&s).record(Detail::Metrics).unwrap();
+    assert!(Summary::of(&rec, "", "", 2.0).assumptions.is_none());
+    assert!(s.drift_budgets().is_none() && s.short_range().is_none());
+}
