@@ -2,11 +2,13 @@
 //! `assumptions` counts the samples and agents that broke each, against the bounds the filter
 //! itself uses.
 
-use petrel_sim::record::Detail;
+use petrel_sim::metrics::TRANSIENT_S;
+use petrel_sim::record::{Detail, Recording};
+use petrel_sim::sample::AgentSample;
 use petrel_sim::{Scenario, Simulation, Summary};
 
-/// The limited study over 30 s with `[safety] params` set to `params`.
-fn limited(params: &str) -> (Scenario, Summary) {
+/// The limited study over 30 s with `[safety] params` set to `params`, recorded.
+fn limited_recording(params: &str) -> (Scenario, Recording) {
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../scenarios/paper_limited.toml"
@@ -19,9 +21,28 @@ fn limited(params: &str) -> (Scenario, Summary) {
         1,
     );
     let s = Scenario::parse(&text).unwrap();
-    let rec = Simulation::new(&s).record(Detail::Metrics).unwrap();
+    let rec = Simulation::new(&s).record(Detail::Full).unwrap();
+    (s, rec)
+}
+
+/// [`limited_recording`]'s summary.
+fn limited(params: &str) -> (Scenario, Summary) {
+    let (s, rec) = limited_recording(params);
     let summary = Summary::of(&rec, "", "", s.duration());
     (s, summary)
+}
+
+/// The agent-samples after the transient at which `broken(agent, sample)` holds, counted
+/// from the time series.
+fn count(rec: &Recording, broken: impl Fn(usize, &AgentSample) -> bool) -> usize {
+    (0..rec.len())
+        .filter(|&k| rec.times[k] >= TRANSIENT_S)
+        .map(|k| {
+            (0..rec.names.len())
+                .filter(|&i| broken(i, rec.agent(k, i)))
+                .count()
+        })
+        .sum()
 }
 
 #[test]
@@ -79,4 +100,22 @@ fn without_a_filter_there_is_nothing_to_assume() {
     let rec = Simulation::new(&s).record(Detail::Metrics).unwrap();
     assert!(Summary::of(&rec, "", "", 2.0).assumptions.is_none());
     assert!(s.drift_budgets().is_none() && s.short_range().is_none());
+}
+
+/// The counts are those of the time series, sample by sample.
+#[test]
+fn the_counts_are_the_time_series() {
+    let (s, rec) = limited_recording("braking_fraction = 0.9, estimate_error = 0.01");
+    let a = Summary::of(&rec, "", "", s.duration()).assumptions.unwrap();
+    let budgets = s.drift_budgets().unwrap();
+    let drift = count(&rec, |i, x| x.lumped.norm() > budgets[i]);
+    let observer = count(&rec, |_, x| {
+        let e = x.lumped - x.command.lumped_estimate;
+        e.x.abs().max(e.y.abs()) > 0.01
+    });
+    assert!(drift > 0 && observer > 0, "{drift} {observer}");
+    assert_eq!(
+        (a.drift.samples, a.observer_error.samples),
+        (drift, observer)
+    );
 }
