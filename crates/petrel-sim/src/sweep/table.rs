@@ -4,8 +4,40 @@
 use super::{Drawn, SweepError, Vary};
 use std::fmt::Write as _;
 
+/// A column of a real number, named as its field.
+macro_rules! number {
+    ($field:ident) => {
+        Column {
+            name: stringify!($field),
+            write: |r, s| {
+                let _ = write!(s, "{}", r.$field);
+            },
+            read: |r, f| {
+                r.$field = f.parse().map_err(|_| format!("not a number: {f}"))?;
+                Ok(())
+            },
+        }
+    };
+}
+
+/// A column of a count, named `name`.
+macro_rules! count {
+    ($name:literal, $field:ident) => {
+        Column {
+            name: $name,
+            write: |r, s| {
+                let _ = write!(s, "{}", r.$field);
+            },
+            read: |r, f| {
+                r.$field = f.parse().map_err(|_| format!("not a count: {f}"))?;
+                Ok(())
+            },
+        }
+    };
+}
+
 /// One run's outcome.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct RunRow {
     /// Run index in the campaign.
     pub run: usize,
@@ -56,9 +88,10 @@ pub struct RunRow {
 }
 
 /// How a run of a campaign ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum RunStatus {
     /// It ran to the end.
+    #[default]
     Ok,
     /// Its draws made the scenario invalid (e.g. r₂ ≥ r₃).
     Invalid,
@@ -94,29 +127,46 @@ impl std::str::FromStr for RunStatus {
     }
 }
 
-/// Fixed columns of `runs.csv` before and after the varied parameters.
+/// Fixed columns of `runs.csv` before the varied parameters.
 pub(super) const HEAD: [&str; 3] = ["run", "seed", "status"];
 
-pub(super) const TAIL: [&str; 19] = [
-    "min_distance_m",
-    "collisions",
-    "first_collision_s",
-    "tracking_error_max_m",
-    "eso_error_max_m_s2",
-    "peak_tau_u_n",
-    "peak_tau_r_nm",
-    "altitude_error_m",
-    "encounters",
-    "compliant_encounters",
-    "near_misses",
-    "arrived",
-    "arrival_median_s",
-    "arrival_latest_s",
-    "free_motion_latest_s",
-    "observer_error_agents",
-    "drift_agents",
-    "infeasible_steps",
-    "note",
+/// A column of `runs.csv` after the varied parameters: its name, how a row writes it and how
+/// a field reads back into a row.
+struct Column {
+    name: &'static str,
+    write: fn(&RunRow, &mut String),
+    read: fn(&mut RunRow, &str) -> Result<(), String>,
+}
+
+/// The columns after the varied parameters, in order: the one list the header, the rows and
+/// the parser all follow.
+const TAIL: &[Column] = &[
+    number!(min_distance_m),
+    count!("collisions", collisions),
+    number!(first_collision_s),
+    number!(tracking_error_max_m),
+    number!(eso_error_max_m_s2),
+    number!(peak_tau_u_n),
+    number!(peak_tau_r_nm),
+    number!(altitude_error_m),
+    count!("encounters", encounters),
+    count!("compliant_encounters", compliant),
+    count!("near_misses", near_misses),
+    count!("arrived", arrived),
+    number!(arrival_median_s),
+    number!(arrival_latest_s),
+    number!(free_motion_latest_s),
+    count!("observer_error_agents", observer_error_agents),
+    count!("drift_agents", drift_agents),
+    count!("infeasible_steps", infeasible_steps),
+    Column {
+        name: "note",
+        write: |r, s| s.push_str(&r.note),
+        read: |r, f| {
+            r.note = f.to_string();
+            Ok(())
+        },
+    },
 ];
 
 /// The header of `runs.csv` for `vary`.
@@ -124,7 +174,7 @@ pub fn header(vary: &[Vary]) -> Vec<String> {
     HEAD.iter()
         .map(ToString::to_string)
         .chain(vary.iter().map(|v| v.path.clone()))
-        .chain(TAIL.iter().map(ToString::to_string))
+        .chain(TAIL.iter().map(|c| c.name.to_string()))
         .collect()
 }
 
@@ -145,29 +195,10 @@ pub(super) fn row_csv(r: &RunRow) -> String {
     for v in &r.values {
         let _ = write!(s, ",{v}");
     }
-    let _ = write!(
-        s,
-        ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-        r.min_distance_m,
-        r.collisions,
-        r.first_collision_s,
-        r.tracking_error_max_m,
-        r.eso_error_max_m_s2,
-        r.peak_tau_u_n,
-        r.peak_tau_r_nm,
-        r.altitude_error_m,
-        r.encounters,
-        r.compliant,
-        r.near_misses,
-        r.arrived,
-        r.arrival_median_s,
-        r.arrival_latest_s,
-        r.free_motion_latest_s,
-        r.observer_error_agents,
-        r.drift_agents,
-        r.infeasible_steps,
-        r.note
-    );
+    for column in TAIL {
+        s.push(',');
+        (column.write)(r, &mut s);
+    }
     s
 }
 
@@ -199,10 +230,9 @@ pub(super) fn parse_row(line: &str, vary: &[Vary]) -> Result<RunRow, String> {
     if f.len() != HEAD.len() + k + TAIL.len() {
         return Err("wrong number of fields".into());
     }
-    let num = |s: &str| s.parse::<f64>().map_err(|_| format!("not a number: {s}"));
     let int = |s: &str| s.parse::<usize>().map_err(|_| format!("not a count: {s}"));
     let t = HEAD.len() + k;
-    Ok(RunRow {
+    let mut row = RunRow {
         run: int(f[0])?,
         seed: f[1].parse().map_err(|_| "bad seed".to_string())?,
         status: f[2].parse()?,
@@ -214,26 +244,12 @@ pub(super) fn parse_row(line: &str, vary: &[Vary]) -> Result<RunRow, String> {
                     .ok_or_else(|| format!("not a value of {}: {s}", v.path))
             })
             .collect::<Result<_, _>>()?,
-        min_distance_m: num(f[t])?,
-        collisions: int(f[t + 1])?,
-        first_collision_s: num(f[t + 2])?,
-        tracking_error_max_m: num(f[t + 3])?,
-        eso_error_max_m_s2: num(f[t + 4])?,
-        peak_tau_u_n: num(f[t + 5])?,
-        peak_tau_r_nm: num(f[t + 6])?,
-        altitude_error_m: num(f[t + 7])?,
-        encounters: int(f[t + 8])?,
-        compliant: int(f[t + 9])?,
-        near_misses: int(f[t + 10])?,
-        arrived: int(f[t + 11])?,
-        arrival_median_s: num(f[t + 12])?,
-        arrival_latest_s: num(f[t + 13])?,
-        free_motion_latest_s: num(f[t + 14])?,
-        observer_error_agents: int(f[t + 15])?,
-        drift_agents: int(f[t + 16])?,
-        infeasible_steps: int(f[t + 17])?,
-        note: f[t + 18].to_string(),
-    })
+        ..RunRow::default()
+    };
+    for (column, field) in TAIL.iter().zip(&f[t..]) {
+        (column.read)(&mut row, field)?;
+    }
+    Ok(row)
 }
 
 /// The journal of a campaign under way (`runs.journal`): the `runs.csv` header and a check
