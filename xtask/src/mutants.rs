@@ -212,7 +212,7 @@ const MUTANTS: &[Mutant] = &[
     Mutant {
         name: "an agent arrives only exactly at its slot",
         file: "crates/petrel-sim/src/metrics/mod.rs",
-        from: "if m.arrived.is_none() && m.track_last <= SLOT_TOLERANCE_M {",
+        from: "if m.arrived.is_none() && m.track_last <= self.slot_tolerance {",
         to: "if m.arrived.is_none() && m.track_last <= 0.0 {",
         test: &["-p", "petrel-sim", "--test", "arrival"],
         fast: false,
@@ -220,7 +220,7 @@ const MUTANTS: &[Mutant] = &[
     Mutant {
         name: "the free-motion bound forgets the slot tolerance",
         file: "crates/petrel-sim/src/metrics/mod.rs",
-        from: "<= m.speed_cap * t + SLOT_TOLERANCE_M {",
+        from: "<= m.speed_cap * t + self.slot_tolerance {",
         to: "<= m.speed_cap * t {",
         test: &["-p", "petrel-sim", "--test", "arrival"],
         fast: false,

@@ -97,3 +97,32 @@ fn a_team_that_has_not_arrived_says_so() {
     assert_eq!(never, a.agents - a.arrived);
     assert!(a.free_motion_s.values().any(Option::is_none), "{a:?}");
 }
+
+/// `simulation.slot_tolerance` sets what counts as arrived: a wider one is reached no later,
+/// and a bad one is refused by name.
+#[test]
+fn the_slot_tolerance_is_the_scenarios() {
+    let (_, default) = run(&limited(&[]));
+    let wide = limited(&[("substeps = 1", "substeps = 1\nslot_tolerance = 2.0")]);
+    let (_, wide) = run(&wide);
+    assert_eq!(
+        (
+            default.arrival.slot_tolerance_m,
+            wide.arrival.slot_tolerance_m
+        ),
+        (0.5, 2.0)
+    );
+    for (name, t) in &wide.arrival.first_within_s {
+        let (t, before) = (t.unwrap(), default.arrival.first_within_s[name].unwrap());
+        assert!(t <= before, "{name}: {t} after {before}");
+    }
+    assert!(wide.arrival.latest_s < default.arrival.latest_s);
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/paper_limited.toml"
+    ))
+    .unwrap()
+    .replacen("substeps = 1", "substeps = 1\nslot_tolerance = -1.0", 1);
+    let err = Scenario::parse(&text).unwrap_err().to_string();
+    assert!(err.contains("simulation.slot_tolerance"), "{err}");
+}

@@ -21,7 +21,8 @@ pub const FINAL_WINDOW_S: f64 = 10.0;
 /// Observer transient excluded from the ESO error (s).
 pub const TRANSIENT_S: f64 = 10.0;
 
-/// An agent this close to its slot at the end has reached it (m).
+/// The default of `simulation.slot_tolerance`: an agent this close to its slot has reached
+/// it (m).
 pub const SLOT_TOLERANCE_M: f64 = 0.5;
 
 /// A tracking error that swings by more than this over the final window (m) does not
@@ -47,14 +48,14 @@ pub(crate) struct AgentAcc {
     force_peak: f64,
     altitude_max: f64,
     limited: usize,
-    /// The first sample within [`SLOT_TOLERANCE_M`] of the slot (s).
+    /// The first sample within the slot tolerance of the slot (s).
     arrived: Option<f64>,
     /// The controlled point at the first sample (m).
     start: Option<petrel_core::Vec2>,
     /// The agent's speed cap (m/s; ∞ when none caps it).
     speed_cap: f64,
     /// The first sample whose slot a straight run at the speed cap from `start` reaches
-    /// within [`SLOT_TOLERANCE_M`] (s): the free-motion bound on its arrival.
+    /// within the slot tolerance (s): the free-motion bound on its arrival.
     free_motion: Option<f64>,
     /// The filter's assumptions on this agent (∞ without a filter): the observer's error
     /// per axis, and the drift ‖F‖ (m/s²).
@@ -72,6 +73,8 @@ pub(crate) struct AgentAcc {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Accumulator {
     window_start: f64,
+    /// `simulation.slot_tolerance` (m).
+    slot_tolerance: f64,
     transient: f64,
     collision_distance: f64,
     agents: Vec<AgentAcc>,
@@ -117,6 +120,7 @@ impl Accumulator {
         let budgets = scenario.drift_budgets();
         Self {
             window_start: duration - FINAL_WINDOW_S,
+            slot_tolerance: scenario.slot_tolerance(),
             transient: TRANSIENT_S.min(duration * 0.5),
             collision_distance: scenario.avoidance_params().collision_distance(),
             agents: (0..scenario.agents().len())
@@ -204,7 +208,7 @@ impl Accumulator {
         })
     }
 
-    /// When each agent first came within [`SLOT_TOLERANCE_M`] of its slot, beside its
+    /// When each agent first came within the slot tolerance of its slot, beside its
     /// free-motion bound.
     fn arrival(&self) -> ArrivalSummary {
         let names = || self.agents.iter().zip(&self.names);
@@ -232,7 +236,7 @@ impl Accumulator {
         let (median_s, latest_s) = order(&arrived);
         let (free_motion_median_s, free_motion_latest_s) = order(&bounds);
         ArrivalSummary {
-            slot_tolerance_m: SLOT_TOLERANCE_M,
+            slot_tolerance_m: self.slot_tolerance,
             arrived: arrived.iter().flatten().count(),
             agents: arrived.len(),
             median_s,
@@ -260,6 +264,7 @@ impl Accumulator {
         let rules = AgentRules {
             window_start: self.window_start,
             transient: self.transient,
+            slot_tolerance: self.slot_tolerance,
         };
         (rules, &mut self.agents)
     }
@@ -320,6 +325,8 @@ impl Accumulator {
 pub(crate) struct AgentRules {
     window_start: f64,
     transient: f64,
+    /// How close to its slot an agent has arrived (m).
+    slot_tolerance: f64,
 }
 
 impl AgentRules {
@@ -334,13 +341,13 @@ impl AgentRules {
         let c = &a.command;
         m.samples += 1;
         m.track_last = a.error.norm();
-        if m.arrived.is_none() && m.track_last <= SLOT_TOLERANCE_M {
+        if m.arrived.is_none() && m.track_last <= self.slot_tolerance {
             m.arrived = Some(t);
         }
         let start = *m.start.get_or_insert(a.position);
         if m.free_motion.is_none() && m.speed_cap.is_finite() {
             let slot = a.position - a.error;
-            if (slot - start).norm() <= m.speed_cap * t + SLOT_TOLERANCE_M {
+            if (slot - start).norm() <= m.speed_cap * t + self.slot_tolerance {
                 m.free_motion = Some(t);
             }
         }
@@ -484,7 +491,7 @@ impl Accumulator {
             agents_at_slot: m
                 .agents
                 .iter()
-                .filter(|a| a.samples > 0 && a.track_last <= SLOT_TOLERANCE_M)
+                .filter(|a| a.samples > 0 && a.track_last <= m.slot_tolerance)
                 .count(),
             arrival: m.arrival(),
             velocity_error_last10s_m_s: per_agent(&|a| a.velocity_max),

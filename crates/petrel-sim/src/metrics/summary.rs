@@ -258,7 +258,7 @@ pub struct Summary {
     pub tracking_error_last10s_mean_m: BTreeMap<String, f64>,
     /// ‖x₁ − x_l − δ‖ at the last sample, per agent (m).
     pub final_tracking_error_m: BTreeMap<String, f64>,
-    /// Agents within [`SLOT_TOLERANCE_M`](super::SLOT_TOLERANCE_M) of their slot at the last sample: a filter that
+    /// Agents within `simulation.slot_tolerance` of their slot at the last sample: a filter that
     /// keeps a crowd apart by stopping it scores low here.
     pub agents_at_slot: usize,
     /// When the agents reached their slots, beside how soon they could have.

@@ -311,6 +311,11 @@ impl Scenario {
         self.file.simulation.duration
     }
 
+    /// `simulation.slot_tolerance` (m): how close to its slot an agent counts as arrived.
+    pub fn slot_tolerance(&self) -> f64 {
+        self.file.simulation.slot_tolerance
+    }
+
     /// RK4 sub-steps per control period.
     pub fn substeps(&self) -> usize {
         self.file.simulation.substeps

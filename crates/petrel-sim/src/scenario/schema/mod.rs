@@ -44,6 +44,14 @@ pub struct SimulationSpec {
     /// bit for bit, at O(N²) per step.
     #[serde(default)]
     pub neighbour_search: NeighbourSearchSpec,
+    /// How close to its slot an agent counts as arrived in the summary (`arrival`,
+    /// `agents_at_slot`) (m). Default 0.5.
+    #[serde(default = "default_slot_tolerance")]
+    pub slot_tolerance: f64,
+}
+
+fn default_slot_tolerance() -> f64 {
+    crate::metrics::SLOT_TOLERANCE_M
 }
 
 /// `simulation.neighbour_search`.

@@ -19,6 +19,7 @@ pub(super) fn validate(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
     let sim = &file.simulation;
     errs.positive("simulation.duration", sim.duration);
     errs.positive("simulation.control_rate", sim.control_rate);
+    errs.positive("simulation.slot_tolerance", sim.slot_tolerance);
     if !(1..=1000).contains(&sim.substeps) {
         errs.push(
             "simulation.substeps",
