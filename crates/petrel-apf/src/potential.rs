@@ -185,13 +185,7 @@ impl CollisionAvoidance for ImprovedApf {
     }
 
     fn acceleration(&self, own: &VesselState, neighbours: &[VesselState]) -> Vec2 {
-        let sum = sum_in_range(
-            |o| self.pair(own, o),
-            own,
-            neighbours.iter().copied(),
-            self.p.r3,
-        );
-        cap(sum, self.p.max_accel)
+        self.acceleration_among(own, neighbours, &[])
     }
 
     /// The obstacles as own sees them, after the neighbours, in the one capped total.
@@ -201,9 +195,7 @@ impl CollisionAvoidance for ImprovedApf {
         neighbours: &[VesselState],
         obstacles: &[Obstacle],
     ) -> Vec2 {
-        let around = (neighbours.iter().copied()).chain(obstacles.iter().map(|o| own.facing(o)));
-        let sum = sum_in_range(|o| self.pair(own, o), own, around, self.p.r3);
-        cap(sum, self.p.max_accel)
+        capped_total(&self.p, |o| self.pair(own, o), own, neighbours, obstacles)
     }
 }
 
@@ -248,13 +240,7 @@ impl CollisionAvoidance for ClassicApf {
     }
 
     fn acceleration(&self, own: &VesselState, neighbours: &[VesselState]) -> Vec2 {
-        let sum = sum_in_range(
-            |o| self.pair(own, o),
-            own,
-            neighbours.iter().copied(),
-            self.p.r3,
-        );
-        cap(sum, self.p.max_accel)
+        self.acceleration_among(own, neighbours, &[])
     }
 
     /// The obstacles as own sees them, after the neighbours, in the one capped total.
@@ -264,22 +250,25 @@ impl CollisionAvoidance for ClassicApf {
         neighbours: &[VesselState],
         obstacles: &[Obstacle],
     ) -> Vec2 {
-        let around = (neighbours.iter().copied()).chain(obstacles.iter().map(|o| own.facing(o)));
-        let sum = sum_in_range(|o| self.pair(own, o), own, around, self.p.r3);
-        cap(sum, self.p.max_accel)
+        capped_total(&self.p, |o| self.pair(own, o), own, neighbours, obstacles)
     }
 }
 
-/// Σ of pair totals over the neighbours within `r3`; the range test comes first because
-/// classification (bearings, cone angles) is the expensive part and most pairs are out of range.
-fn sum_in_range(
+/// The capped Σ of pair totals over the neighbours, then the obstacles as own sees them,
+/// within r₃; the range test comes first because classification (bearings, cone angles) is
+/// the expensive part and most pairs are out of range.
+fn capped_total(
+    p: &ApfParams,
     pair: impl Fn(&VesselState) -> PairReport,
     own: &VesselState,
-    neighbours: impl Iterator<Item = VesselState>,
-    r3: f64,
+    neighbours: &[VesselState],
+    obstacles: &[Obstacle],
 ) -> Vec2 {
-    neighbours
+    let r3 = p.r3;
+    let sum = (neighbours.iter().copied())
+        .chain(obstacles.iter().map(|o| own.facing(o)))
         .filter(|o| (o.position - own.position).norm_squared() <= r3 * r3)
         .map(|o| pair(&o).total())
-        .fold(Vec2::zeros(), |a, b| a + b)
+        .fold(Vec2::zeros(), |a, b| a + b);
+    cap(sum, p.max_accel)
 }
