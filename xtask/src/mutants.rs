@@ -48,6 +48,22 @@ const MUTANTS: &[Mutant] = &[
         fast: true,
     },
     Mutant {
+        name: "the link cap scales the position term but not the velocity term",
+        file: "crates/petrel-formation/src/controller/step.rs",
+        from: "(own.0 - (own.0 - x) * f, own.1 - (own.1 - v) * f)",
+        to: "(own.0 - (own.0 - x) * f, v)",
+        test: &["-p", "petrel-sim", "--test", "liveness"],
+        fast: false,
+    },
+    Mutant {
+        name: "the link cap never binds",
+        file: "crates/petrel-formation/src/controller/step.rs",
+        from: "if j == i || apart <= cap {",
+        to: "if j == i || apart <= f64::INFINITY {",
+        test: &["-p", "petrel-sim", "--test", "liveness"],
+        fast: true,
+    },
+    Mutant {
         name: "a channel's view of agent j is offset by agent i's formation offset",
         file: "crates/petrel-formation/src/controller/step.rs",
         from: "(v.position - offsets[j], v.velocity - offset_rates[j])",

@@ -98,6 +98,11 @@ pub(crate) enum Command {
         /// paper's 2r₁ between hand points).
         #[arg(long, default_value = "hull")]
         collision_criterion: CollisionCriterion,
+        /// The consensus terms' cap `controller.link_cap` (m), or `none` for the paper's law:
+        /// a neighbour held far from its slot pulls with at most this offset
+        /// (`docs/safety.md`, "Time to formation").
+        #[arg(long, default_value = "0.3")]
+        link_cap: LinkCap,
         /// Output scenario file.
         #[arg(long)]
         out: PathBuf,
@@ -178,4 +183,23 @@ pub(crate) enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+}
+
+/// `--link-cap`: a positive length (m), or `none`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkCap(pub Option<f64>);
+
+impl std::str::FromStr for LinkCap {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s == "none" {
+            return Ok(Self(None));
+        }
+        s.parse::<f64>()
+            .ok()
+            .filter(|c| c.is_finite() && *c > 0.0)
+            .map(|c| Self(Some(c)))
+            .ok_or_else(|| format!("expected a positive length in metres or `none`, got {s:?}"))
+    }
 }

@@ -95,12 +95,14 @@ fn main() -> ExitCode {
             tau_u,
             tau_r,
             collision_criterion,
+            link_cap,
             out,
         } => write_generated(
             &GenerateSpec {
                 duration,
                 usv_limits: (tau_u, tau_r),
                 criterion: collision_criterion,
+                link_cap: link_cap.0,
                 ..GenerateSpec::new(usvs, uavs, layout, graph, seed)
             },
             &out,

@@ -85,6 +85,9 @@ pub struct FormationController<O, A, H, C = (), S: SafetyFilter = ()> {
     first_obstacle: usize,
     /// Whether a vessel pushed into an obstacle slides along it ([`Self::slide`]).
     slide: bool,
+    /// The longest formation-relative offset to one neighbour the consensus sums (22)–(23)
+    /// take at full weight ([`Self::with_link_cap`]; m, ∞ for the paper's law).
+    link_cap: f64,
 }
 
 impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
@@ -158,6 +161,7 @@ impl<O: DisturbanceObserver, A: CollisionAvoidance, H: AltitudeController>
             obstacles: Vec::new(),
             first_obstacle: 0,
             slide: true,
+            link_cap: f64::INFINITY,
             avoidance,
             channel: (),
             filter: (),
@@ -288,6 +292,7 @@ where
             obstacles: self.obstacles,
             first_obstacle: self.first_obstacle,
             slide: self.slide,
+            link_cap: self.link_cap,
         }
     }
 
@@ -452,6 +457,18 @@ where
     #[must_use]
     pub fn with_obstacle_slide(mut self, on: bool) -> Self {
         self.slide = on;
+        self
+    }
+
+    /// The controller with each neighbour's terms of the consensus errors (22)–(23) scaled
+    /// down where the two agents' formation-relative positions x̄ᵢ − x̄ⱼ lie more than `cap`
+    /// (m) apart: by cap/‖x̄ᵢ − x̄ⱼ‖, on the position and the velocity difference alike, so
+    /// a neighbour held far from its slot pulls with at most `cap` of offset while the
+    /// leader's term still pulls in full. ∞ (the default) is the paper's law; a team at
+    /// formation, every link within `cap`, is unchanged (`docs/paper-deviations.md`).
+    #[must_use]
+    pub fn with_link_cap(mut self, cap: f64) -> Self {
+        self.link_cap = cap;
         self
     }
 }

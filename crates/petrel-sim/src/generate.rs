@@ -110,7 +110,17 @@ pub struct GenerateSpec {
     /// What counts as a collision. Default `Hull`: the footprints touching, which the filter
     /// then guards with a range of [`HULL_RANGE_M`].
     pub criterion: CollisionCriterion,
+    /// `controller.link_cap` (m), or `None` for the paper's consensus law. Default
+    /// [`LINK_CAP_M`].
+    pub link_cap: Option<f64>,
 }
+
+/// The consensus cap generated crowds use (m): a vessel held up by the filter then pulls
+/// its neighbours with at most 0.3 m of offset. On the 100-USV random crowds (seeds 1–3,
+/// 250 s) it brings 66–77 of 100 hulls to their slots under the hull criterion, against 0–3
+/// without it, and halves the median arrival under the hand-point criterion
+/// (`docs/safety.md`, "Time to formation").
+pub const LINK_CAP_M: f64 = 0.3;
 
 /// The filter's range the generated hull-criterion scenarios use (m): above the 5.7 m at
 /// which a pair closing at twice the speed cap can first have h < 0, with two CyberShip II
@@ -134,6 +144,7 @@ impl GenerateSpec {
             duration: 60.0,
             usv_limits: (20.0, 10.0),
             criterion: CollisionCriterion::Hull,
+            link_cap: Some(LINK_CAP_M),
         }
     }
 }
@@ -308,11 +319,27 @@ pub enum GenerateError {
     Spacing(f64),
 }
 
+/// The disturbance, the controller's link cap and the safety filter of a generated team.
+fn laws(w: &mut String, spec: &GenerateSpec) {
+    let _ = writeln!(w, "[disturbance]\nkind = \"paper\"\n");
+    if let Some(cap) = spec.link_cap {
+        let _ = writeln!(w, "[controller]\nlink_cap = {cap:?}\n");
+    }
+    // A crowd under actuator limits needs the filter to stay apart (docs/safety.md).
+    let _ = match spec.criterion {
+        CollisionCriterion::HandPoint => writeln!(w, "[safety]\nfilter = \"cbf\"\n"),
+        CollisionCriterion::Hull => writeln!(
+            w,
+            "[safety]\nfilter = \"cbf\"\ncollision_criterion = \"hull\"\nparams = {{ range = {HULL_RANGE_M:?} }}\n"
+        ),
+    };
+}
+
 /// The scenario file text for `spec`.
 ///
 /// # Errors
-/// A spec that cannot make a valid team (no USV, spacing not above r₃, bad duration or
-/// limits).
+/// A spec that cannot make a valid team (no USV, spacing not above r₃, bad duration,
+/// limits or link cap).
 pub fn generate(spec: &GenerateSpec) -> Result<String, GenerateError> {
     if spec.usvs == 0 {
         return Err(GenerateError::NoVessels);
@@ -325,6 +352,9 @@ pub fn generate(spec: &GenerateSpec) -> Result<String, GenerateError> {
         ("usv_limits.0 (tau_u)", spec.usv_limits.0),
         ("usv_limits.1 (tau_r)", spec.usv_limits.1),
     ])?;
+    if let Some(cap) = spec.link_cap {
+        param::positive(&[("link_cap", cap)])?;
+    }
     let leader = Vec2::zeros();
     let usv_offsets = lattice(spec.usvs, spec.spacing);
     let usv_starts = starts(spec, &usv_offsets, leader);
@@ -372,15 +402,7 @@ pub fn generate(spec: &GenerateSpec) -> Result<String, GenerateError> {
         let _ = writeln!(w, "  [{i}, {j}, 1.0],");
     }
     let _ = writeln!(w, "]\n");
-    let _ = writeln!(w, "[disturbance]\nkind = \"paper\"\n");
-    // A crowd under actuator limits needs the filter to stay apart (docs/safety.md).
-    let _ = match spec.criterion {
-        CollisionCriterion::HandPoint => writeln!(w, "[safety]\nfilter = \"cbf\"\n"),
-        CollisionCriterion::Hull => writeln!(
-            w,
-            "[safety]\nfilter = \"cbf\"\ncollision_criterion = \"hull\"\nparams = {{ range = {HULL_RANGE_M:?} }}\n"
-        ),
-    };
+    laws(w, spec);
     for (m, d) in uav_offsets.iter().enumerate() {
         let p = leader + d;
         let _ = writeln!(

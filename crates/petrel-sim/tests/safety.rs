@@ -124,23 +124,25 @@ fn assert_apart_and_twin_collides(with: &Summary, without: &Summary) {
     assert!(with.min_distance_m.unwrap() > with.collision_distance_m);
 }
 
-/// `petrel generate --usvs 100 --layout random --seed 1`, 60 s. Measured: the APF alone
-/// 709 collision episodes on 526 pairs (closest 0.006 m); with the filter none (closest
-/// 1.055 m, 13 131 infeasible vessel-steps). Both figures are pinned: a change that moves
-/// them changes what the filter does, and docs/safety.md must say so.
+/// `petrel generate --usvs 100 --layout random --seed 1 --collision-criterion hand_point`
+/// (with its link cap of 0.3 m), 60 s. Measured: with the filter no collision (closest
+/// 1.107 m, 242 infeasible vessel-steps; 13 131 with the paper's consensus law). Both
+/// figures are pinned: a change that moves them changes what the filter or the law does,
+/// and docs/safety.md must say so.
 #[test]
 fn a_crowd_of_100_stays_apart_with_the_filter_and_collides_without() {
     let (with, without) = crowd(100, 60.0);
     assert_apart_and_twin_collides(&with, &without);
     let closest = with.min_distance_m.unwrap();
-    assert!((closest - 1.055_186).abs() < 1e-6, "closest {closest} m");
-    assert_eq!(with.safety.infeasible_steps, 13_131);
+    assert!((closest - 1.106_840).abs() < 1e-6, "closest {closest} m");
+    assert_eq!(with.safety.infeasible_steps, 242);
 }
 
 /// `petrel generate --usvs 100 --layout random --seed 1` as written, judged by the hulls'
 /// footprints and with the filter guarding them (each hull reaching 1.1275 m from its hand
-/// point, a 6 m range), 60 s. Measured: with the filter no contact (closest clearance
-/// 0.084 m); without it 494 contact episodes (overlapping by up to the full beam, 0.29 m).
+/// point, a 6 m range), 60 s. Measured: with the filter no contact (no pair comes within
+/// twice the reach; with the paper's consensus law the closest clearance was 0.084 m);
+/// without it contacts overlapping by up to the full beam, 0.29 m.
 #[test]
 fn a_crowd_of_100_keeps_its_hulls_apart_with_the_filter_and_they_touch_without() {
     let (with, without) = crowd_by(100, 60.0, CollisionCriterion::Hull);
@@ -151,12 +153,13 @@ fn a_crowd_of_100_keeps_its_hulls_apart_with_the_filter_and_they_touch_without()
         without.min_hull_clearance_m
     );
     assert_eq!(without.collisions.len(), without.hull_contact_episodes);
-    let clearance = with.min_hull_clearance_m.unwrap();
+    // No clearance at all: no pair came within twice the hulls' reach.
+    let clearance = with.min_hull_clearance_m;
     assert_eq!(
         with.hull_contact_episodes, 0,
-        "closest clearance {clearance} m"
+        "closest clearance {clearance:?} m"
     );
-    assert!(with.collisions.is_empty() && clearance > 0.0);
+    assert!(with.collisions.is_empty() && clearance.is_none_or(|c| c > 0.0));
 }
 
 /// 1000 USVs, the first 20 s (the APF alone collides from 1.7 s on); the whole 60 s is the

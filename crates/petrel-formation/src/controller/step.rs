@@ -102,8 +102,30 @@ where
                 (v.position - offsets[j], v.velocity - offset_rates[j])
             })
         };
+        let cap = self.link_cap;
         let errors = |i| {
-            if views == Views::Measured {
+            if cap.is_finite() {
+                // Neighbour j's state moved toward own so that its offset is at most `cap`.
+                let own = if views == Views::Measured {
+                    relative[i]
+                } else {
+                    heard(i, i).expect("agent i knows its own state")
+                };
+                let capped = |j: usize, (x, v): (Vec2, Vec2)| {
+                    let apart = (own.0 - x).norm();
+                    if j == i || apart <= cap {
+                        (x, v)
+                    } else {
+                        let f = cap / apart;
+                        (own.0 - (own.0 - x) * f, own.1 - (own.1 - v) * f)
+                    }
+                };
+                if views == Views::Measured {
+                    graph.error_with(i, |j| Some(capped(j, relative[j])), leader)
+                } else {
+                    graph.error_with(i, |j| heard(i, j).map(|r| capped(j, r)), leader)
+                }
+            } else if views == Views::Measured {
                 graph.error(i, relative, leader)
             } else {
                 graph.error_with(i, |j| heard(i, j), leader)

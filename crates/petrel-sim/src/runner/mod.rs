@@ -193,6 +193,7 @@ fn controller_of(
         .with_safety_filter(scenario.safety())
         .with_graphs(scenario.graphs()[1..].iter().cloned())
         .expect("validated scenario")
+        .with_link_cap(scenario.link_cap())
 }
 
 /// The guidance's state between steps.

@@ -326,6 +326,11 @@ impl Scenario {
         self.file.simulation.uav_model
     }
 
+    /// `controller.link_cap` (m), ∞ when unset (the paper's consensus law).
+    pub fn link_cap(&self) -> f64 {
+        self.file.controller.link_cap.unwrap_or(f64::INFINITY)
+    }
+
     /// How avoidance neighbours are found.
     pub fn neighbour_search(&self) -> NeighbourSearchSpec {
         self.file.simulation.neighbour_search

@@ -148,6 +148,11 @@ pub struct ControllerSpec {
     /// The observer. Default the ESO at ω_o = 40 rad/s.
     #[serde(default)]
     pub observer: ObserverSpec,
+    /// The longest formation-relative offset to a neighbour that the consensus errors
+    /// (22)–(23) take at full weight (m); a farther neighbour's terms are scaled down to it
+    /// (`FormationController::with_link_cap`). Default none: the paper's law.
+    #[serde(default)]
+    pub link_cap: Option<f64>,
 }
 
 fn default_gain() -> f64 {
@@ -159,6 +164,7 @@ impl Default for ControllerSpec {
         Self {
             gain: default_gain(),
             observer: ObserverSpec::default(),
+            link_cap: None,
         }
     }
 }

@@ -38,14 +38,7 @@ pub(super) fn validate(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
         .map_err(|(f, m)| errs.push(&format!("leader.{f}"), m))
         .ok();
 
-    errs.positive("controller.gain", file.controller.gain);
-    // The observer's stability depends on dt: checked only when the rate itself is valid.
-    let dt_valid = dt.is_finite() && dt > 0.0;
-    if let (Some(p), true) = (file.controller.observer.eso_params(), dt_valid) {
-        if let Err(e) = Eso::<2>::new(p, dt) {
-            errs.push(&format!("controller.observer.{}", e.field()), e.to_string());
-        }
-    }
+    validate_controller(&file, dt, &mut errs);
     if let Err(e) = file.avoidance.params.validate() {
         errs.push(&format!("avoidance.params.{}", e.field()), e.to_string());
     }
@@ -54,7 +47,7 @@ pub(super) fn validate(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
         errs.push(&format!("colregs.{}", e.field()), e.to_string());
     }
     validate_sensing(&file, &mut errs);
-    if dt_valid {
+    if dt.is_finite() && dt > 0.0 {
         let channel = petrel_formation::RadioChannel::new(file.communication, 1, dt);
         if let Err(e) = channel {
             errs.push(&format!("communication.{}", e.field()), e.to_string());
@@ -210,6 +203,21 @@ fn validate_agent(i: usize, a: &AgentFile, file: &ScenarioFile, errs: &mut Error
         name: a.name().to_string(),
         file: a.clone(),
         gain,
+    }
+}
+
+/// `[controller]`: the gain, the link cap and the observer.
+fn validate_controller(file: &ScenarioFile, dt: f64, errs: &mut Errors) {
+    errs.positive("controller.gain", file.controller.gain);
+    if let Some(cap) = file.controller.link_cap {
+        errs.positive("controller.link_cap", cap);
+    }
+    // The observer's stability depends on dt: checked only when the rate itself is valid.
+    let dt_valid = dt.is_finite() && dt > 0.0;
+    if let (Some(p), true) = (file.controller.observer.eso_params(), dt_valid) {
+        if let Err(e) = Eso::<2>::new(p, dt) {
+            errs.push(&format!("controller.observer.{}", e.field()), e.to_string());
+        }
     }
 }
 
