@@ -119,3 +119,88 @@ fn the_counts_are_the_time_series() {
         (drift, observer)
     );
 }
+
+/// Each broken assumption is an event: per agent, breach and recovery rows alternate, begin
+/// with a breach, and each breach opens a run of breaking samples that the time series
+/// shows, with the value the metrics measured above the bound.
+#[test]
+fn every_breach_is_an_event_and_each_ends() {
+    use petrel_sim::record::EventKind;
+    let (s, rec) = limited_recording("estimate_error = 0.02");
+    let summary = Summary::of(&rec, "", "", s.duration());
+    let a = summary.assumptions.unwrap();
+    let budgets = s.drift_budgets().unwrap();
+    let kinds = [
+        (
+            EventKind::ObserverErrorBreach,
+            EventKind::ObserverErrorWithin,
+        ),
+        (EventKind::DriftBreach, EventKind::DriftWithin),
+    ];
+    for (k, (broke, held)) in kinds.into_iter().enumerate() {
+        let mut agents = 0;
+        for (i, budget) in budgets.iter().enumerate() {
+            let rows: Vec<_> = rec
+                .events
+                .iter()
+                .filter(|e| e.own == i && (e.kind == broke || e.kind == held))
+                .collect();
+            agents += usize::from(!rows.is_empty());
+            for (n, e) in rows.iter().enumerate() {
+                assert_eq!(e.other, i, "an agent's own assumption");
+                assert_eq!(e.kind, if n % 2 == 0 { broke } else { held }, "{e:?}");
+                assert!(e.t >= TRANSIENT_S);
+                let bound = [0.02, *budget][k];
+                if e.kind == broke {
+                    assert!(e.value.is_finite() && e.value > bound, "{e:?}");
+                } else {
+                    assert!(e.value.is_nan());
+                }
+            }
+        }
+        let expected = [a.observer_error.agents, a.drift.agents][k];
+        assert_eq!(agents, expected, "{broke:?}: agents with rows");
+        assert!(expected > 0, "the fixture breaks {broke:?}");
+    }
+}
+
+/// An infeasible step is an event naming the pair of the smallest barrier and its value, and
+/// the steps in infeasible runs add up to the summary's count.
+#[test]
+fn infeasible_steps_are_events_with_their_pair() {
+    use petrel_sim::generate::{GenerateSpec, GraphShape, Layout, generate};
+    use petrel_sim::record::EventKind;
+    let spec = GenerateSpec {
+        duration: 15.0,
+        link_cap: None,
+        ..GenerateSpec::new(40, 0, Layout::Random, GraphShape::Knn(4), 3)
+    };
+    let s = Scenario::parse(&generate(&spec).unwrap()).unwrap();
+    let rec = Simulation::new(&s).record(Detail::Full).unwrap();
+    let summary = Summary::of(&rec, "", "", s.duration());
+    let infeasible = summary.safety.infeasible_steps;
+    assert!(infeasible > 0, "the fixture has infeasible steps");
+    let dt = s.dt();
+    let mut steps = 0.0;
+    for i in 0..rec.names.len() {
+        let mut open: Option<f64> = None;
+        for e in rec.events.iter().filter(|e| e.own == i) {
+            match e.kind {
+                EventKind::Infeasible => {
+                    assert!(open.is_none() && e.other != i, "{e:?}");
+                    assert!(e.value.is_finite());
+                    open = Some(e.t);
+                }
+                EventKind::Feasible => steps += (e.t - open.take().expect("opened")) / dt,
+                _ => {}
+            }
+        }
+        if let Some(t) = open {
+            steps += (rec.times[rec.len() - 1] + dt - t) / dt;
+        }
+    }
+    assert!(
+        (steps - infeasible as f64).abs() < 0.5,
+        "{steps} steps in runs against {infeasible}"
+    );
+}

@@ -66,6 +66,9 @@ pub(crate) struct AgentAcc {
     observer_worst: (f64, f64),
     drift_breaches: usize,
     drift_worst: (f64, f64),
+    /// At the latest sample, the observer's error and the drift where each broke its bound
+    /// (m/s²).
+    breaching: [Option<f64>; 2],
 }
 
 /// The summary's metrics, accumulated sample by sample so that a run needs no stored time
@@ -260,6 +263,12 @@ impl Accumulator {
     /// What each agent's sample adds to its own metrics ([`AgentRules::add`]), with them:
     /// the part of a sample that needs no other agent, which the recorder does where it
     /// builds the sample. The rest is [`Self::safety`], agent by agent in order.
+    /// Agent i's observer error and drift at the latest sample where each broke its bound
+    /// (m/s²).
+    pub(crate) fn breaching(&self, i: usize) -> [Option<f64>; 2] {
+        self.agents[i].breaching
+    }
+
     pub(crate) fn agents_mut(&mut self) -> (AgentRules, &mut [AgentAcc]) {
         let rules = AgentRules {
             window_start: self.window_start,
@@ -366,6 +375,7 @@ impl AgentRules {
                 m.altitude_max = m.altitude_max.max((a.z - a.z_ref).abs());
             }
         }
+        m.breaching = [None; 2];
         if self.reads_lumped(t) {
             let error = a.lumped - c.lumped_estimate;
             m.eso_max = m.eso_max.max(error.norm());
@@ -374,12 +384,14 @@ impl AgentRules {
             // The filter's assumptions 3 and 2 (`docs/safety.md`).
             let axis = error.x.abs().max(error.y.abs());
             if axis > m.estimate_error {
+                m.breaching[0] = Some(axis);
                 m.observer_breaches += 1;
                 if axis > m.observer_worst.0 {
                     m.observer_worst = (axis, t);
                 }
             }
             if drift > m.drift_budget {
+                m.breaching[1] = Some(drift);
                 m.drift_breaches += 1;
                 if drift > m.drift_worst.0 {
                     m.drift_worst = (drift, t);

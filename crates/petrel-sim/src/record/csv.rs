@@ -219,28 +219,46 @@ impl Recording {
     pub fn write_events_csv(&self, w: &mut impl Write) -> io::Result<()> {
         writeln!(
             w,
-            "t_s,event,own,other,range_m,hull_clearance_m,zone,ring,role,situation,colregs_rules"
+            "t_s,event,own,other,range_m,hull_clearance_m,zone,ring,role,situation,colregs_rules,value"
         )?;
+        // Empty for a number an event does not have.
+        let finite = |x: f64| {
+            if x.is_finite() {
+                x.to_string()
+            } else {
+                String::new()
+            }
+        };
         for e in &self.events {
+            if e.range.is_nan() {
+                // An event of one agent alone (an assumption's): no pair, no geometry.
+                writeln!(
+                    w,
+                    "{},{},{},{},,,,,,,,{}",
+                    e.t,
+                    e.kind.name(),
+                    self.name(e.own),
+                    self.name(e.other),
+                    finite(e.value)
+                )?;
+                continue;
+            }
             writeln!(
                 w,
-                "{},{},{},{},{},{},{:?},{:?},{:?},{:?},\"{}\"",
+                "{},{},{},{},{},{},{:?},{:?},{:?},{:?},\"{}\",{}",
                 e.t,
                 e.kind.name(),
                 self.name(e.own),
                 self.name(e.other),
                 e.range,
                 // None for an event that is not about hulls (a link's).
-                if e.clearance.is_finite() {
-                    e.clearance.to_string()
-                } else {
-                    String::new()
-                },
+                finite(e.clearance),
                 e.zone,
                 e.ring,
                 e.role,
                 e.situation,
-                e.situation.rules()
+                e.situation.rules(),
+                finite(e.value)
             )?;
         }
         Ok(())

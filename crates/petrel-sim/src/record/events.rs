@@ -28,6 +28,21 @@ pub enum EventKind {
     LinkRemoved,
     /// The graph switched to one with this link.
     LinkAdded,
+    /// The observer's error F − F̂ left `estimate_error` on an axis (other = own; the value
+    /// is the error, m/s²): assumption 3 of `docs/safety.md` broke.
+    ObserverErrorBreach,
+    /// It is within the bound again.
+    ObserverErrorWithin,
+    /// The drift ‖F‖ left the budget braking leaves for it (other = own; the value is ‖F‖,
+    /// m/s²): assumption 2 broke.
+    DriftBreach,
+    /// It is within the budget again.
+    DriftWithin,
+    /// The safety filter could not meet every constraint (other = the pair of its smallest
+    /// barrier; the value is that barrier, m/s): assumption 1 broke.
+    Infeasible,
+    /// Its constraints can all be met again.
+    Feasible,
 }
 
 impl EventKind {
@@ -45,6 +60,12 @@ impl EventKind {
             Self::LeaderRegained => "leader_regained",
             Self::LinkRemoved => "link_removed",
             Self::LinkAdded => "link_added",
+            Self::ObserverErrorBreach => "observer_error_breach",
+            Self::ObserverErrorWithin => "observer_error_within",
+            Self::DriftBreach => "drift_breach",
+            Self::DriftWithin => "drift_within",
+            Self::Infeasible => "infeasible",
+            Self::Feasible => "feasible",
         }
     }
 }
@@ -62,7 +83,7 @@ pub struct Event {
     pub own: usize,
     /// Other vessel (agent index).
     pub other: usize,
-    /// Range (m).
+    /// Range (m; NaN for an event of one agent alone, which has no pair).
     pub range: f64,
     /// Clearance between the two hulls (m; ≤ 0 when touching).
     pub clearance: f64,
@@ -74,6 +95,8 @@ pub struct Event {
     pub role: Role,
     /// Named situation.
     pub situation: Situation,
+    /// What a broken assumption measured ([`EventKind`] says what; NaN for other events).
+    pub value: f64,
 }
 
 impl Event {
@@ -97,6 +120,7 @@ impl Event {
             ring: encounter.ring,
             role: encounter.role,
             situation: encounter.situation,
+            value: f64::NAN,
         }
     }
 }

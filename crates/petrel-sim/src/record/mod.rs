@@ -4,6 +4,7 @@
 //! obstacle contacts in `contacts`, the graph and its links in `network`, and the CSV
 //! writers in `csv`.
 
+mod assumptions;
 mod contacts;
 mod csv;
 mod events;
@@ -145,6 +146,9 @@ pub struct Recording {
     states: Vec<VesselState>,
     /// Work of the current sample done ahead of the serial bookkeeping.
     ahead: Ahead,
+    /// Per agent, whether its observer error, drift and feasibility assumptions were broken
+    /// at the last sample ([`Detail::Full`] only, for the assumption events).
+    broken: Vec<[bool; 3]>,
 }
 
 /// What a sample computes before its serial bookkeeping: every agent's sample, and on
@@ -272,14 +276,9 @@ impl Recording {
             hull_range,
             near: Vec::with_capacity(tracked),
             touching: Vec::new(),
+            broken: vec![[false; 3]; scenario.agents().len()],
             touching_now: Vec::new(),
-            // The team's conduct is judged: own vessel a USV, the other any vessel.
-            judges: pairs
-                .iter()
-                .flat_map(|&(i, j)| [(i, j), (j, i)])
-                .filter(|&(own, _)| own < n)
-                .map(|pair| (pair, EncounterJudge::new(*scenario.colregs_params())))
-                .collect(),
+            judges: judges(&pairs, n, scenario),
             assessed: Vec::new(),
             colregs: *scenario.colregs_params(),
             last: Vec::with_capacity(tracked),
@@ -386,6 +385,9 @@ impl StepObserver for Recording {
             self.metrics.safety(t, i, &c.safety);
         }
         if full {
+            self.examine_assumptions(t, step.commands);
+        }
+        if full {
             self.agents.extend_from_slice(&self.ahead.samples);
         }
         let ships = traffic.iter().zip(&self.radii[self.names.len()..]);
@@ -465,6 +467,21 @@ impl Recording {
 }
 
 /// The clearance between footprints i and j (m; ≤ 0 touching; infinite when one has none).
+/// One COLREGs judge per ordered pair of `pairs` whose own vessel is one of the `n` agents:
+/// the team's conduct is judged, the other may be any vessel.
+fn judges(
+    pairs: &[(usize, usize)],
+    n: usize,
+    scenario: &Scenario,
+) -> Vec<((usize, usize), EncounterJudge)> {
+    pairs
+        .iter()
+        .flat_map(|&(i, j)| [(i, j), (j, i)])
+        .filter(|&(own, _)| own < n)
+        .map(|pair| (pair, EncounterJudge::new(*scenario.colregs_params())))
+        .collect()
+}
+
 pub(super) fn clearance_between(footprints: &[Option<Footprint>], i: usize, j: usize) -> f64 {
     match (&footprints[i], &footprints[j]) {
         (Some(a), Some(b)) => a.clearance(b),
