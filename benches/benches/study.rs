@@ -79,6 +79,17 @@ fn fleet_step(c: &mut Criterion) {
             });
         });
     }
+    // The same 1000 with the consensus links capped at 0.3 m (`controller.link_cap`, which
+    // `petrel generate` writes): far from formation at the first step, most links bind.
+    let mut sim = Simulation::new(&fleet_with(1000, 10.0, "\n[controller]\nlink_cap = 0.3\n"));
+    sim.step(&mut ()).unwrap();
+    let mut frozen = FrozenStep::of(&sim);
+    group.bench_function("usvs_1000_link_cap", |b| {
+        b.iter(|| {
+            frozen.step();
+            black_box(frozen.out[0].input)
+        });
+    });
     // The same 1000 with a radio at 30 % loss in bursts of 3 and 0.1 s latency: the clock
     // advances every step, so every step broadcasts and every link draws its packet.
     let radio = "\n[communication]\nloss = 0.3\nburst = 3.0\nlatency_s = 0.1\n";

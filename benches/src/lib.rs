@@ -46,10 +46,12 @@ pub fn fleet(usvs: usize, duration: f64) -> Scenario {
 /// If generation fails, or `extra` makes the scenario invalid.
 pub fn fleet_with(usvs: usize, duration: f64, extra: &str) -> Scenario {
     use petrel_sim::generate::{GenerateSpec, GraphShape, Layout, generate};
-    // Judged by hand points: the filter benchmarks measure the paper's criterion.
+    // Judged by hand points: the filter benchmarks measure the paper's criterion. The
+    // paper's consensus law, so the step costs stay comparable across releases.
     let spec = GenerateSpec {
         duration,
         criterion: petrel_sim::scenario::CollisionCriterion::HandPoint,
+        link_cap: None,
         ..GenerateSpec::new(usvs, 0, Layout::Random, GraphShape::Knn(4), 7)
     };
     // Without the filter, so the step costs stay comparable across releases; the safety

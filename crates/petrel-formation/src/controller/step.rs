@@ -112,11 +112,12 @@ where
                     heard(i, i).expect("agent i knows its own state")
                 };
                 let capped = |j: usize, (x, v): (Vec2, Vec2)| {
-                    let apart = (own.0 - x).norm();
-                    if j == i || apart <= cap {
+                    // Compared squared: the root is taken only where the cap binds.
+                    let apart = (own.0 - x).norm_squared();
+                    if j == i || apart <= cap * cap {
                         (x, v)
                     } else {
-                        let f = cap / apart;
+                        let f = cap / apart.sqrt();
                         (own.0 - (own.0 - x) * f, own.1 - (own.1 - v) * f)
                     }
                 };
