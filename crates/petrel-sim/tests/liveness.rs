@@ -93,3 +93,28 @@ fn a_cap_must_be_positive() {
     let err = Scenario::parse(&text).unwrap_err().to_string();
     assert!(err.contains("controller.link_cap"), "{err}");
 }
+
+/// A stall is an agent short of its slot making no progress: in the chain, D alone with the
+/// cap (it falls behind from the observer's transient to the end, 50 s), all four without
+/// it; the paper's study, which settles within 7 s, has none.
+#[test]
+fn a_stall_is_an_agent_short_of_its_slot_making_no_progress() {
+    let capped = chain(Some(0.5), 0.5).arrival;
+    assert_eq!((capped.stalled_agents, capped.stalls), (1, 1), "{capped:?}");
+    let longest = capped.longest_stall_s.unwrap();
+    assert!(
+        (longest - 50.0).abs() < 0.02,
+        "D stalls to the end: {longest} s"
+    );
+    let paper = chain(None, 0.5).arrival;
+    assert_eq!(paper.stalled_agents, 4, "{paper:?}");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/paper.toml"
+    ))
+    .unwrap();
+    let study = Scenario::parse(&text).unwrap();
+    let rec = Simulation::new(&study).record(Detail::Metrics).unwrap();
+    let arrival = Summary::of(&rec, "", "", study.duration()).arrival;
+    assert_eq!((arrival.stalls, arrival.longest_stall_s), (0, None));
+}

@@ -204,6 +204,15 @@ fn print_arrival(s: &Summary) {
         time(a.median_s),
         time(a.latest_s)
     );
+    if a.stalls > 0 {
+        say!(
+            "  stalled               {} of {} ({} episodes of no progress over 5 s; longest {})",
+            a.stalled_agents,
+            a.agents,
+            a.stalls,
+            time(a.longest_stall_s)
+        );
+    }
 }
 
 pub(crate) fn print_table(s: &Summary, rec: &Recording, out: &Path) {

@@ -30,6 +30,14 @@ pub const SLOT_TOLERANCE_M: f64 = 0.5;
 /// a moving team, does not swing).
 pub const SWING_TOLERANCE_M: f64 = 0.2;
 
+/// An agent beyond the slot tolerance whose distance to its slot has not shrunk by
+/// [`STALL_PROGRESS_M`] for this long (s) is stalled: short of its slot and making no
+/// progress (`docs/safety.md`, "Time to formation"). Watched from [`TRANSIENT_S`] on.
+pub const STALL_S: f64 = 5.0;
+
+/// The progress toward its slot (m) that ends a stall, or keeps one from starting.
+pub const STALL_PROGRESS_M: f64 = 0.1;
+
 /// Per-agent running metrics.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub(crate) struct AgentAcc {
@@ -69,6 +77,38 @@ pub(crate) struct AgentAcc {
     /// At the latest sample, the observer's error and the drift where each broke its bound
     /// (m/s²).
     breaching: [Option<f64>; 2],
+    /// The last progress toward the slot: (time, distance) (s, m).
+    progress: Option<(f64, f64)>,
+    /// When the current stall began (s), if the agent is stalled.
+    stall_since: Option<f64>,
+    /// Stall episodes, and the longest (s; an unfinished one until the last sample).
+    stalls: usize,
+    longest_stall: f64,
+    /// The latest sample's time (s).
+    last_t: f64,
+}
+
+impl AgentAcc {
+    /// Follows the agent's progress toward its slot, `distance` (m) away at `t` (s).
+    fn follow_progress(&mut self, t: f64, distance: f64, tolerance: f64) {
+        self.last_t = t;
+        let (since, from) = *self.progress.get_or_insert((t, distance));
+        if distance <= tolerance || distance < from - STALL_PROGRESS_M {
+            self.progress = Some((t, distance));
+            if let Some(start) = self.stall_since.take() {
+                self.longest_stall = self.longest_stall.max(t - start);
+            }
+        } else if self.stall_since.is_none() && t - since >= STALL_S {
+            self.stall_since = Some(since);
+            self.stalls += 1;
+        }
+    }
+
+    /// The longest stall (s), an unfinished one counted to the last sample.
+    fn longest_stall(&self) -> Option<f64> {
+        let open = self.stall_since.map_or(0.0, |start| self.last_t - start);
+        (self.stalls > 0).then(|| self.longest_stall.max(open))
+    }
 }
 
 /// The summary's metrics, accumulated sample by sample so that a run needs no stored time
@@ -247,6 +287,13 @@ impl Accumulator {
             first_within_s: names().map(|(a, n)| (n.clone(), a.arrived)).collect(),
             free_motion_median_s,
             free_motion_latest_s,
+            stalls: self.agents.iter().map(|a| a.stalls).sum(),
+            stalled_agents: self.agents.iter().filter(|a| a.stalls > 0).count(),
+            longest_stall_s: self
+                .agents
+                .iter()
+                .filter_map(AgentAcc::longest_stall)
+                .reduce(f64::max),
             free_motion_s: names()
                 .filter(|(a, _)| a.speed_cap.is_finite())
                 .map(|(a, n)| (n.clone(), a.free_motion))
@@ -350,6 +397,11 @@ impl AgentRules {
         let c = &a.command;
         m.samples += 1;
         m.track_last = a.error.norm();
+        // From the observer's transient on, as the assumptions are: a team starting from
+        // rest behind a moving leader first falls back.
+        if self.reads_lumped(t) {
+            m.follow_progress(t, m.track_last, self.slot_tolerance);
+        }
         if m.arrived.is_none() && m.track_last <= self.slot_tolerance {
             m.arrived = Some(t);
         }

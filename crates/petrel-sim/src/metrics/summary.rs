@@ -177,6 +177,13 @@ pub struct ArrivalSummary {
     pub free_motion_median_s: Option<f64>,
     /// The latest free-motion bound (s): that of the slowest to reach its slot.
     pub free_motion_latest_s: Option<f64>,
+    /// Stall episodes after the observer's transient: an agent beyond the tolerance whose
+    /// distance to its slot did not shrink by `STALL_PROGRESS_M` (0.1 m) for `STALL_S` (5 s).
+    pub stalls: usize,
+    /// Agents that stalled at least once.
+    pub stalled_agents: usize,
+    /// The longest stall (s; one still going at the end counts to then); null without one.
+    pub longest_stall_s: Option<f64>,
     /// Each capped agent's free-motion bound (s; null if its slot outran it to the end).
     pub free_motion_s: BTreeMap<String, Option<f64>>,
 }

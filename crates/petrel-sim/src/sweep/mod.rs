@@ -106,6 +106,7 @@ fn one_run(base: &toml::Value, spec: &SweepSpec, r: usize) -> RunRow {
         arrival_median_s: f64::NAN,
         arrival_latest_s: f64::NAN,
         free_motion_latest_s: f64::NAN,
+        stalled_agents: 0,
         observer_error_agents: 0,
         drift_agents: 0,
         infeasible_steps: 0,
@@ -145,6 +146,7 @@ fn one_run(base: &toml::Value, spec: &SweepSpec, r: usize) -> RunRow {
     row.arrival_median_s = s.arrival.median_s.unwrap_or(f64::NAN);
     row.arrival_latest_s = s.arrival.latest_s.unwrap_or(f64::NAN);
     row.free_motion_latest_s = s.arrival.free_motion_latest_s.unwrap_or(f64::NAN);
+    row.stalled_agents = s.arrival.stalled_agents;
     if let Some(a) = &s.assumptions {
         row.observer_error_agents = a.observer_error.agents;
         row.drift_agents = a.drift.agents;

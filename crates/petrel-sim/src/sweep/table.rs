@@ -77,6 +77,8 @@ pub struct RunRow {
     pub arrival_latest_s: f64,
     /// The latest free-motion bound (s), NaN without a speed cap.
     pub free_motion_latest_s: f64,
+    /// Agents that stalled short of their slots (`summary.json`'s `arrival`).
+    pub stalled_agents: usize,
     /// With the filter, the agents whose observer error broke its bound (assumption 3).
     pub observer_error_agents: usize,
     /// With the filter, the agents whose drift broke its budget (assumption 2).
@@ -156,6 +158,7 @@ const TAIL: &[Column] = &[
     number!(arrival_median_s),
     number!(arrival_latest_s),
     number!(free_motion_latest_s),
+    count!("stalled_agents", stalled_agents),
     count!("observer_error_agents", observer_error_agents),
     count!("drift_agents", drift_agents),
     count!("infeasible_steps", infeasible_steps),
