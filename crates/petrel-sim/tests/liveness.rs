@@ -1,13 +1,18 @@
 //! Liveness: one vessel held back does not hold up the team (`controller.link_cap`,
 //! `docs/safety.md`, "Time to formation").
 
-use petrel_sim::record::Detail;
+use petrel_sim::record::{Detail, EventKind, Recording};
 use petrel_sim::{Scenario, Simulation, Summary};
 use std::fmt::Write as _;
 
 /// Four USVs in a chain A–B–C–D, all hearing a leader that moves at 0.5 m/s; D's surge is
 /// limited to `d_thrust` (N), so that it falls behind. `cap` is `controller.link_cap`.
 fn chain(cap: Option<f64>, d_thrust: f64) -> Summary {
+    chain_recorded(cap, d_thrust).0
+}
+
+/// [`chain`] with its recording.
+fn chain_recorded(cap: Option<f64>, d_thrust: f64) -> (Summary, Recording) {
     let mut text = String::from(
         "name = \"held-back\"\n\
          [simulation]\nduration = 60.0\n\
@@ -28,8 +33,9 @@ fn chain(cap: Option<f64>, d_thrust: f64) -> Summary {
         );
     }
     let scenario = Scenario::parse(&text).unwrap();
-    let rec = Simulation::new(&scenario).record(Detail::Metrics).unwrap();
-    Summary::of(&rec, "held-back", "none", scenario.duration())
+    let rec = Simulation::new(&scenario).record(Detail::Full).unwrap();
+    let summary = Summary::of(&rec, "held-back", "none", scenario.duration());
+    (summary, rec)
 }
 
 fn error(s: &Summary, agent: &str) -> f64 {
@@ -99,8 +105,19 @@ fn a_cap_must_be_positive() {
 /// it; the paper's study, which settles within 7 s, has none.
 #[test]
 fn a_stall_is_an_agent_short_of_its_slot_making_no_progress() {
-    let capped = chain(Some(0.5), 0.5).arrival;
+    let (summary, rec) = chain_recorded(Some(0.5), 0.5);
+    let capped = summary.arrival;
     assert_eq!((capped.stalled_agents, capped.stalls), (1, 1), "{capped:?}");
+    // One `stall` row, when D has gone 5 s without progress after the transient.
+    let rows: Vec<_> = rec
+        .events
+        .iter()
+        .filter(|e| matches!(e.kind, EventKind::Stall | EventKind::Progress))
+        .collect();
+    assert_eq!(rows.len(), 1, "{rows:?}");
+    let (e, d) = (rows[0], 3);
+    assert!(e.kind == EventKind::Stall && e.own == d && (e.t - 15.0).abs() < 1e-9);
+    assert!(e.value > 0.5, "D is {} m from its slot", e.value);
     let longest = capped.longest_stall_s.unwrap();
     assert!(
         (longest - 50.0).abs() < 0.02,

@@ -316,6 +316,12 @@ impl Accumulator {
         self.agents[i].breaching
     }
 
+    /// Agent i's distance to its slot (m) at the latest sample if it is stalled there.
+    pub(crate) fn stalled(&self, i: usize) -> Option<f64> {
+        let a = &self.agents[i];
+        a.stall_since.map(|_| a.track_last)
+    }
+
     pub(crate) fn agents_mut(&mut self) -> (AgentRules, &mut [AgentAcc]) {
         let rules = AgentRules {
             window_start: self.window_start,

@@ -1,25 +1,26 @@
 //! The safety filter's assumptions as events: where each agent's observer error, drift or
 //! feasibility breaks (`docs/safety.md`, "When 'no collision' is guaranteed") and where it
-//! holds again.
+//! holds again; and where an agent stalls short of its slot and where it moves on.
 
 use super::Recording;
 use super::events::{Event, EventKind};
 use petrel_formation::AgentCommand;
 
 /// Each assumption's events: where it breaks, and where it holds again.
-const KINDS: [(EventKind, EventKind); 3] = [
+const KINDS: [(EventKind, EventKind); 4] = [
     (
         EventKind::ObserverErrorBreach,
         EventKind::ObserverErrorWithin,
     ),
     (EventKind::DriftBreach, EventKind::DriftWithin),
     (EventKind::Infeasible, EventKind::Feasible),
+    (EventKind::Stall, EventKind::Progress),
 ];
 
 impl Recording {
     /// Logs each change of agent i's assumptions at the sample at `t` (s) ([`Detail::Full`]
-    /// only): the observer's error and the drift as the metrics judged them, and whether the
-    /// filter met every constraint in `commands[i]`.
+    /// only): the observer's error and the drift as the metrics judged them, whether the
+    /// filter met every constraint in `commands[i]`, and whether the agent is stalled.
     ///
     /// [`Detail::Full`]: super::Detail::Full
     pub(super) fn examine_assumptions(&mut self, t: f64, commands: &[AgentCommand]) {
@@ -29,7 +30,12 @@ impl Recording {
                 .safety
                 .infeasible
                 .then(|| (c.safety.closest.unwrap_or(i), c.safety.min_barrier));
-            let now = [observer.map(|v| (i, v)), drift.map(|v| (i, v)), infeasible];
+            let now = [
+                observer.map(|v| (i, v)),
+                drift.map(|v| (i, v)),
+                infeasible,
+                self.metrics.stalled(i).map(|v| (i, v)),
+            ];
             for (k, (&(broke, held), state)) in KINDS.iter().zip(now).enumerate() {
                 if state.is_some() == self.broken[i][k] {
                     continue;

@@ -43,6 +43,11 @@ pub enum EventKind {
     Infeasible,
     /// Its constraints can all be met again.
     Feasible,
+    /// The agent stalled: beyond the slot tolerance, it has made no progress toward its slot
+    /// for 5 s (other = own; the value is its distance to the slot, m).
+    Stall,
+    /// It made progress again, or arrived.
+    Progress,
 }
 
 impl EventKind {
@@ -66,6 +71,8 @@ impl EventKind {
             Self::DriftWithin => "drift_within",
             Self::Infeasible => "infeasible",
             Self::Feasible => "feasible",
+            Self::Stall => "stall",
+            Self::Progress => "progress",
         }
     }
 }

@@ -147,8 +147,9 @@ pub struct Recording {
     /// Work of the current sample done ahead of the serial bookkeeping.
     ahead: Ahead,
     /// Per agent, whether its observer error, drift and feasibility assumptions were broken
-    /// at the last sample ([`Detail::Full`] only, for the assumption events).
-    broken: Vec<[bool; 3]>,
+    /// at the last sample, and whether it was stalled ([`Detail::Full`] only, for the
+    /// events).
+    broken: Vec<[bool; 4]>,
 }
 
 /// What a sample computes before its serial bookkeeping: every agent's sample, and on
@@ -276,7 +277,7 @@ impl Recording {
             hull_range,
             near: Vec::with_capacity(tracked),
             touching: Vec::new(),
-            broken: vec![[false; 3]; scenario.agents().len()],
+            broken: vec![[false; 4]; scenario.agents().len()],
             touching_now: Vec::new(),
             judges: judges(&pairs, n, scenario),
             assessed: Vec::new(),
