@@ -32,6 +32,16 @@ pub(crate) fn interval(i: Interval) -> String {
     }
 }
 
+/// The consensus cap, when the scenario sets one: the analysis holds within it only.
+fn print_link_cap(s: &Scenario) {
+    if s.link_cap().is_finite() {
+        say!(
+            "  links capped at {} m (controller.link_cap): the analysis below holds while every link stays within it (docs/paper-deviations.md)",
+            s.link_cap()
+        );
+    }
+}
+
 pub(crate) fn check(path: &Path, exact: bool) -> Result<(), Failure> {
     let s = Scenario::load(path)?;
     say!(
@@ -65,6 +75,7 @@ pub(crate) fn check(path: &Path, exact: bool) -> Result<(), Failure> {
         .map_err(|e| failure(e.to_string()))?;
     let e = &analysis.extremes;
     say!("graph: {:?}, {} links", g.kind(), g.link_count());
+    print_link_cap(&s);
     let part = if g.kind() == GraphKind::Directed {
         "real parts of "
     } else {
