@@ -58,8 +58,8 @@ const MUTANTS: &[Mutant] = &[
     Mutant {
         name: "the link cap never binds",
         file: "crates/petrel-formation/src/controller/step.rs",
-        from: "if j == i || apart <= cap * cap {",
-        to: "if j == i || apart <= f64::INFINITY {",
+        from: "if apart <= cap * cap {",
+        to: "if apart <= f64::INFINITY {",
         test: &["-p", "petrel-sim", "--test", "liveness"],
         fast: true,
     },

@@ -111,21 +111,27 @@ where
                 } else {
                     heard(i, i).expect("agent i knows its own state")
                 };
-                let capped = |j: usize, (x, v): (Vec2, Vec2)| {
+                let capped = |(x, v): (Vec2, Vec2)| {
                     // Compared squared: the root is taken only where the cap binds.
                     let apart = (own.0 - x).norm_squared();
-                    if j == i || apart <= cap * cap {
+                    if apart <= cap * cap {
                         (x, v)
                     } else {
                         let f = cap / apart.sqrt();
                         (own.0 - (own.0 - x) * f, own.1 - (own.1 - v) * f)
                     }
                 };
-                if views == Views::Measured {
-                    graph.error_with(i, |j| Some(capped(j, relative[j])), leader)
-                } else {
-                    graph.error_with(i, |j| heard(i, j).map(|r| capped(j, r)), leader)
-                }
+                // Own state as read once above; each neighbour's through the cap.
+                let state = |j: usize| {
+                    if j == i {
+                        Some(own)
+                    } else if views == Views::Measured {
+                        Some(capped(relative[j]))
+                    } else {
+                        heard(i, j).map(capped)
+                    }
+                };
+                graph.error_with(i, state, leader)
             } else if views == Views::Measured {
                 graph.error(i, relative, leader)
             } else {
