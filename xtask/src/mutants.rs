@@ -56,6 +56,14 @@ const MUTANTS: &[Mutant] = &[
         fast: false,
     },
     Mutant {
+        name: "a vessel's saturated nominal is clipped to the nearest deliverable point",
+        file: "crates/petrel-safety/src/filter.rs",
+        from: "            along_its_direction(input.nominal, &planes[..hard])\n",
+        to: "            closest_point(input.nominal, &planes[..hard]).unwrap_or(input.nominal)\n",
+        test: &["-p", "petrel-sim", "--test", "encounters"],
+        fast: true,
+    },
+    Mutant {
         name: "the link cap never binds",
         file: "crates/petrel-formation/src/controller/step.rs",
         from: "if apart <= cap * cap {",

@@ -33,8 +33,8 @@ mod potential;
 pub use neighbours::{NeighbourGrid, PairList};
 pub use params::{ApfError, ApfParams, GiveWayTurn};
 pub use petrel_encounter::{
-    Encounter, PairGeometry, Ring, Rings, Role, Sighting, Situation, VesselState, Zone, encounter,
-    geometry, judge, role_toward,
+    Encounter, HeldSituation, PairGeometry, Ring, Rings, Role, Sighting, Situation, VesselState,
+    Zone, encounter, geometry, hold, judge, role_toward,
 };
 pub use potential::{ClassicApf, ImprovedApf, barrier, barrier_gradient, closing_potential};
 

@@ -9,6 +9,8 @@
 //!   (Rules 13–17).
 //! * [`judge`]: the whole [`Encounter`] of a pair under the [`Rings`] of the avoidance
 //!   parameters, as the laws, the filter and the recorder all judge it.
+//! * [`hold`]: the situation a pair keeps from the onset of its encounter until it is past
+//!   and clear ([`HeldSituation`]), and the duty each situation gives.
 //!
 //! ```
 //! use petrel_core::Vec2;
@@ -27,10 +29,12 @@
 
 pub mod encounter;
 pub mod geometry;
+pub mod hold;
 pub mod judge;
 
 pub use encounter::{Ring, Role, Situation, Zone, role_toward};
 pub use geometry::{PairGeometry, Sighting};
+pub use hold::HeldSituation;
 pub use judge::{Encounter, Rings};
 
 use petrel_core::Vec2;

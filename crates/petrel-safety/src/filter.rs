@@ -262,6 +262,20 @@ fn input_planes(inputs: &InputSet, yaw_rate: f64, max_yaw_rate: f64, out: &mut V
     }
 }
 
+/// `target` scaled down to the edge of `planes` along its own direction when 0 is strictly
+/// inside them all (as it is but for a yaw rate above `max_yaw_rate`), else the closest point.
+fn along_its_direction(target: Vec2, planes: &[HalfPlane]) -> Vec2 {
+    if planes.iter().any(|h| h.offset >= 0.0) {
+        return closest_point(target, planes).unwrap_or(target);
+    }
+    // nᵀ(s·target) ≥ c with c < 0 holds for every s ≤ c / nᵀtarget where nᵀtarget < c.
+    let scale = planes
+        .iter()
+        .filter(|h| h.normal.dot(&target) < h.offset)
+        .fold(1.0, |s: f64, h| s.min(h.offset / h.normal.dot(&target)));
+    target * scale
+}
+
 /// The filter for a team: each vessel's braking capacity, the parameters and a reused
 /// constraint buffer.
 #[derive(Debug, Clone, PartialEq)]
@@ -495,10 +509,19 @@ impl SafetyFilter for CbfFilter {
                 along.dot(&input.lumped_estimate) + robust - p.gamma * (p.max_speed - speed);
             planes.push(HalfPlane::new(-along, offset));
         }
-        // The nominal as the actuators would deliver it: a saturated nominal lies far outside
-        // the input set, and measured from there the least correction slides along a barrier
-        // to whichever side keeps the most of the unattainable command.
-        let nominal = closest_point(input.nominal, &planes[..hard]).unwrap_or(input.nominal);
+        // The nominal brought inside the hard set: a saturated nominal lies far outside it, and
+        // measured from there the least correction slides along a barrier to whichever side
+        // keeps the most of the unattainable command. A vessel's nominal ahead of the beam
+        // keeps its direction: clipped to the nearest point, a hull a few degrees off the
+        // line to its slot asks for that whole error as a lateral acceleration, which cancels
+        // the starboard shift below and holds two vessels meeting head-on bow to bow. Abaft
+        // the beam it is clipped, keeping the turn that brings the bow round; the two agree
+        // on the beam.
+        let nominal = if self.colregs[input.agent] {
+            along_its_direction(input.nominal, &planes[..hard])
+        } else {
+            closest_point(input.nominal, &planes[..hard]).unwrap_or(input.nominal)
+        };
         // The speed cap is given up when not all can be met: it guards the drift's size, the
         // barriers guard the separation.
         let mut command = None;
@@ -579,6 +602,47 @@ mod tests {
             }
         }
         out
+    }
+
+    /// A USV's box at the hand point, 0.775 m/s² forward and 1.81 m/s² abeam, headed 3° to
+    /// starboard of a nominal that asks for 21 m/s² east.
+    #[test]
+    fn a_saturated_nominal_keeps_its_direction() {
+        let heading = -3f64.to_radians();
+        let (c, s) = (heading.cos(), heading.sin());
+        let inputs = InputSet {
+            input_matrix: Mat2::new(0.0387 * c, -0.181 * s, 0.0387 * s, 0.181 * c),
+            bound: Vec2::new(20.0, 10.0),
+        };
+        let mut planes = Vec::new();
+        input_planes(&inputs, 0.0, 1.0, &mut planes);
+        let nominal = Vec2::new(21.0, -0.16);
+        let w = along_its_direction(nominal, &planes);
+        assert!(inputs.contains(w), "{w:?} is deliverable");
+        assert!(
+            w.perp(&nominal).abs() < 1e-12 * nominal.norm() * w.norm(),
+            "{w:?}"
+        );
+        // On the forward limit: as much of the nominal as the surge force gives.
+        let u = inputs.input_for(w).unwrap();
+        assert!((u.x - 20.0 * (1.0 - INSIDE)).abs() < 1e-9, "{u:?}");
+        // The nearest point instead turns it to port: it keeps the whole 0.94 m/s² of the
+        // nominal that lies abeam.
+        let nearest = closest_point(nominal, &planes).unwrap();
+        let lateral = |w: Vec2| -w.x * s + w.y * c;
+        assert!(
+            lateral(nearest) > 0.9 && lateral(w) < 0.05,
+            "{nearest:?} {w:?}"
+        );
+        // A nominal inside the set is kept as it is.
+        assert_eq!(along_its_direction(w * 0.5, &planes), w * 0.5);
+        // Turning faster than the governor allows, 0 is outside: the nearest point.
+        planes.clear();
+        input_planes(&inputs, 1.2, 1.0, &mut planes);
+        assert_eq!(
+            along_its_direction(nominal, &planes),
+            closest_point(nominal, &planes).unwrap()
+        );
     }
 
     #[test]

@@ -22,7 +22,7 @@ fn summary(scenario: &Scenario) -> Summary {
 }
 
 /// Measured: without the filter USV1 and USV3 come to 0.604 m (2r₁ = 1 m); with it the
-/// closest pair stays 1.264 m apart, no step is infeasible, and every agent tracks its slot
+/// closest pair stays 1.280 m apart, no step is infeasible, and every agent tracks its slot
 /// within 0.034 m over the last 10 s.
 #[test]
 fn the_filter_keeps_the_limited_paper_study_apart_and_in_formation() {
@@ -126,7 +126,8 @@ fn assert_apart_and_twin_collides(with: &Summary, without: &Summary) {
 
 /// `petrel generate --usvs 100 --layout random --seed 1 --collision-criterion hand_point`
 /// (with its link cap of 0.3 m), 60 s. Measured: with the filter no collision (closest
-/// 1.107 m, 242 infeasible vessel-steps; 13 131 with the paper's consensus law). Both
+/// 1.117 m, 302 infeasible vessel-steps; 1.107 m and 242 with a vessel's saturated nominal
+/// clipped to the nearest deliverable point, 13 131 with the paper's consensus law). Both
 /// figures are pinned: a change that moves them changes what the filter or the law does,
 /// and docs/safety.md must say so.
 #[test]
@@ -134,14 +135,14 @@ fn a_crowd_of_100_stays_apart_with_the_filter_and_collides_without() {
     let (with, without) = crowd(100, 60.0);
     assert_apart_and_twin_collides(&with, &without);
     let closest = with.min_distance_m.unwrap();
-    assert!((closest - 1.106_840).abs() < 1e-6, "closest {closest} m");
-    assert_eq!(with.safety.infeasible_steps, 242);
+    assert!((closest - 1.117_474).abs() < 1e-6, "closest {closest} m");
+    assert_eq!(with.safety.infeasible_steps, 302);
 }
 
 /// `petrel generate --usvs 100 --layout random --seed 1` as written, judged by the hulls'
 /// footprints and with the filter guarding them (each hull reaching 1.1275 m from its hand
 /// point, a 6 m range), 60 s. Measured: with the filter no contact (no pair comes within
-/// twice the reach; with the paper's consensus law the closest clearance was 0.084 m);
+/// twice the reach; with the paper's consensus law the closest clearance is 0.584 m);
 /// without it contacts overlapping by up to the full beam, 0.29 m.
 #[test]
 fn a_crowd_of_100_keeps_its_hulls_apart_with_the_filter_and_they_touch_without() {

@@ -17,7 +17,7 @@ use crate::links::LinkWatch;
 use crate::metrics::{Accumulator, ColregsSummary, Summary};
 use crate::observe::{Observed, StepContext, StepObserver};
 use crate::scenario::{AgentConfig, Scenario};
-use petrel_apf::{PairList, Ring, Rings, Situation, VesselState};
+use petrel_apf::{HeldSituation, PairList, Ring, Rings, Situation, VesselState};
 use petrel_colregs::{AssessParams, Assessment, EncounterJudge};
 use petrel_core::Vec2;
 use petrel_core::footprint::Footprint;
@@ -90,8 +90,9 @@ pub struct Recording {
     detail: Detail,
     /// The rings every encounter is judged by: the avoidance parameters', whatever law acts.
     rings: Rings,
-    /// The pairs of vessels (by place in `vessels`) that may be within the larger of r₃ and
-    /// `hull_range`, kept until one has moved half the skin ([`PAIR_SKIN`] of that range).
+    /// The pairs of vessels (by place in `vessels`) that may be within the largest of r₃,
+    /// `watch` and `hull_range`, kept until one has moved half the skin ([`PAIR_SKIN`] of that
+    /// range).
     pair_list: PairList,
     /// Each agent's hull (`None` for a UAV).
     hulls: Vec<Option<Hull>>,
@@ -130,7 +131,19 @@ pub struct Recording {
     touching: Vec<(usize, usize)>,
     /// The same at the current sample.
     touching_now: Vec<(usize, usize)>,
-    /// Pairs inside r₃ at the last sample with their ring and situation, sorted by pair: a
+    /// A closing pair within this range (m) begins an encounter whose situation it keeps
+    /// ([`Scenario::encounter_watch`]).
+    watch: f64,
+    /// The control period (s): the time between samples.
+    dt: f64,
+    /// Ordered pairs within `watch` at the current sample, sorted.
+    watched: Vec<(usize, usize)>,
+    /// Ordered pairs within `watch` at the last sample with the situation each holds, sorted
+    /// by pair; a pair out of `watch` has none.
+    held: Vec<((usize, usize), HeldSituation)>,
+    /// The same at this sample, merged from `held` and `watched`.
+    next_held: Vec<((usize, usize), HeldSituation)>,
+    /// Pairs inside r₃ at the last sample with their ring and held situation, sorted by pair: a
     /// vector rather than a map, so that pairs coming and going reuse its room and a
     /// recorded step allocates nothing once the crowd has formed.
     last: Vec<((usize, usize), (Ring, Situation))>,
@@ -153,15 +166,14 @@ pub struct Recording {
 }
 
 /// What a sample computes before its serial bookkeeping: every agent's sample, and on
-/// several threads the hull clearance of each pair in `near` and the ring and situation of
-/// each pair in `seen` (on one, these are computed as used).
+/// several threads the hull clearance of each pair in `near` (on one, these are computed as
+/// used).
 #[derive(Debug, Clone, Default)]
 struct Ahead {
     /// Whether the step was split over several lanes ([`StepContext::lanes`]).
     parallel: bool,
     samples: Vec<AgentSample>,
     near_clearances: Vec<f64>,
-    encounters: Vec<(Ring, Situation)>,
 }
 
 impl Ahead {
@@ -171,8 +183,21 @@ impl Ahead {
             parallel: false,
             samples: vec![AgentSample::default(); agents],
             near_clearances: Vec::with_capacity(pairs),
-            encounters: Vec::with_capacity(pairs),
         }
+    }
+}
+
+/// Room for every ordered pair of `vessels` a sample can see within `range` (m): all of them
+/// in a small fleet; in a large one as many per vessel as fit within `range` of it with no
+/// pair closer than d_c = 2·`half` (discs of d_c/2 inside one of `range` + d_c/2: 29 at the
+/// defaults for r₃ and hulls, 2.255 m). A crowd that collides may still grow it.
+fn pair_room(vessels: usize, range: f64, half: f64) -> usize {
+    let all = vessels * vessels.saturating_sub(1);
+    if vessels <= ALL_PAIRS_MAX {
+        all
+    } else {
+        let around = (((range + half) / half).powi(2) as usize).saturating_sub(1);
+        (around * vessels).min(all)
     }
 }
 
@@ -233,23 +258,15 @@ impl Recording {
             .chain(ships.iter().map(|s| s.radius))
             .fold(0.0, f64::max);
         let hull_range = 2.0 * reach;
+        let watch = scenario.encounter_watch();
+        let search = params.r3.max(hull_range);
         let half = params.collision_distance() / 2.0;
         let radii = (0..n)
             .map(|_| half)
             .chain(ships.iter().map(|s| s.radius))
             .collect();
-        // Room for every ordered pair a sample can see inside r₃ or within reach of touching
-        // hulls: all of them in a small fleet; in a large one as many per vessel as fit
-        // within the larger range R of it with no pair closer than d_c (discs of d_c/2 inside
-        // one of R + d_c/2: 29 at the defaults, R = 2.255 m). A crowd that collides may still
-        // grow it.
-        let around =
-            (((params.r3.max(hull_range) + half) / half).powi(2) as usize).saturating_sub(1);
-        let tracked = if vessels.len() <= ALL_PAIRS_MAX {
-            vessels.len() * vessels.len().saturating_sub(1)
-        } else {
-            around * vessels.len()
-        };
+        let tracked = pair_room(vessels.len(), search, half);
+        let in_watch = pair_room(vessels.len(), watch.max(search), half);
         Self {
             agents: Vec::with_capacity(steps * names.len()),
             distances: Vec::with_capacity(steps * pairs.len()),
@@ -263,7 +280,7 @@ impl Recording {
             metrics: Accumulator::new(scenario),
             detail,
             rings: scenario.encounter_rings(),
-            pair_list: pair_list(params.r3.max(hull_range), half, vessels.len()),
+            pair_list: pair_list(search.max(watch), half, vessels.len()),
             hulls,
             obstacles: scenario.obstacles().into_iter().map(|(_, o)| o).collect(),
             obstacle_names: scenario.obstacles().into_iter().map(|(n, _)| n).collect(),
@@ -282,6 +299,11 @@ impl Recording {
             judges: judges(&pairs, n, scenario),
             assessed: Vec::new(),
             colregs: *scenario.colregs_params(),
+            watch,
+            dt: scenario.dt(),
+            watched: Vec::with_capacity(in_watch),
+            held: Vec::with_capacity(in_watch),
+            next_held: Vec::with_capacity(in_watch),
             last: Vec::with_capacity(tracked),
             next_last: Vec::with_capacity(tracked),
             seen: Vec::with_capacity(tracked),

@@ -1,9 +1,12 @@
-//! The vessel pairs a sample examines: all of them in a small fleet, those within r₃ or
-//! within reach of touching in a large one (through the pair list), their distances for the
-//! metrics and their ring and situation changes for the event log.
+//! The vessel pairs a sample examines: all of them in a small fleet, those within r₃, within
+//! the encounter watch or within reach of touching in a large one (through the pair list);
+//! their distances for the metrics, the situation each pair holds, and their ring and
+//! situation changes for the event log.
 
 use super::{ALL_PAIRS_MAX, Detail, Event, EventKind, Recording};
-use petrel_apf::{PairList, Ring};
+use petrel_apf::encounter::classify_sighting;
+use petrel_apf::{HeldSituation, PairList, Ring, Sighting, Situation};
+use petrel_core::Vec2;
 use rayon::prelude::*;
 
 /// The pair list's margin, as a fraction of the range it finds pairs within: the list is
@@ -32,20 +35,25 @@ pub(super) fn pair_list(range: f64, half: f64, vessels: usize) -> PairList {
 }
 
 impl Recording {
-    /// Into `seen`, every ordered vessel pair within r₃, and into `near`, every pair (i < j)
-    /// within `hull_range`, both sorted (all pairs for small fleets). Whether the fleet is
+    /// Into `seen`, every ordered vessel pair within r₃ (all pairs for small fleets), into
+    /// `watched` every ordered pair within `watch`, and into `near`, every pair (i < j)
+    /// within `hull_range` (all pairs for small fleets), each sorted. Whether the fleet is
     /// small.
     pub(super) fn find_pairs(&mut self) -> bool {
-        let (r3, hull_range) = (self.rings.r3, self.hull_range);
+        let (r3, hull_range, watch) = (self.rings.r3, self.hull_range, self.watch);
         let small = self.vessels.len() <= ALL_PAIRS_MAX;
         let states = &self.states;
         self.seen.clear();
         self.near.clear();
+        self.watched.clear();
         if small {
             for &i in &self.vessels {
                 for &j in &self.vessels {
                     if i != j {
                         self.seen.push((i, j));
+                        if (states[j].position - states[i].position).norm() <= watch {
+                            self.watched.push((i, j));
+                        }
                     }
                     if i < j {
                         self.near.push((i, j));
@@ -65,6 +73,10 @@ impl Recording {
                     self.seen.push((i, j));
                     self.seen.push((j, i));
                 }
+                if d <= watch {
+                    self.watched.push((i, j));
+                    self.watched.push((j, i));
+                }
                 if d <= hull_range {
                     self.near.push((i, j));
                 }
@@ -73,9 +85,11 @@ impl Recording {
             if self.ahead.parallel {
                 self.seen.par_sort_unstable();
                 self.near.par_sort_unstable();
+                self.watched.par_sort_unstable();
             } else {
                 self.seen.sort_unstable();
                 self.near.sort_unstable();
+                self.watched.sort_unstable();
             }
         }
         small
@@ -87,14 +101,7 @@ impl Recording {
     pub(super) fn examine_pairs(&mut self, t: f64) {
         let small = self.find_pairs();
         self.examine_hulls(t);
-        let ahead = &mut self.ahead;
-        ahead.encounters.clear();
-        if ahead.parallel {
-            let (seen, states, rings) = (&self.seen, &self.states, &self.rings);
-            let each = (seen.par_iter().with_min_len(PAIRS_PER_TASK))
-                .map(|&(i, j)| rings.ring_and_situation(&states[i], &states[j]));
-            ahead.encounters.par_extend(each);
-        }
+        self.hold_situations();
         // `last` and `seen` are both sorted by pair: walked together, the pairs of `last`
         // passed over are those out of `seen`.
         let mut old = 0;
@@ -118,11 +125,8 @@ impl Recording {
                 let d = (own.position - other.position).norm();
                 self.metrics.pair(t, i, j, d, self.radii[i] + self.radii[j]);
             }
-            let now = match self.ahead.encounters.get(k) {
-                Some(&now) => now,
-                None => self.rings.ring_and_situation(own, other),
-            };
-            let ring = now.0;
+            let ring = self.rings.ring((own.position - other.position).norm());
+            let now = (ring, self.held_situation((i, j)));
             // Pairs that come into view already safe are not news.
             if before != Some(now) && !(before.is_none() && ring == Ring::Safe) {
                 self.encounter_event(t, (i, j));
@@ -153,12 +157,55 @@ impl Recording {
         }
     }
 
+    /// Every pair in `watched` one sample on: a pair that closes begins an encounter, whose
+    /// situation is classified then and held until it has opened for
+    /// [`petrel_apf::hold::RELEASE_S`]; a pair out of `watch` holds none.
+    fn hold_situations(&mut self) {
+        let mut old = 0;
+        self.next_held.clear();
+        for &(i, j) in &self.watched {
+            while self.held.get(old).is_some_and(|e| e.0 < (i, j)) {
+                old += 1;
+            }
+            let mut held = match self.held.get(old) {
+                Some(&(pair, held)) if pair == (i, j) => held,
+                _ => HeldSituation::default(),
+            };
+            let (own, other) = (&self.states[i], &self.states[j]);
+            // Closing: (vᵢ − vⱼ)·(pⱼ − pᵢ) > 0, the sign of the sighting's closing speed
+            // without its root (the sighting itself for coincident points).
+            let los = other.position - own.position;
+            let closing = if los == Vec2::zeros() {
+                Sighting::new(own, other).closing_speed > 0.0
+            } else {
+                (own.velocity - other.velocity).dot(&los) > 0.0
+            };
+            let situation = held.update(closing, self.dt, || {
+                classify_sighting(own.heading, other.heading, &Sighting::new(own, other))
+            });
+            if situation != Situation::None {
+                self.next_held.push(((i, j), held));
+            }
+        }
+        std::mem::swap(&mut self.held, &mut self.next_held);
+    }
+
+    /// The situation the ordered pair `pair` holds.
+    fn held_situation(&self, pair: (usize, usize)) -> Situation {
+        self.held
+            .binary_search_by_key(&pair, |e| e.0)
+            .map_or(Situation::None, |k| self.held[k].1.situation())
+    }
+
     /// Counts an encounter event of the ordered pair at time `t`, and keeps it with
-    /// [`Detail::Full`], with the pair's whole report (only then is it needed).
+    /// [`Detail::Full`], with the pair's whole report (only then is it needed), its
+    /// situation and duty those it holds.
     pub(super) fn encounter_event(&mut self, t: f64, (i, j): (usize, usize)) {
         self.event_count += 1;
         if self.detail == Detail::Full {
-            let r = self.rings.judge(&self.states[i], &self.states[j]);
+            let mut r = self.rings.judge(&self.states[i], &self.states[j]);
+            r.situation = self.held_situation((i, j));
+            r.role = r.situation.role().unwrap_or(r.role);
             let clearance = self.clearance(i, j);
             self.events
                 .push(Event::new(EventKind::Encounter, t, (i, j), &r, clearance));

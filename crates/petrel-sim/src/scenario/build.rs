@@ -124,6 +124,18 @@ impl Scenario {
         self.file.avoidance.params.rings()
     }
 
+    /// The range (m) within which a closing pair's encounter begins and its situation is
+    /// fixed (`petrel_encounter::hold`): the detection radius r₃, or the safety filter's range
+    /// when a filter acts and looks farther, so that the situation is the one before either
+    /// acts on it.
+    pub fn encounter_watch(&self) -> f64 {
+        let r3 = self.encounter_rings().r3;
+        match self.file.safety.filter {
+            SafetyFilterKind::None => r3,
+            SafetyFilterKind::Cbf => r3.max(self.file.safety.params.range),
+        }
+    }
+
     /// A fresh observer for one agent.
     ///
     /// # Panics
