@@ -3,8 +3,9 @@
 //! * `ci [--full]`: everything CI checks, in order: formatting, clippy with warnings denied,
 //!   the test suite (which compiles every example), the paper's study as an example program,
 //!   each library crate's package (metadata and `cargo package --list`), the benchmarks in
-//!   criterion's test mode, the docs with warnings denied, the gold set and the fast mutants
-//!   (`--full`: every mutant).
+//!   criterion's test mode, the docs with warnings denied, the gold set, the Python package
+//!   built and its tests (pytest, after pip installs the pinned `python/requirements.txt`)
+//!   and the fast mutants (`--full`: every mutant).
 //! * `figures`: the paper's study (`scenarios/paper.toml`) with and without collision
 //!   avoidance: full outputs into `out/paper/{with,without}_avoidance/`, and the figures copied
 //!   into `docs/figures/` for the README, with the MCAP file of the first
@@ -122,7 +123,50 @@ fn ci(full: bool) -> Result<(), String> {
     // The outputs are those pinned (the whole gold set: about 20 s once built), and the
     // tests still catch the known breaks.
     gold::run(&root(), false, false)?;
+    python(&root())?;
     mutants::run(&root(), !full)
+}
+
+/// The Python front: the pinned requirements of `python/requirements.txt` (maturin, numpy,
+/// pytest) installed by pip, the package built from `python/` and installed, then its tests,
+/// beside the release CLI they compare with.
+fn python(root: &std::path::Path) -> Result<(), String> {
+    let cli = root.join("target/release/petrel");
+    let steps: [&[&str]; 3] = [
+        &[
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "-r",
+            "python/requirements.txt",
+        ],
+        &[
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--no-deps",
+            "--no-build-isolation",
+            "./python",
+        ],
+        &["-m", "pytest", "--quiet", "python/tests"],
+    ];
+    for args in steps {
+        let line = format!("python3 {}", args.join(" "));
+        eprintln!("xtask: running {line}");
+        let status = Command::new("python3")
+            .args(args)
+            .current_dir(root)
+            .env("PETREL_CLI", &cli)
+            .env("PIP_ROOT_USER_ACTION", "ignore")
+            .status()
+            .map_err(|e| format!("could not start {line}: {e}"))?;
+        if !status.success() {
+            return Err(format!("{line} failed ({status})"));
+        }
+    }
+    Ok(())
 }
 
 /// Every library crate is ready to publish: it names its repository, README, keywords and

@@ -15,16 +15,10 @@ pub(crate) struct Failure {
 
 impl From<ScenarioError> for Failure {
     fn from(e: ScenarioError) -> Self {
-        let message = match &e {
-            ScenarioError::Invalid(list) => format!(
-                "invalid scenario ({} error{}):\n  {}",
-                list.len(),
-                if list.len() == 1 { "" } else { "s" },
-                e.to_string().replace('\n', "\n  ")
-            ),
-            _ => format!("invalid scenario: {e}"),
-        };
-        Self { status: 2, message }
+        Self {
+            status: 2,
+            message: e.report(),
+        }
     }
 }
 

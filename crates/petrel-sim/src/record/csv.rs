@@ -132,73 +132,7 @@ impl Recording {
         let mut row: Vec<f64> = Vec::new();
         for k in 0..self.len() {
             row.clear();
-            let l = &self.leader[k];
-            row.extend([
-                self.times[k],
-                l.position.x,
-                l.position.y,
-                l.velocity.x,
-                l.velocity.y,
-            ]);
-            for i in 0..self.names.len() {
-                let a = self.agent(k, i);
-                let c = &a.command;
-                row.extend([
-                    a.position.x,
-                    a.position.y,
-                    a.velocity.x,
-                    a.velocity.y,
-                    a.heading,
-                ]);
-                if self.is_uav[i] {
-                    row.extend([a.z, a.vz, a.z_ref]);
-                } else {
-                    row.extend(a.body_velocity.iter().copied());
-                }
-                row.extend([
-                    a.error.x,
-                    a.error.y,
-                    a.velocity_error.x,
-                    a.velocity_error.y,
-                    c.e1.x,
-                    c.e1.y,
-                    c.e2.x,
-                    c.e2.y,
-                ]);
-                row.extend([c.input.x, c.input.y]);
-                if self.is_uav[i] {
-                    row.push(c.vertical);
-                }
-                row.extend([a.applied.x, a.applied.y]);
-                if self.is_uav[i] {
-                    row.push(a.applied_vertical);
-                }
-                row.extend([
-                    c.lumped_estimate.x,
-                    c.lumped_estimate.y,
-                    a.lumped.x,
-                    a.lumped.y,
-                    c.avoidance.x,
-                    c.avoidance.y,
-                ]);
-            }
-            for s in 0..self.traffic_names.len() {
-                let ship = self.traffic_at(k, s);
-                row.extend([
-                    ship.position.x,
-                    ship.position.y,
-                    ship.velocity.x,
-                    ship.velocity.y,
-                    ship.heading,
-                ]);
-            }
-            let p = self.pairs.len();
-            row.extend_from_slice(&self.distances[k * p..(k + 1) * p]);
-            row.extend_from_slice(&self.clearances[k * p..(k + 1) * p]);
-            if !self.obstacles.is_empty() {
-                let u = self.usvs.len();
-                row.extend_from_slice(&self.obstacle_clearances[k * u..(k + 1) * u]);
-            }
+            self.row(k, &mut row);
             let mut first = true;
             for v in &row {
                 if !first {
@@ -210,6 +144,87 @@ impl Recording {
             w.write_all(b"\n")?;
         }
         Ok(())
+    }
+
+    /// The time series as one row-major table: [`Self::len`] rows of the [`Self::header`]'s
+    /// columns, the numbers of `timeseries.csv`.
+    pub fn table(&self) -> Vec<f64> {
+        let mut table = Vec::with_capacity(self.len() * self.header().len());
+        for k in 0..self.len() {
+            self.row(k, &mut table);
+        }
+        table
+    }
+
+    /// Appends sample `k`'s row of the time series to `row`, in the [`Self::header`]'s order.
+    pub fn row(&self, k: usize, row: &mut Vec<f64>) {
+        let l = &self.leader[k];
+        row.extend([
+            self.times[k],
+            l.position.x,
+            l.position.y,
+            l.velocity.x,
+            l.velocity.y,
+        ]);
+        for i in 0..self.names.len() {
+            let a = self.agent(k, i);
+            let c = &a.command;
+            row.extend([
+                a.position.x,
+                a.position.y,
+                a.velocity.x,
+                a.velocity.y,
+                a.heading,
+            ]);
+            if self.is_uav[i] {
+                row.extend([a.z, a.vz, a.z_ref]);
+            } else {
+                row.extend(a.body_velocity.iter().copied());
+            }
+            row.extend([
+                a.error.x,
+                a.error.y,
+                a.velocity_error.x,
+                a.velocity_error.y,
+                c.e1.x,
+                c.e1.y,
+                c.e2.x,
+                c.e2.y,
+            ]);
+            row.extend([c.input.x, c.input.y]);
+            if self.is_uav[i] {
+                row.push(c.vertical);
+            }
+            row.extend([a.applied.x, a.applied.y]);
+            if self.is_uav[i] {
+                row.push(a.applied_vertical);
+            }
+            row.extend([
+                c.lumped_estimate.x,
+                c.lumped_estimate.y,
+                a.lumped.x,
+                a.lumped.y,
+                c.avoidance.x,
+                c.avoidance.y,
+            ]);
+        }
+        for s in 0..self.traffic_names.len() {
+            let ship = self.traffic_at(k, s);
+            row.extend([
+                ship.position.x,
+                ship.position.y,
+                ship.velocity.x,
+                ship.velocity.y,
+                ship.heading,
+            ]);
+        }
+        let p = self.pairs.len();
+        row.extend_from_slice(&self.distances[k * p..(k + 1) * p]);
+        row.extend_from_slice(&self.clearances[k * p..(k + 1) * p]);
+        if !self.obstacles.is_empty() {
+            let u = self.usvs.len();
+            row.extend_from_slice(&self.obstacle_clearances[k * u..(k + 1) * u]);
+        }
     }
 
     /// Writes the encounter events as CSV.

@@ -99,6 +99,22 @@ pub enum ScenarioError {
     Invalid(Vec<FieldError>),
 }
 
+impl ScenarioError {
+    /// The error as `petrel` reports it: "invalid scenario", then each field at fault with
+    /// its path, line and column, one to a line.
+    pub fn report(&self) -> String {
+        match self {
+            Self::Invalid(list) => format!(
+                "invalid scenario ({} error{}):\n  {}",
+                list.len(),
+                if list.len() == 1 { "" } else { "s" },
+                self.to_string().replace('\n', "\n  ")
+            ),
+            _ => format!("invalid scenario: {self}"),
+        }
+    }
+}
+
 /// A validated agent.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AgentConfig {

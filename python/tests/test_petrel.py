@@ -1,0 +1,158 @@
+"""The Python front against the CLI and against itself: the same numbers, the same errors."""
+
+import hashlib
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import petrel
+
+ROOT = Path(__file__).resolve().parents[2]
+PAPER = ROOT / "scenarios" / "paper.toml"
+
+
+def cli() -> Path:
+    """The release CLI, built if it is not there (``cargo xtask ci`` builds it first)."""
+    binary = Path(os.environ.get("PETREL_CLI", ROOT / "target" / "release" / "petrel"))
+    if not binary.exists():
+        subprocess.run(
+            ["cargo", "build", "--release", "--quiet", "-p", "petrel-cli"], cwd=ROOT, check=True
+        )
+    return binary
+
+
+@pytest.fixture(scope="module")
+def paper_cli(tmp_path_factory):
+    """The CLI's run of the paper's study: its summary and its time series."""
+    out = tmp_path_factory.mktemp("paper")
+    subprocess.run(
+        [str(cli()), "run", str(PAPER), "--out", str(out), "--no-figures"],
+        check=True,
+        capture_output=True,
+    )
+    summary = json.loads((out / "summary.json").read_text())
+    header = (out / "timeseries.csv").read_text().split("\n", 1)[0].split(",")
+    table = np.loadtxt(out / "timeseries.csv", delimiter=",", skiprows=1)
+    return summary, header, table, (out / "events.csv").read_text()
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return petrel.run(petrel.Scenario.load(PAPER))
+
+
+def test_the_paper_equals_the_clis_run(paper, paper_cli):
+    summary, header, table, events = paper_cli
+    assert paper.columns == header
+    # timeseries.csv prints each number in its shortest round-trip form: parsed, it is the
+    # same f64, bit for bit.
+    assert paper.table.shape == table.shape
+    assert np.array_equal(paper.table, table)
+    assert paper.summary == summary
+    assert len(paper.events) == events.count("\n") - 1
+
+
+def test_the_shipped_paper_is_the_file(paper):
+    assert petrel.Scenario.paper().toml == PAPER.read_text()
+    assert petrel.run(petrel.Scenario.paper()).summary == paper.summary
+
+
+def test_columns_are_named_arrays(paper):
+    t = paper.timeseries["t_s"]
+    assert t.dtype == np.float64 and t.shape == (8000,)
+    assert t[0] == 0.0 and math.isclose(t[1] - t[0], 0.01)
+    assert set(paper.timeseries) == set(paper.columns)
+    distances = [c for c in paper.columns if c.startswith("d_")]
+    assert distances, paper.columns[:10]
+    closest = min(paper.timeseries[c].min() for c in distances)
+    assert closest == pytest.approx(paper.summary["min_distance_m"], abs=0)
+
+
+def test_metrics_only_keeps_the_summary(paper):
+    quick = petrel.run(petrel.Scenario.paper(), metrics_only=True)
+    assert quick.table.shape == (0, len(quick.columns))
+    assert quick.summary == paper.summary
+
+
+def fingerprint(seed: int) -> str:
+    scenario = petrel.Scenario.paper().with_(
+        {
+            "simulation.duration": 5.0,
+            "disturbance": {"kind": "gust", "usv_force_rms": 2.0, "uav_accel_rms": 0.1},
+        }
+    )
+    result = petrel.run(scenario, seed=seed)
+    return hashlib.sha256(result.table.tobytes()).hexdigest()
+
+
+def test_the_same_seed_gives_the_same_arrays_in_a_fresh_process():
+    here = fingerprint(7)
+    code = (
+        "import sys; sys.path.insert(0, %r); from test_petrel import fingerprint; "
+        "print(fingerprint(7))" % str(Path(__file__).parent)
+    )
+    there = subprocess.run(
+        [sys.executable, "-c", code], check=True, capture_output=True, text=True
+    ).stdout.strip()
+    assert here == there
+    assert fingerprint(8) != here
+
+
+def test_stepping_to_the_end_gives_the_runs_results(paper):
+    sim = petrel.Simulation(petrel.Scenario.paper())
+    assert sim.observe() == {}
+    assert not sim.step(100)
+    first = sim.observe()
+    assert first["t_s"] == pytest.approx(0.99)
+    while not sim.step(1000):
+        pass
+    assert sim.finished and sim.time == pytest.approx(80.0)
+    stepped = sim.results()
+    assert np.array_equal(stepped.table, paper.table)
+    assert stepped.summary == paper.summary
+    assert sim.results().summary == paper.summary
+    sim.reset()
+    assert sim.time == 0.0 and sim.observe() == {}
+
+
+def test_edits_are_validated_and_named():
+    short = petrel.Scenario.paper().with_(simulation__duration=2.0)
+    assert short.duration == 2.0
+    assert petrel.Scenario.paper().with_({"agents.1.name": "Scout"}).agents[1] == "Scout"
+    with pytest.raises(petrel.ScenarioError, match=r"simulation\.duration"):
+        petrel.Scenario.paper().with_(simulation__duration=-1.0)
+    with pytest.raises(ValueError, match="not an index"):
+        petrel.Scenario.paper().with_({"agents.99.name": "Nobody"})
+
+
+@pytest.mark.parametrize(
+    "edit, field",
+    [
+        ("duration = 80.0", "duration = nan"),
+        ("control_rate = 100.0", "control_rate = -100.0"),
+        ("[simulation]", "[simulation]\nturbo = true"),
+    ],
+)
+def test_bad_input_raises_the_clis_message(tmp_path, edit, field):
+    text = PAPER.read_text()
+    assert edit in text
+    bad = text.replace(edit, field, 1)
+    with pytest.raises(petrel.ScenarioError) as caught:
+        petrel.Scenario.from_toml(bad)
+    message = str(caught.value)
+    assert "line" in message and "column" in message, message
+    path = tmp_path / "bad.toml"
+    path.write_text(bad)
+    out = subprocess.run(
+        [str(cli()), "check", str(path)], capture_output=True, text=True
+    )
+    assert out.returncode == 2
+    assert message in out.stderr, (message, out.stderr)
+    with pytest.raises(petrel.ScenarioError, match="cannot read"):
+        petrel.Scenario.load(tmp_path / "missing.toml")
