@@ -20,12 +20,16 @@ import numpy as np
 from . import _petrel
 
 __all__ = [
+    "Campaign",
     "Results",
     "Scenario",
     "ScenarioError",
     "Simulation",
     "SimulationError",
+    "merge",
     "run",
+    "sweep",
+    "sweep_runs",
 ]
 
 ScenarioError = _petrel.ScenarioError
@@ -93,6 +97,10 @@ class Scenario:
     def agents(self) -> List[str]:
         """The agents' names, in order."""
         return self._inner.agents
+
+    def __reduce__(self) -> Any:
+        # Pickled as its text, so a scenario travels to worker processes (Dask, Ray).
+        return (Scenario.from_toml, (self.toml,))
 
     def __repr__(self) -> str:
         return f"Scenario({self.name!r}, {len(self.agents)} agents, {self.duration} s)"
@@ -175,3 +183,82 @@ class Simulation:
     def results(self) -> Results:
         """The results so far, as ``run`` returns them."""
         return Results(self._sim.results())
+
+
+def _typed(key: str, value: str) -> Any:
+    if key in ("run", "seed"):
+        return int(value)
+    try:
+        return float(value)
+    except ValueError:
+        return value
+
+
+class Campaign:
+    """A campaign's rows as ``petrel sweep`` writes them in ``runs.csv``: ``csv`` is that text,
+    ``rows`` its rows as dicts (``run`` and ``seed`` ints, numbers floats, names strings)."""
+
+    __slots__ = ("csv", "rows")
+
+    def __init__(self, text: str) -> None:
+        self.csv: str = text
+        self.rows: List[Dict[str, Any]] = [
+            {k: _typed(k, v) for k, v in row.items()} for row in _rows(text)
+        ]
+
+    def __repr__(self) -> str:
+        return f"Campaign({len(self.rows)} runs)"
+
+
+def sweep_runs(
+    scenario: Scenario,
+    indices: Any,
+    runs: int,
+    vary: Any = (),
+    jitter: float = 0.3,
+    heading_jitter: float = 10.0,
+    seed: int = 0,
+    threads: int = 0,
+) -> Campaign:
+    """The runs ``indices`` of the campaign of ``runs`` randomised runs of ``scenario`` that
+    ``petrel sweep`` would run with the same ``--seed``, ``--vary`` (``"controller.gain=1..3"``,
+    ``"avoidance.law=improved,classic"``), ``--jitter`` (m) and ``--heading-jitter`` (degrees),
+    in the order given, on ``threads`` threads (0: every core) without the GIL. Parts of one
+    campaign, on any machines and split any way, ``merge`` into the rows of one sweep."""
+    text = _petrel.sweep(
+        scenario._inner, int(runs), [int(r) for r in indices], int(seed), list(vary),
+        float(jitter), float(heading_jitter), int(threads),
+    )
+    return Campaign(text)
+
+
+def sweep(
+    scenario: Scenario,
+    runs: int,
+    vary: Any = (),
+    jitter: float = 0.3,
+    heading_jitter: float = 10.0,
+    seed: int = 0,
+    threads: int = 0,
+) -> Campaign:
+    """All ``runs`` runs of the campaign: ``petrel sweep``'s ``runs.csv``."""
+    return sweep_runs(scenario, range(int(runs)), runs, vary, jitter, heading_jitter, seed, threads)
+
+
+def merge(parts: Any) -> Campaign:
+    """Parts of one campaign (``sweep_runs`` over disjoint index lists) as one, in run order."""
+    parts = list(parts)
+    if not parts:
+        raise ValueError("no parts to merge")
+    header = parts[0].csv.split("\n", 1)[0]
+    lines = []
+    for part in parts:
+        head, _, body = part.csv.partition("\n")
+        if head != header:
+            raise ValueError(f"parts of different campaigns: {head!r} and {header!r}")
+        lines.extend(line for line in body.split("\n") if line)
+    runs = [int(line.split(",", 1)[0]) for line in lines]
+    if len(set(runs)) != len(runs):
+        raise ValueError("a run appears in two parts")
+    ordered = [line for _, line in sorted(zip(runs, lines))]
+    return Campaign("\n".join([header] + ordered) + "\n")

@@ -4,6 +4,7 @@
 
 use petrel_sim::record::Detail;
 use petrel_sim::runner::Run;
+use petrel_sim::sweep::{SweepSpec, Vary, runs_csv, shard_runs, sweep_runs};
 use petrel_sim::{Recording, Scenario, SimError, Simulation, StepObserver, Summary};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -228,6 +229,46 @@ fn run<'py>(
     results(py, inner, &rec)
 }
 
+/// The rows of `runs.csv`, as `petrel sweep` writes it, of the campaign's runs `indices` (all
+/// `runs` of it when `None`), run without the GIL on `threads` threads (0: every core). A
+/// campaign split over any lists of indices gives the rows of one sweep.
+#[pyfunction]
+#[pyo3(signature = (scenario, runs, indices = None, seed = 0, vary = Vec::new(), jitter = 0.3, heading_jitter = 10.0, threads = 0))]
+#[allow(clippy::too_many_arguments)]
+fn sweep(
+    py: Python<'_>,
+    scenario: &PyScenario,
+    runs: usize,
+    indices: Option<Vec<usize>>,
+    seed: u64,
+    vary: Vec<String>,
+    jitter: f64,
+    heading_jitter: f64,
+    threads: usize,
+) -> PyResult<String> {
+    let vary = (vary.iter())
+        .map(|v| v.parse().map_err(|e: String| PyValueError::new_err(e)))
+        .collect::<PyResult<Vec<Vary>>>()?;
+    let spec = SweepSpec {
+        runs,
+        seed,
+        vary,
+        jitter,
+        heading_jitter_deg: heading_jitter,
+    };
+    let indices = indices.unwrap_or_else(|| shard_runs(&spec, None));
+    if let Some(&r) = indices.iter().find(|&&r| r >= runs) {
+        return Err(PyValueError::new_err(format!(
+            "run {r} is not in a campaign of {runs} runs"
+        )));
+    }
+    let text = &scenario.text;
+    let rows = py
+        .detach(|| sweep_runs(text, &spec, &indices, threads, &|_| ()))
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(runs_csv(&spec.vary, &rows))
+}
+
 /// A simulation stepped from Python: Petrel's own laws, one control step at a time.
 #[pyclass(name = "Simulation", module = "petrel._petrel", unsendable)]
 struct PySimulation {
@@ -325,6 +366,7 @@ fn _petrel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScenario>()?;
     m.add_class::<PySimulation>()?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;
     Ok(())

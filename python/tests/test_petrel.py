@@ -156,3 +156,46 @@ def test_bad_input_raises_the_clis_message(tmp_path, edit, field):
     assert message in out.stderr, (message, out.stderr)
     with pytest.raises(petrel.ScenarioError, match="cannot read"):
         petrel.Scenario.load(tmp_path / "missing.toml")
+
+
+def test_a_sweep_is_the_clis_and_any_split_merges_into_it(tmp_path):
+    scenario = petrel.Scenario.paper().with_(simulation__duration=10.0)
+    path = tmp_path / "short.toml"
+    path.write_text(scenario.toml)
+    args = dict(vary=["controller.gain=1..3"], jitter=0.5, heading_jitter=30.0, seed=3)
+    whole = petrel.sweep(scenario, 6, **args)
+    out = tmp_path / "campaign"
+    subprocess.run(
+        [str(cli()), "sweep", str(path), "--runs", "6", "--seed", "3", "--jitter", "0.5",
+         "--heading-jitter", "30", "--vary", "controller.gain=1..3", "--out", str(out)],
+        check=True,
+        capture_output=True,
+    )
+    assert whole.csv == (out / "runs.csv").read_text()
+    assert [r["run"] for r in whole.rows] == list(range(6))
+    assert all(1.0 <= r["controller.gain"] <= 3.0 for r in whole.rows)
+    parts = [petrel.sweep_runs(scenario, k, 6, **args) for k in ([4, 0, 3], [5, 1], [2])]
+    assert petrel.merge(parts).csv == whole.csv
+    with pytest.raises(ValueError, match="two parts"):
+        petrel.merge([parts[1], parts[1]])
+    with pytest.raises(ValueError, match="not in a campaign of 6"):
+        petrel.sweep_runs(scenario, [6], 6)
+    with pytest.raises(ValueError):
+        petrel.sweep(scenario, 2, vary=["controller.gain"])
+
+
+def test_a_campaign_spread_over_dask_workers_merges_into_one_sweep():
+    import distributed  # pinned in python/requirements.txt: the test must not skip
+    scenario = petrel.Scenario.paper().with_(simulation__duration=5.0)
+    args = dict(vary=["controller.gain=1..3"], seed=11)
+    whole = petrel.sweep(scenario, 8, **args)
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+        dashboard_address=None,
+    ) as cluster, distributed.Client(cluster) as client:
+        parts = client.map(
+            lambda k: petrel.sweep_runs(scenario, k, 8, threads=1, **args),
+            [[0, 2, 4, 6], [1, 3], [5, 7]],
+        )
+        merged = petrel.merge(client.gather(parts))
+    assert merged.csv == whole.csv
