@@ -199,3 +199,20 @@ def test_a_campaign_spread_over_dask_workers_merges_into_one_sweep():
         )
         merged = petrel.merge(client.gather(parts))
     assert merged.csv == whole.csv
+
+
+def test_a_campaign_spread_over_ray_tasks_merges_into_one_sweep():
+    import ray  # pinned in python/requirements.txt: the test must not skip
+
+    scenario = petrel.Scenario.paper().with_(simulation__duration=5.0)
+    args = dict(vary=["controller.gain=1..3"], seed=11)
+    whole = petrel.sweep(scenario, 8, **args)
+    ray.init(
+        num_cpus=2, include_dashboard=False, log_to_driver=False, _node_ip_address="127.0.0.1"
+    )
+    try:
+        part = ray.remote(lambda runs: petrel.sweep_runs(scenario, runs, 8, threads=1, **args))
+        parts = ray.get([part.remote(k) for k in ([0, 2, 4, 6], [1, 3], [5, 7])])
+    finally:
+        ray.shutdown()
+    assert petrel.merge(parts).csv == whole.csv
