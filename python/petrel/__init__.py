@@ -73,6 +73,14 @@ class Scenario:
         changes.update({k.replace("__", "."): v for k, v in fields.items()})
         return Scenario(self._inner.edit(changes))
 
+    def check(self) -> Dict[str, Any]:
+        """What ``petrel check`` reports, as a dict: ``spectrum`` (L + B's eigenvalues, or its
+        extremes as intervals for a large team), ``theorem4`` (``"holds"``, ``"fails"`` or
+        ``"undecided"``), ``gain_condition`` of (43)–(46), ``observer`` (the bound (38) per
+        unit of max|dF/dt|) and ``safety`` (the filter's range against the one its team
+        needs)."""
+        return self._inner.check()
+
     @property
     def toml(self) -> str:
         """The TOML text."""

@@ -2,8 +2,12 @@
 //! `petrel-sim`'s public API. The package (`python/petrel/__init__.py`) turns what it returns
 //! into numpy arrays and dicts; `docs/python.md` is the user's guide.
 
+use petrel_consensus::spectral::{Strategy, Verdict};
+use petrel_observer::EsoBound;
+use petrel_sim::laws::Safety;
 use petrel_sim::record::Detail;
 use petrel_sim::runner::Run;
+use petrel_sim::scenario::AgentConfig;
 use petrel_sim::sweep::{SweepSpec, Vary, runs_csv, shard_runs, sweep_runs};
 use petrel_sim::{Recording, Scenario, SimError, Simulation, StepObserver, Summary};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -145,6 +149,61 @@ impl PyScenario {
         Self::parse(text)
     }
 
+    /// What `petrel check` reports, as a dict: the spectrum of L + B and Theorem 4, the gain
+    /// condition of (43)–(46), the observer's bound (38) and the safety filter's range
+    /// against the range its team needs (`docs/python.md`).
+    fn check<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = &self.inner;
+        let out = PyDict::new(py);
+        let uavs = s.agents().iter().filter(|a| a.is_uav()).count();
+        out.set_item("agents", s.agents().len())?;
+        out.set_item("uavs", uavs)?;
+        out.set_item("usvs", s.agents().len() - uavs)?;
+        let g = s.graph();
+        out.set_item("graph", format!("{:?}", g.kind()).to_lowercase())?;
+        out.set_item("links", g.link_count())?;
+        let k: Vec<f64> = s.agents().iter().map(AgentConfig::gain).collect();
+        let zeta: Vec<f64> = k.iter().map(|k| k / 4.0).collect();
+        let analysis = g
+            .analyse(Strategy::Auto, Some((&k, &zeta)))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let e = &analysis.extremes;
+        let spectrum = PyDict::new(py);
+        spectrum.set_item("method", format!("{:?}", e.method).to_lowercase())?;
+        spectrum.set_item("count", e.count)?;
+        spectrum.set_item("min", (e.min.lower, e.min.upper))?;
+        spectrum.set_item("max", (e.max.lower, e.max.upper))?;
+        spectrum.set_item("eigenvalues", e.all.clone())?;
+        out.set_item("spectrum", spectrum)?;
+        out.set_item("theorem4", verdict(analysis.theorem4))?;
+        if let Some(c) = &analysis.gains {
+            let gains = PyDict::new(py);
+            gains.set_item("lambda_min", (c.lambda_min.lower, c.lambda_min.upper))?;
+            gains.set_item("verdict", verdict(c.verdict))?;
+            gains.set_item("decay_rate", c.decay_rate)?;
+            out.set_item("gain_condition", gains)?;
+        }
+        if let Some(p) = s.eso_params() {
+            let b = EsoBound::new(&p, &nalgebra::Matrix3::identity())
+                .map_err(|e| PyValueError::new_err(e.to_string()))?;
+            let observer = PyDict::new(py);
+            observer.set_item("epsilon_s", p.epsilon)?;
+            observer.set_item("omega_o_rad_s", 1.0 / p.epsilon)?;
+            observer.set_item("bound_per_f_dot", b.ultimate(1.0))?;
+            observer.set_item("paper_radius_per_f_dot", b.radius_38(1.0))?;
+            out.set_item("observer", observer)?;
+        }
+        if let Safety::Cbf(f) = s.safety() {
+            let (range, needed) = (f.params().range, f.needed_range(s.agents().len()));
+            let safety = PyDict::new(py);
+            safety.set_item("range_m", range)?;
+            safety.set_item("needed_range_m", needed)?;
+            safety.set_item("range_ok", range > needed)?;
+            out.set_item("safety", safety)?;
+        }
+        Ok(out)
+    }
+
     /// The TOML text.
     #[getter]
     fn toml(&self) -> &str {
@@ -175,6 +234,15 @@ impl PyScenario {
         (self.inner.agents().iter())
             .map(|a| a.name().to_string())
             .collect()
+    }
+}
+
+/// A verdict's name: `holds`, `fails` or `undecided`.
+fn verdict(v: Verdict) -> &'static str {
+    match v {
+        Verdict::Holds => "holds",
+        Verdict::Fails => "fails",
+        Verdict::Undecided => "undecided",
     }
 }
 

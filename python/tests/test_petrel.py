@@ -216,3 +216,25 @@ def test_a_campaign_spread_over_ray_tasks_merges_into_one_sweep():
     finally:
         ray.shutdown()
     assert petrel.merge(parts).csv == whole.csv
+
+
+def test_check_reports_what_the_cli_prints():
+    path = ROOT / "scenarios" / "paper_limited.toml"
+    report = petrel.Scenario.load(path).check()
+    printed = subprocess.run(
+        [str(cli()), "check", str(path)], check=True, capture_output=True, text=True
+    ).stdout
+    eigenvalues = ", ".join(f"{x:.4f}" for x in report["spectrum"]["eigenvalues"])
+    assert f"eigenvalues of L + B (dense): [{eigenvalues}]" in printed
+    assert report["theorem4"] == "holds" and "is positive definite" in printed
+    assert report["spectrum"]["min"][0] == report["spectrum"]["eigenvalues"][0]
+    gains = report["gain_condition"]
+    assert gains["verdict"] == "fails"
+    assert f"= {gains['lambda_min'][0]:.4f} -> not satisfied" in printed
+    observer = report["observer"]
+    assert f"<= {observer['bound_per_f_dot']:.4f} x max|dF/dt|" in printed
+    assert observer["omega_o_rad_s"] == pytest.approx(40.0)
+    safety = report["safety"]
+    assert safety["range_ok"] and f"needs more than {safety['needed_range_m']:.2f} m: ok" in printed
+    assert (report["agents"], report["uavs"], report["usvs"], report["links"]) == (5, 1, 4, 10)
+    assert "safety" not in petrel.Scenario.paper().check()

@@ -511,12 +511,11 @@ impl SafetyFilter for CbfFilter {
         }
         // The nominal brought inside the hard set: a saturated nominal lies far outside it, and
         // measured from there the least correction slides along a barrier to whichever side
-        // keeps the most of the unattainable command. A vessel's nominal ahead of the beam
-        // keeps its direction: clipped to the nearest point, a hull a few degrees off the
-        // line to its slot asks for that whole error as a lateral acceleration, which cancels
-        // the starboard shift below and holds two vessels meeting head-on bow to bow. Abaft
-        // the beam it is clipped, keeping the turn that brings the bow round; the two agree
-        // on the beam.
+        // keeps the most of the unattainable command. A vessel's nominal keeps its direction:
+        // clipped to the nearest point, a hull a few degrees off the line to its slot asks for
+        // that whole error as a lateral acceleration, which cancels the starboard shift below
+        // and holds two vessels meeting head-on bow to bow. A UAV's is the nearest point, what
+        // its actuators deliver: its roundabout circulates faster so (`docs/safety.md`).
         let nominal = if self.colregs[input.agent] {
             along_its_direction(input.nominal, &planes[..hard])
         } else {
