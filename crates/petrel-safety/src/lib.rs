@@ -62,8 +62,10 @@
 
 pub mod barrier;
 mod filter;
+mod inputs;
 pub mod qp;
 
 pub use barrier::PairBarrier;
-pub use filter::{CbfFilter, CbfParams, CbfScratch, SafetyError, inscribed_radius};
+pub use filter::{CbfFilter, CbfParams, CbfScratch, SafetyError};
+pub use inputs::inscribed_radius;
 pub use qp::{HalfPlane, Infeasible, closest_point, least_violation};
