@@ -343,7 +343,8 @@ struct PySimulation {
     scenario: Scenario,
     sim: Simulation,
     rec: Recording,
-    finished: bool,
+    /// Whether the recording has been finished (its open episodes closed).
+    closed: bool,
 }
 
 #[pymethods]
@@ -355,7 +356,7 @@ impl PySimulation {
             sim: Simulation::new(&scenario),
             rec: Recording::new(&scenario, Detail::Full),
             scenario,
-            finished: false,
+            closed: false,
         }
     }
 
@@ -382,7 +383,7 @@ impl PySimulation {
         let Self { sim, rec, .. } = self;
         py.detach(|| sim.run(Run::new().observer(rec)))
             .map_err(|e| simulation_error(&e))?;
-        self.finished = true;
+        self.closed = true;
         Ok(())
     }
 
@@ -418,11 +419,11 @@ impl PySimulation {
     /// The results of the run so far, as `run` returns them; at the end of the run the
     /// recording is finished first (its open episodes closed), as `run` does.
     fn results<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        if self.sim.finished() && !self.finished {
+        if self.sim.finished() && !self.closed {
             self.rec
                 .finish()
                 .map_err(|e| SimulationError::new_err(format!("finishing the recording: {e}")))?;
-            self.finished = true;
+            self.closed = true;
         }
         results(py, &self.scenario, &self.rec)
     }
